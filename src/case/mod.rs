@@ -1,0 +1,432 @@
+//! The case format (DESIGN.md "The case format"): serde types with
+//! `deny_unknown_fields`, named enums, SI units, defaults, validation and the
+//! `--set PATH=VALUE` override.
+//!
+//! A case is read in three steps: parse the JSON into a `serde_json::Value`,
+//! apply the `--set` overrides to that value, then deserialize it into [`Case`]
+//! (with `serde_path_to_error`, so a type error names the field's full path) and
+//! [`Case::validate`] it (ranges, finiteness, consistency).
+
+mod presets;
+mod validate;
+
+pub use presets::{MaterialPreset, MaterialProperties};
+pub use validate::CaseError;
+
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// One scene: geometry, material, loading, numerics, run control and output.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Case {
+    /// Short name, used for the default output folder `out/<name>`.
+    pub name: String,
+    /// Where the scene and its numbers come from (free text).
+    #[serde(default)]
+    pub description: String,
+    /// Spatial model: `2d-plane-stress`, `2d-plane-strain` or `3d`.
+    pub dimension: Dimension,
+    /// Out-of-plane thickness of a 2-D model, m (ignored in 3-D).
+    #[serde(default = "default_thickness")]
+    pub thickness: f64,
+    pub geometry: Geometry,
+    pub particles: ParticleSpec,
+    pub material: MaterialSpec,
+    #[serde(default)]
+    pub heterogeneity: Heterogeneity,
+    pub loading: Loading,
+    /// Initial velocity field of the specimen (default: at rest).
+    #[serde(default)]
+    pub initial: Initial,
+    #[serde(default)]
+    pub numerics: Numerics,
+    pub run: RunSpec,
+    #[serde(default)]
+    pub output: OutputSpec,
+}
+
+fn default_thickness() -> f64 {
+    1.0
+}
+
+/// The spatial model (MODEL.md 4).
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq)]
+pub enum Dimension {
+    /// 2-D with `σ_zz = 0`.
+    #[serde(rename = "2d-plane-stress")]
+    PlaneStress,
+    /// 2-D with `ε_zz = 0` (`S_zz` carried).
+    #[serde(rename = "2d-plane-strain")]
+    PlaneStrain,
+    /// Full 3-D.
+    #[serde(rename = "3d")]
+    Three,
+}
+
+impl Dimension {
+    /// Number of spatial dimensions the particles move in.
+    pub fn dims(self) -> usize {
+        match self {
+            Dimension::Three => 3,
+            _ => 2,
+        }
+    }
+    /// The axis of loading: y in 2-D, z in 3-D (DESIGN.md).
+    pub fn load_axis(self) -> usize {
+        self.dims() - 1
+    }
+    pub fn label(self) -> &'static str {
+        match self {
+            Dimension::PlaneStress => "2d-plane-stress",
+            Dimension::PlaneStrain => "2d-plane-strain",
+            Dimension::Three => "3d",
+        }
+    }
+}
+
+/// Specimen shape, centred on the origin; the load axis is the last one.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(tag = "shape", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum Geometry {
+    /// Rectangle (2 sizes) or prism (3 sizes), m.
+    Box { size: Vec<f64> },
+    /// 2-D disc of the given diameter, m.
+    Disc { diameter: f64 },
+    /// 3-D cylinder with its axis along z, m.
+    Cylinder { diameter: f64, height: f64 },
+}
+
+/// Lattice spacing and smoothing length.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ParticleSpec {
+    /// Lattice spacing dx, m.
+    pub spacing: f64,
+    /// Smoothing length over spacing, h/dx (MODEL.md 1; thesis: 1.0).
+    #[serde(default = "default_h_over_dx")]
+    pub h_over_dx: f64,
+}
+
+fn default_h_over_dx() -> f64 {
+    1.0
+}
+
+/// The material: a preset, the constitutive model, and any overridden constants.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct MaterialSpec {
+    /// Named preset whose constants are the starting point (`granite`).
+    #[serde(default)]
+    pub preset: Option<MaterialPreset>,
+    /// Constitutive model.
+    pub model: MaterialModel,
+    /// Any preset constant may be overridden here (SI units).
+    #[serde(flatten)]
+    pub overrides: presets::MaterialOverrides,
+}
+
+/// Constitutive model.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum MaterialModel {
+    /// Linear elastic: rate-form linear EOS for the mean stress, Hooke/Jaumann for
+    /// the deviator (MODEL.md 4).
+    Elastic,
+    /// UTSS elasto-plastic damage model (MODEL.md 5). Not implemented yet.
+    UtssDamage,
+}
+
+/// Per-particle heterogeneity of the material (MODEL.md 10).
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq, Default)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum Heterogeneity {
+    /// Homogeneous.
+    #[default]
+    None,
+}
+
+/// Side of a platen that may move laterally.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum Lateral {
+    /// Platen particles' lateral velocity follows the SPH momentum equation
+    /// (no lateral restraint from the platen: a frictionless platen).
+    #[default]
+    Free,
+    /// Platen particles' lateral velocity is held at zero (a bonded platen).
+    Fixed,
+}
+
+/// How the specimen is loaded (MODEL.md 8).
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum Loading {
+    /// Rigid particle layers added outside the top and bottom faces; the top moves
+    /// with `-v(t)`, the bottom with `+v(t)` along the load axis.
+    Platens {
+        /// Final platen speed v0, m/s (nominal strain rate 2 v0 / L).
+        v0: f64,
+        /// Ramp time t0 of `v(t) = v0 t/t0`, s.
+        #[serde(default = "default_ramp_time")]
+        ramp_time: f64,
+        /// Number of particle layers per platen (default: enough to cover 2h).
+        #[serde(default)]
+        layers: Option<u32>,
+        #[serde(default)]
+        lateral: Lateral,
+        /// Lateral confining traction on the side faces, Pa, positive in
+        /// compression, ramped like the platen velocity.
+        #[serde(default)]
+        confinement: f64,
+    },
+    /// A disc loaded along its vertical diameter: the particles within a small arc
+    /// at each end move with `∓v(t)` (MODEL.md 8, thesis 3.1.7).
+    Diametral {
+        v0: f64,
+        #[serde(default = "default_ramp_time")]
+        ramp_time: f64,
+        /// Full angle 2α of each loaded arc, degrees.
+        #[serde(default = "default_arc_degrees")]
+        arc_degrees: f64,
+        /// Radial depth of the loaded region, in particle layers from the rim.
+        #[serde(default = "default_arc_layers")]
+        layers: u32,
+    },
+    /// No loading: a free body (for conservation and free-vibration scenes).
+    None,
+}
+
+fn default_ramp_time() -> f64 {
+    5.0e-5
+}
+fn default_arc_degrees() -> f64 {
+    10.0
+}
+fn default_arc_layers() -> u32 {
+    2
+}
+
+impl Loading {
+    pub fn v0(&self) -> f64 {
+        match self {
+            Loading::Platens { v0, .. } | Loading::Diametral { v0, .. } => *v0,
+            Loading::None => 0.0,
+        }
+    }
+    pub fn ramp_time(&self) -> f64 {
+        match self {
+            Loading::Platens { ramp_time, .. } | Loading::Diametral { ramp_time, .. } => *ramp_time,
+            Loading::None => 0.0,
+        }
+    }
+    /// Boundary speed `v(t) = v0 min(t/t0, 1)` (MODEL.md 8).
+    pub fn speed_at(&self, t: f64) -> f64 {
+        ramp(self.v0(), self.ramp_time(), t)
+    }
+    /// Ramped confining traction, Pa (compression positive).
+    pub fn confinement_at(&self, t: f64) -> f64 {
+        match self {
+            Loading::Platens {
+                confinement,
+                ramp_time,
+                ..
+            } => ramp(*confinement, *ramp_time, t),
+            _ => 0.0,
+        }
+    }
+}
+
+/// `value · min(t/t0, 1)`, with `t0 = 0` meaning an immediate step.
+pub fn ramp(value: f64, t0: f64, t: f64) -> f64 {
+    if t0 <= 0.0 || t >= t0 {
+        value
+    } else {
+        value * (t / t0).max(0.0)
+    }
+}
+
+/// Initial velocity of the specimen particles: `v = velocity + gradient · (x - centre)`
+/// with `centre` the specimen's centre (the origin).
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq, Default)]
+#[serde(deny_unknown_fields)]
+pub struct Initial {
+    /// Uniform velocity, m/s (2 or 3 components).
+    #[serde(default)]
+    pub velocity: Option<Vec<f64>>,
+    /// Velocity gradient ∂v_a/∂x_b, 1/s (rows a; 2x2 or 3x3).
+    #[serde(default)]
+    pub velocity_gradient: Option<Vec<Vec<f64>>>,
+}
+
+/// Kernel-gradient correction (MODEL.md 3a).
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum KernelCorrection {
+    /// Corrected velocity gradient and momentum (the default).
+    #[default]
+    Full,
+    /// Plain SPH, as in the thesis.
+    None,
+}
+
+/// Numerical options (MODEL.md 3, 6, 7).
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct Numerics {
+    /// Courant number ξ of `Δt = ξ min h/(c + |v|)`.
+    pub cfl: f64,
+    /// Re-evaluate Δt every this many steps.
+    pub dt_every: u32,
+    /// Artificial viscosity α (linear term).
+    pub av_alpha: f64,
+    /// Artificial viscosity β (quadratic term).
+    pub av_beta: f64,
+    /// Viscosity singularity guard η/h (η = 0.1 h).
+    pub av_eta: f64,
+    /// Conservative smoothing coefficient α_cs ∈ [0, 0.5] (0 = off).
+    pub smoothing: f64,
+    /// Shepard density re-initialisation every this many steps (0 = off).
+    pub shepard_every: u32,
+    pub kernel_correction: KernelCorrection,
+    /// Smallest eigenvalue of M below which a particle falls back to the plain
+    /// gradient (MODEL.md 3a).
+    pub correction_min_eigenvalue: f64,
+    /// Integrate the energy equation (3.39); off for the linear EOS, which does not
+    /// use e.
+    pub energy: bool,
+    /// Jaumann rotation terms in the deviatoric update.
+    pub rotation: bool,
+}
+
+impl Default for Numerics {
+    fn default() -> Self {
+        Numerics {
+            cfl: 0.3,
+            dt_every: 10,
+            av_alpha: 1.0,
+            av_beta: 2.0,
+            av_eta: 0.1,
+            smoothing: 0.0,
+            shepard_every: 0,
+            kernel_correction: KernelCorrection::Full,
+            correction_min_eigenvalue: 0.05,
+            energy: false,
+            rotation: true,
+        }
+    }
+}
+
+/// Run control and stop criteria.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct RunSpec {
+    /// Simulated end time, s.
+    pub end_time: f64,
+    /// Stop when the nominal axial strain reaches this value.
+    #[serde(default)]
+    pub end_strain: Option<f64>,
+    /// Stop when, after the peak, `stress_avg` falls below this fraction of it.
+    #[serde(default)]
+    pub stop_after_peak_fraction: Option<f64>,
+    /// Hard cap on the number of steps.
+    #[serde(default)]
+    pub max_steps: Option<u64>,
+}
+
+/// Output schedule.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct OutputSpec {
+    /// A `history.csv` row every this many steps.
+    pub history_every: u32,
+    /// A VTK snapshot every this many steps (0 = only the first and last).
+    pub vtk_every: u32,
+}
+
+impl Default for OutputSpec {
+    fn default() -> Self {
+        OutputSpec {
+            history_every: 10,
+            vtk_every: 1000,
+        }
+    }
+}
+
+/// The embedded default scene: a small 2-D elastic Brazilian disc.
+pub const DEFAULT_CASE: &str = include_str!("../../cases/default-brazilian-2d.json");
+
+impl Case {
+    /// Read a case file, apply `--set` overrides, deserialize and validate.
+    pub fn from_file(path: &Path, sets: &[String]) -> Result<Case, CaseError> {
+        let text = std::fs::read_to_string(path).map_err(|e| CaseError::Io {
+            path: path.display().to_string(),
+            message: e.to_string(),
+        })?;
+        Case::from_json(&text, sets)
+    }
+
+    /// Parse case JSON text, apply `--set PATH=VALUE` overrides, deserialize and
+    /// validate.
+    pub fn from_json(text: &str, sets: &[String]) -> Result<Case, CaseError> {
+        let mut value: serde_json::Value =
+            serde_json::from_str(text).map_err(|e| CaseError::Json {
+                message: e.to_string(),
+            })?;
+        for s in sets {
+            validate::apply_set(&mut value, s)?;
+        }
+        let case: Case = serde_path_to_error::deserialize(value).map_err(|e| {
+            let path = e.path().to_string();
+            CaseError::Field {
+                field: if path == "." { "(case)".into() } else { path },
+                message: e.into_inner().to_string(),
+            }
+        })?;
+        case.validate()?;
+        Ok(case)
+    }
+
+    /// The resolved material constants (preset, then overrides).
+    pub fn material_properties(&self) -> MaterialProperties {
+        self.material.resolve()
+    }
+
+    /// Smoothing length h, m.
+    pub fn h(&self) -> f64 {
+        self.particles.spacing * self.particles.h_over_dx
+    }
+
+    /// Specimen length along the load axis, m (the disc's diameter).
+    pub fn specimen_length(&self) -> f64 {
+        match &self.geometry {
+            Geometry::Box { size } => *size.last().unwrap_or(&0.0),
+            Geometry::Disc { diameter } => *diameter,
+            Geometry::Cylinder { height, .. } => *height,
+        }
+    }
+
+    /// Initial cross-section normal to the load axis, m² (2-D: width · thickness).
+    pub fn cross_section(&self) -> f64 {
+        match &self.geometry {
+            Geometry::Box { size } => {
+                if self.dimension.dims() == 2 {
+                    size.first().copied().unwrap_or(0.0) * self.thickness
+                } else {
+                    size.first().copied().unwrap_or(0.0) * size.get(1).copied().unwrap_or(0.0)
+                }
+            }
+            Geometry::Disc { diameter } => diameter * self.thickness,
+            Geometry::Cylinder { diameter, .. } => std::f64::consts::PI * diameter * diameter / 4.0,
+        }
+    }
+
+    /// Thickness used for 2-D masses and forces (1 in 3-D, where it is unused).
+    pub fn thickness_2d(&self) -> f64 {
+        if self.dimension.dims() == 2 {
+            self.thickness
+        } else {
+            1.0
+        }
+    }
+}

@@ -1,0 +1,186 @@
+//! Material presets and the resolved material constants.
+//!
+//! `granite`: Bukit Timah granite, thesis Table 3-2 (Zhao 1999 data), restated in
+//! MODEL.md 5.6.
+
+use serde::{Deserialize, Serialize};
+
+/// Named material presets.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum MaterialPreset {
+    /// Bukit Timah granite, thesis Table 3-2 (MODEL.md 5.6).
+    Granite,
+}
+
+/// Material constants a case may override (all SI). Names of the strength-model
+/// coefficients follow the thesis (MODEL.md 5).
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq, Default)]
+#[serde(deny_unknown_fields)]
+pub struct MaterialOverrides {
+    /// Reference density ρ0, kg/m³.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub density: Option<f64>,
+    /// Young's modulus E, Pa.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub youngs_modulus: Option<f64>,
+    /// Poisson's ratio ν.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub poisson_ratio: Option<f64>,
+    /// Uniaxial tensile strength σt, Pa.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tensile_strength: Option<f64>,
+    /// Uniaxial compressive strength σc, Pa.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub compressive_strength: Option<f64>,
+    /// UTSS weighting coefficient b ∈ [0, 1] (3.52).
+    #[serde(default, rename = "b", skip_serializing_if = "Option::is_none")]
+    pub twin_shear_b: Option<f64>,
+    /// Tensile-to-compressive meridian ratio rt/rc (3.62).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rtc: Option<f64>,
+    /// Intact meridian coefficient A (3.55).
+    #[serde(default, rename = "A", skip_serializing_if = "Option::is_none")]
+    pub intact_a: Option<f64>,
+    /// Intact meridian exponent N (3.55).
+    #[serde(default, rename = "N", skip_serializing_if = "Option::is_none")]
+    pub intact_n: Option<f64>,
+    /// Fractured meridian coefficient B (3.56).
+    #[serde(default, rename = "B", skip_serializing_if = "Option::is_none")]
+    pub fractured_b: Option<f64>,
+    /// Fractured meridian exponent M (3.56).
+    #[serde(default, rename = "M", skip_serializing_if = "Option::is_none")]
+    pub fractured_m: Option<f64>,
+    /// Fracture-strain coefficient D1 (3.59).
+    #[serde(default, rename = "D1", skip_serializing_if = "Option::is_none")]
+    pub damage_d1: Option<f64>,
+    /// Fracture-strain exponent D2 (3.59).
+    #[serde(default, rename = "D2", skip_serializing_if = "Option::is_none")]
+    pub damage_d2: Option<f64>,
+}
+
+/// Resolved material constants (SI), with the elastic constants derived once here.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct MaterialProperties {
+    pub density: f64,
+    pub youngs_modulus: f64,
+    pub poisson_ratio: f64,
+    /// K = E / (3 (1 - 2ν)), Pa.
+    pub bulk_modulus: f64,
+    /// G = E / (2 (1 + ν)), Pa.
+    pub shear_modulus: f64,
+    /// Longitudinal wave speed c = sqrt((K + 4G/3)/ρ0), m/s (MODEL.md 3).
+    pub sound_speed: f64,
+    pub tensile_strength: f64,
+    pub compressive_strength: f64,
+    #[serde(rename = "b")]
+    pub twin_shear_b: f64,
+    pub rtc: f64,
+    #[serde(rename = "A")]
+    pub intact_a: f64,
+    #[serde(rename = "N")]
+    pub intact_n: f64,
+    #[serde(rename = "B")]
+    pub fractured_b: f64,
+    #[serde(rename = "M")]
+    pub fractured_m: f64,
+    #[serde(rename = "D1")]
+    pub damage_d1: f64,
+    #[serde(rename = "D2")]
+    pub damage_d2: f64,
+}
+
+impl MaterialPreset {
+    /// The preset's constants as overrides-with-every-field-set.
+    pub fn constants(self) -> MaterialOverrides {
+        match self {
+            // Thesis Table 3-2 (MODEL.md 5.6).
+            MaterialPreset::Granite => MaterialOverrides {
+                density: Some(2670.0),
+                youngs_modulus: Some(75.20e9),
+                poisson_ratio: Some(0.2),
+                tensile_strength: Some(16.1e6),
+                compressive_strength: Some(157.0e6),
+                twin_shear_b: Some(0.6),
+                rtc: Some(0.5831),
+                intact_a: Some(0.1334),
+                intact_n: Some(0.8536),
+                fractured_b: Some(0.04446),
+                fractured_m: Some(0.8536),
+                damage_d1: Some(1.748e-4),
+                damage_d2: Some(0.9326),
+            },
+        }
+    }
+}
+
+impl MaterialOverrides {
+    /// `self` where set, else `base`.
+    pub fn over(&self, base: &MaterialOverrides) -> MaterialOverrides {
+        macro_rules! pick {
+            ($($f:ident),*) => { MaterialOverrides { $($f: self.$f.or(base.$f)),* } };
+        }
+        pick!(
+            density,
+            youngs_modulus,
+            poisson_ratio,
+            tensile_strength,
+            compressive_strength,
+            twin_shear_b,
+            rtc,
+            intact_a,
+            intact_n,
+            fractured_b,
+            fractured_m,
+            damage_d1,
+            damage_d2
+        )
+    }
+}
+
+impl MaterialProperties {
+    /// Derive K, G and c from ρ0, E, ν; NaN where a required constant is missing
+    /// (validation reports those before this is used).
+    pub fn from_constants(c: &MaterialOverrides) -> MaterialProperties {
+        let nan = f64::NAN;
+        let rho = c.density.unwrap_or(nan);
+        let e = c.youngs_modulus.unwrap_or(nan);
+        let nu = c.poisson_ratio.unwrap_or(nan);
+        let k = e / (3.0 * (1.0 - 2.0 * nu));
+        let g = e / (2.0 * (1.0 + nu));
+        MaterialProperties {
+            density: rho,
+            youngs_modulus: e,
+            poisson_ratio: nu,
+            bulk_modulus: k,
+            shear_modulus: g,
+            sound_speed: ((k + 4.0 * g / 3.0) / rho).sqrt(),
+            tensile_strength: c.tensile_strength.unwrap_or(nan),
+            compressive_strength: c.compressive_strength.unwrap_or(nan),
+            twin_shear_b: c.twin_shear_b.unwrap_or(nan),
+            rtc: c.rtc.unwrap_or(nan),
+            intact_a: c.intact_a.unwrap_or(nan),
+            intact_n: c.intact_n.unwrap_or(nan),
+            fractured_b: c.fractured_b.unwrap_or(nan),
+            fractured_m: c.fractured_m.unwrap_or(nan),
+            damage_d1: c.damage_d1.unwrap_or(nan),
+            damage_d2: c.damage_d2.unwrap_or(nan),
+        }
+    }
+
+    /// Lamé's first constant λ = K - 2G/3, Pa.
+    pub fn lame_lambda(&self) -> f64 {
+        self.bulk_modulus - 2.0 * self.shear_modulus / 3.0
+    }
+}
+
+impl super::MaterialSpec {
+    /// Preset constants with the case's overrides on top.
+    pub fn merged(&self) -> MaterialOverrides {
+        let base = self.preset.map(|p| p.constants()).unwrap_or_default();
+        self.overrides.over(&base)
+    }
+    pub fn resolve(&self) -> MaterialProperties {
+        MaterialProperties::from_constants(&self.merged())
+    }
+}

@@ -1,0 +1,342 @@
+//! Case validation: every error names the field, the value and the allowed range.
+
+use super::{Case, Dimension, Geometry, Loading, MaterialModel};
+use thiserror::Error;
+
+/// Largest particle count a case may ask for (guards against unbounded
+/// allocation from a spacing given in the wrong unit).
+pub const MAX_PARTICLES: f64 = 50.0e6;
+
+/// A problem with a case file, its overrides, or its values.
+#[derive(Debug, Error)]
+pub enum CaseError {
+    #[error("cannot read case file {path}: {message}")]
+    Io { path: String, message: String },
+    #[error("case is not valid JSON: {message}")]
+    Json { message: String },
+    #[error("{field}: {message}")]
+    Field { field: String, message: String },
+    #[error("--set {arg}: {message}")]
+    Set { arg: String, message: String },
+}
+
+fn field(name: &str, message: impl Into<String>) -> CaseError {
+    CaseError::Field {
+        field: name.to_string(),
+        message: message.into(),
+    }
+}
+
+/// Require `lo < v <= hi` style ranges with a uniform message.
+fn check_range(name: &str, v: f64, lo: f64, hi: f64, lo_open: bool) -> Result<(), CaseError> {
+    let ok_lo = if lo_open { v > lo } else { v >= lo };
+    if !v.is_finite() || !ok_lo || v > hi {
+        let l = if lo_open { "(" } else { "[" };
+        return Err(field(
+            name,
+            format!("value {v} is outside the allowed range {l}{lo}, {hi}]"),
+        ));
+    }
+    Ok(())
+}
+
+fn positive(name: &str, v: f64) -> Result<(), CaseError> {
+    check_range(name, v, 0.0, f64::MAX, true)
+}
+
+/// Apply one `--set PATH=VALUE` override to the case JSON. `PATH` is dotted
+/// (`loading.v0`, `geometry.size.1`); `VALUE` is parsed as JSON, else taken as a
+/// string.
+pub fn apply_set(root: &mut serde_json::Value, arg: &str) -> Result<(), CaseError> {
+    let err = |m: &str| CaseError::Set {
+        arg: arg.to_string(),
+        message: m.to_string(),
+    };
+    let (path, raw) = arg
+        .split_once('=')
+        .ok_or_else(|| err("expected PATH=VALUE, e.g. loading.v0=0.15"))?;
+    if path.is_empty() {
+        return Err(err("empty PATH"));
+    }
+    let value: serde_json::Value =
+        serde_json::from_str(raw).unwrap_or_else(|_| serde_json::Value::String(raw.to_string()));
+    let mut node = root;
+    let parts: Vec<&str> = path.split('.').collect();
+    for (k, part) in parts.iter().enumerate() {
+        let last = k + 1 == parts.len();
+        node = match node {
+            serde_json::Value::Object(map) => {
+                if last {
+                    map.insert(part.to_string(), value);
+                    return Ok(());
+                }
+                map.entry(part.to_string())
+                    .or_insert_with(|| serde_json::Value::Object(Default::default()))
+            }
+            serde_json::Value::Array(items) => {
+                let i: usize = part
+                    .parse()
+                    .map_err(|_| err(&format!("'{part}' is not an array index")))?;
+                let len = items.len();
+                let slot = items
+                    .get_mut(i)
+                    .ok_or_else(|| err(&format!("index {i} out of range (length {len})")))?;
+                if last {
+                    *slot = value;
+                    return Ok(());
+                }
+                slot
+            }
+            _ => {
+                return Err(err(&format!(
+                    "'{part}' is inside a value that is not an object"
+                )))
+            }
+        };
+    }
+    Ok(())
+}
+
+impl Case {
+    /// Check ranges and consistency; the first problem found is returned.
+    pub fn validate(&self) -> Result<(), CaseError> {
+        if self.name.trim().is_empty() {
+            return Err(field("name", "must not be empty"));
+        }
+        let dims = self.dimension.dims();
+        if dims == 2 {
+            positive("thickness", self.thickness)?;
+        }
+        match &self.geometry {
+            Geometry::Box { size } => {
+                if size.len() != dims {
+                    return Err(field(
+                        "geometry.size",
+                        format!("a {}-D box takes {dims} sizes, got {}", dims, size.len()),
+                    ));
+                }
+                for (i, s) in size.iter().enumerate() {
+                    positive(&format!("geometry.size[{i}]"), *s)?;
+                }
+            }
+            Geometry::Disc { diameter } => {
+                if dims != 2 {
+                    return Err(field(
+                        "geometry.shape",
+                        "'disc' is 2-D only; allowed in 3d: box, cylinder",
+                    ));
+                }
+                positive("geometry.diameter", *diameter)?;
+            }
+            Geometry::Cylinder { diameter, height } => {
+                if dims != 3 {
+                    return Err(field(
+                        "geometry.shape",
+                        "'cylinder' is 3-D only; allowed in 2-D: box, disc",
+                    ));
+                }
+                positive("geometry.diameter", *diameter)?;
+                positive("geometry.height", *height)?;
+            }
+        }
+        let dx = self.particles.spacing;
+        positive("particles.spacing", dx)?;
+        check_range(
+            "particles.h_over_dx",
+            self.particles.h_over_dx,
+            0.8,
+            2.0,
+            false,
+        )?;
+        let smallest = self.smallest_extent();
+        if dx * 4.0 > smallest {
+            return Err(field(
+                "particles.spacing",
+                format!(
+                    "value {dx} m leaves fewer than 4 particles across the specimen's \
+                     smallest extent {smallest} m; allowed: at most {} m (is it in m?)",
+                    smallest / 4.0
+                ),
+            ));
+        }
+        let estimate = self.volume_estimate() / dx.powi(dims as i32);
+        if estimate > MAX_PARTICLES {
+            return Err(field(
+                "particles.spacing",
+                format!(
+                    "value {dx} m gives about {estimate:.3e} particles, more than the \
+                     limit {MAX_PARTICLES:.0e}; use a larger spacing"
+                ),
+            ));
+        }
+        self.validate_material()?;
+        self.validate_loading()?;
+        self.validate_initial()?;
+        let n = &self.numerics;
+        check_range("numerics.cfl", n.cfl, 0.0, 1.0, true)?;
+        if n.dt_every == 0 {
+            return Err(field("numerics.dt_every", "value 0; allowed: 1 or more"));
+        }
+        check_range("numerics.av_alpha", n.av_alpha, 0.0, 10.0, false)?;
+        check_range("numerics.av_beta", n.av_beta, 0.0, 10.0, false)?;
+        check_range("numerics.av_eta", n.av_eta, 0.0, 1.0, true)?;
+        check_range("numerics.smoothing", n.smoothing, 0.0, 0.5, false)?;
+        check_range(
+            "numerics.correction_min_eigenvalue",
+            n.correction_min_eigenvalue,
+            0.0,
+            1.0,
+            true,
+        )?;
+        positive("run.end_time", self.run.end_time)?;
+        if let Some(s) = self.run.end_strain {
+            check_range("run.end_strain", s, 0.0, 1.0, true)?;
+        }
+        if let Some(f) = self.run.stop_after_peak_fraction {
+            check_range("run.stop_after_peak_fraction", f, 0.0, 1.0, true)?;
+        }
+        if self.output.history_every == 0 {
+            return Err(field("output.history_every", "value 0; allowed: 1 or more"));
+        }
+        Ok(())
+    }
+
+    fn validate_material(&self) -> Result<(), CaseError> {
+        if self.material.model == MaterialModel::UtssDamage {
+            return Err(field(
+                "material.model",
+                "'utss-damage' is not available in this version yet; allowed: elastic",
+            ));
+        }
+        let c = self.material.merged();
+        let need = |name: &str, v: Option<f64>| -> Result<f64, CaseError> {
+            v.ok_or_else(|| {
+                field(
+                    &format!("material.{name}"),
+                    "missing: give it or a \"preset\" (allowed presets: granite)",
+                )
+            })
+        };
+        positive("material.density", need("density", c.density)?)?;
+        positive(
+            "material.youngs_modulus",
+            need("youngs_modulus", c.youngs_modulus)?,
+        )?;
+        let nu = need("poisson_ratio", c.poisson_ratio)?;
+        if !nu.is_finite() || nu <= -1.0 || nu >= 0.5 {
+            return Err(field(
+                "material.poisson_ratio",
+                format!("value {nu} is outside the allowed range (-1, 0.5)"),
+            ));
+        }
+        for (name, v) in [
+            ("tensile_strength", c.tensile_strength),
+            ("compressive_strength", c.compressive_strength),
+        ] {
+            if let Some(v) = v {
+                positive(&format!("material.{name}"), v)?;
+            }
+        }
+        Ok(())
+    }
+
+    fn validate_loading(&self) -> Result<(), CaseError> {
+        match &self.loading {
+            Loading::Platens {
+                v0,
+                ramp_time,
+                layers,
+                confinement,
+                ..
+            } => {
+                check_range("loading.v0", *v0, 0.0, 1.0e4, false)?;
+                check_range("loading.ramp_time", *ramp_time, 0.0, 1.0e3, false)?;
+                if let Some(l) = layers {
+                    check_range("loading.layers", *l as f64, 1.0, 10.0, false)?;
+                }
+                check_range("loading.confinement", *confinement, 0.0, 1.0e10, false)?;
+                if *confinement > 0.0 && matches!(self.geometry, Geometry::Disc { .. }) {
+                    return Err(field(
+                        "loading.confinement",
+                        "confinement applies to box and cylinder specimens, not discs",
+                    ));
+                }
+            }
+            Loading::Diametral {
+                v0,
+                ramp_time,
+                arc_degrees,
+                layers,
+            } => {
+                if !matches!(self.geometry, Geometry::Disc { .. }) {
+                    return Err(field(
+                        "loading.kind",
+                        "'diametral' loads a disc; for box and cylinder use 'platens'",
+                    ));
+                }
+                check_range("loading.v0", *v0, 0.0, 1.0e4, false)?;
+                check_range("loading.ramp_time", *ramp_time, 0.0, 1.0e3, false)?;
+                check_range("loading.arc_degrees", *arc_degrees, 0.0, 90.0, true)?;
+                check_range("loading.layers", *layers as f64, 1.0, 10.0, false)?;
+            }
+            Loading::None => {}
+        }
+        Ok(())
+    }
+
+    fn validate_initial(&self) -> Result<(), CaseError> {
+        let dims = self.dimension.dims();
+        if let Some(v) = &self.initial.velocity {
+            if v.len() != dims {
+                return Err(field(
+                    "initial.velocity",
+                    format!("takes {dims} components, got {}", v.len()),
+                ));
+            }
+            for (i, c) in v.iter().enumerate() {
+                check_range(&format!("initial.velocity[{i}]"), *c, -1.0e4, 1.0e4, false)?;
+            }
+        }
+        if let Some(g) = &self.initial.velocity_gradient {
+            if g.len() != dims || g.iter().any(|r| r.len() != dims) {
+                return Err(field(
+                    "initial.velocity_gradient",
+                    format!("must be a {dims}x{dims} matrix"),
+                ));
+            }
+            for (a, row) in g.iter().enumerate() {
+                for (b, c) in row.iter().enumerate() {
+                    check_range(
+                        &format!("initial.velocity_gradient[{a}][{b}]"),
+                        *c,
+                        -1.0e9,
+                        1.0e9,
+                        false,
+                    )?;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Smallest extent of the specimen, m.
+    fn smallest_extent(&self) -> f64 {
+        match &self.geometry {
+            Geometry::Box { size } => size.iter().cloned().fold(f64::INFINITY, f64::min),
+            Geometry::Disc { diameter } => *diameter,
+            Geometry::Cylinder { diameter, height } => diameter.min(*height),
+        }
+    }
+
+    /// Area (2-D) or volume (3-D) of the specimen.
+    fn volume_estimate(&self) -> f64 {
+        match (&self.geometry, self.dimension) {
+            (Geometry::Box { size }, _) => size.iter().product(),
+            (Geometry::Disc { diameter }, _) => std::f64::consts::PI * diameter * diameter / 4.0,
+            (Geometry::Cylinder { diameter, height }, Dimension::Three) => {
+                std::f64::consts::PI * diameter * diameter / 4.0 * height
+            }
+            (Geometry::Cylinder { diameter, height }, _) => diameter * height,
+        }
+    }
+}

@@ -1,0 +1,191 @@
+//! The CPU reference stepper (f64): one function per GPU pass, with the same
+//! names, called in the order the GPU runs them.
+//!
+//! One step (MODEL.md 7, leap-frog with velocities at half steps):
+//! 1. `neighbours` at `x^n`;  2. `correction` (`B_i`);
+//! 3. `momentum` (`a^n` from `σ^n`, viscosity with `v^{n-½}`, energy rate);
+//! 4. `integrate_velocity` (`v^{n+½}`, boundary speeds);
+//! 5. `velocity_gradient` (`L`, `ρ̇` from `v^{n+½}`);  6. `constitutive` (`σ^{n+1}`);
+//! 7. `integrate_state` (`x^{n+1}`, `ρ^{n+1}`, `e^{n+1}`);
+//! 8. `smoothing` and `shepard` where the scene asks for them.
+
+pub mod constitutive;
+pub mod correction;
+pub mod diagnostics;
+pub mod integrate;
+pub mod momentum;
+pub mod neighbours;
+pub mod smoothing;
+pub mod velocity_gradient;
+
+use crate::physics::tensor::{Mat3, IDENTITY};
+use crate::state::{
+    BackendInfo, Diagnostics, ParticleState, Scene, SolverError, StepControl, Stepper, Vec3,
+};
+use std::time::{Duration, Instant};
+
+/// Wall time spent in each pass, for `rocksph bench`.
+#[derive(Debug, Clone, Default)]
+pub struct PassTimes {
+    pub entries: Vec<(&'static str, Duration)>,
+}
+
+impl PassTimes {
+    fn add(&mut self, name: &'static str, t: Duration) {
+        if let Some(e) = self.entries.iter_mut().find(|e| e.0 == name) {
+            e.1 += t;
+        } else {
+            self.entries.push((name, t));
+        }
+    }
+}
+
+/// The CPU reference solver.
+pub struct CpuStepper {
+    scene: Scene,
+    state: ParticleState,
+    acc: Vec<Vec3>,
+    de: Vec<f64>,
+    drho: Vec<f64>,
+    b: Vec<Mat3>,
+    l: Vec<Mat3>,
+    last_confinement: f64,
+    steps_done: u64,
+    /// Per-pass wall time accumulated over all steps.
+    pub times: PassTimes,
+    /// Candidate pairs tested and pairs kept by the last neighbour search.
+    pub last_counts: (u64, u64),
+}
+
+impl CpuStepper {
+    pub fn new(scene: &Scene) -> CpuStepper {
+        CpuStepper {
+            scene: scene.clone(),
+            state: ParticleState::default(),
+            acc: Vec::new(),
+            de: Vec::new(),
+            drho: Vec::new(),
+            b: Vec::new(),
+            l: Vec::new(),
+            last_confinement: 0.0,
+            steps_done: 0,
+            times: PassTimes::default(),
+            last_counts: (0, 0),
+        }
+    }
+
+    /// The state in place (no copy), for tests.
+    pub fn state(&self) -> &ParticleState {
+        &self.state
+    }
+
+    fn step(&mut self, ctl: &StepControl) {
+        let sc = &self.scene;
+        let dims = sc.dims;
+        let mut t = Instant::now();
+        let mut lap = |times: &mut PassTimes, name: &'static str| {
+            let now = Instant::now();
+            times.add(name, now - t);
+            t = now;
+        };
+        let nb = neighbours::find(&self.state.x, dims, &sc.kernel);
+        self.last_counts = (nb.candidates, nb.pairs.len() as u64);
+        lap(&mut self.times, "neighbours");
+        if sc.correction {
+            correction::correction(
+                &self.state,
+                &nb,
+                dims,
+                sc.numerics.correction_min_eigenvalue,
+                &mut self.b,
+            );
+            lap(&mut self.times, "correction");
+        }
+        momentum::momentum(
+            sc,
+            &self.state,
+            &nb,
+            &self.b,
+            ctl.confinement,
+            &mut self.acc,
+            &mut self.de,
+        );
+        lap(&mut self.times, "momentum");
+        integrate::integrate_velocity(sc, &mut self.state, &self.acc, ctl);
+        lap(&mut self.times, "integrate_velocity");
+        velocity_gradient::velocity_gradient(
+            &self.state,
+            &nb,
+            &self.b,
+            &mut self.l,
+            &mut self.drho,
+        );
+        lap(&mut self.times, "velocity_gradient");
+        constitutive::constitutive(sc, &mut self.state, &self.l, ctl.dt);
+        lap(&mut self.times, "constitutive");
+        integrate::integrate_state(
+            &mut self.state,
+            &self.drho,
+            &self.de,
+            ctl.dt,
+            sc.numerics.energy,
+        );
+        lap(&mut self.times, "integrate_state");
+        self.steps_done += 1;
+        if sc.numerics.smoothing > 0.0 {
+            smoothing::smoothing(sc, &mut self.state, &nb, sc.numerics.smoothing);
+            lap(&mut self.times, "smoothing");
+        }
+        let every = sc.numerics.shepard_every as u64;
+        if every > 0 && self.steps_done % every == 0 {
+            smoothing::shepard(sc, &mut self.state, &nb);
+            lap(&mut self.times, "shepard");
+        }
+        self.last_confinement = ctl.confinement;
+    }
+}
+
+impl Stepper for CpuStepper {
+    fn info(&self) -> BackendInfo {
+        BackendInfo {
+            backend: "cpu".into(),
+            adapter: format!(
+                "cpu reference (f64, {} threads)",
+                rayon::current_num_threads()
+            ),
+            driver: String::new(),
+            api: String::new(),
+        }
+    }
+
+    fn upload(&mut self, state: &ParticleState) -> Result<(), SolverError> {
+        let n = state.len();
+        self.state = state.clone();
+        self.acc = vec![[0.0; 3]; n];
+        self.de = vec![0.0; n];
+        self.drho = vec![0.0; n];
+        self.b = vec![IDENTITY; n];
+        self.l = vec![[[0.0; 3]; 3]; n];
+        Ok(())
+    }
+
+    fn advance(&mut self, steps: &[StepControl]) -> Result<(), SolverError> {
+        for ctl in steps {
+            self.step(ctl);
+        }
+        Ok(())
+    }
+
+    fn diagnostics(&mut self) -> Result<Diagnostics, SolverError> {
+        Ok(diagnostics::reduce(
+            &self.scene,
+            &self.state,
+            &self.acc,
+            self.last_confinement,
+        ))
+    }
+
+    fn download(&mut self) -> Result<ParticleState, SolverError> {
+        Ok(self.state.clone())
+    }
+}

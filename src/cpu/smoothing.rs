@@ -1,0 +1,69 @@
+//! Conservative smoothing (thesis 3.33) and Shepard density re-initialisation
+//! (3.18); MODEL.md 6.
+//!
+//! `Ū_i = Σ_{j≠i} V_j U_j W_ij / Σ_{j≠i} V_j W_ij`, `U_i ← U_i + α (Ū_i − U_i)` for
+//! density, velocity (not of prescribed particles) and energy;
+//! `ρ_i = Σ_j m_j W_ij / Σ_j V_j W_ij` with `j = i` included.
+
+use super::neighbours::Neighbours;
+use crate::state::{ParticleState, Scene, Vec3};
+use rayon::prelude::*;
+
+pub fn smoothing(scene: &Scene, s: &mut ParticleState, nb: &Neighbours, alpha: f64) {
+    let energy = scene.numerics.energy;
+    let dims = scene.dims;
+    let new: Vec<(f64, Vec3, f64)> = (0..s.len())
+        .into_par_iter()
+        .map(|i| {
+            let (mut wsum, mut rho, mut v, mut e) = (0.0, 0.0, [0.0; 3], 0.0);
+            for p in nb.of(i) {
+                let j = p.j as usize;
+                let vw = s.mass[j] / s.rho[j] * p.w;
+                wsum += vw;
+                rho += vw * s.rho[j];
+                for d in 0..3 {
+                    v[d] += vw * s.v[j][d];
+                }
+                e += vw * s.energy[j];
+            }
+            if wsum <= 0.0 {
+                return (s.rho[i], s.v[i], s.energy[i]);
+            }
+            let mut vi = s.v[i];
+            if !s.group[i].is_prescribed() {
+                for d in 0..dims {
+                    vi[d] += alpha * (v[d] / wsum - vi[d]);
+                }
+            }
+            let ei = if energy {
+                s.energy[i] + alpha * (e / wsum - s.energy[i])
+            } else {
+                s.energy[i]
+            };
+            (s.rho[i] + alpha * (rho / wsum - s.rho[i]), vi, ei)
+        })
+        .collect();
+    for (i, (r, v, e)) in new.into_iter().enumerate() {
+        s.rho[i] = r;
+        s.v[i] = v;
+        s.energy[i] = e;
+    }
+}
+
+pub fn shepard(scene: &Scene, s: &mut ParticleState, nb: &Neighbours) {
+    let w0 = scene.kernel.w(0.0);
+    let new: Vec<f64> = (0..s.len())
+        .into_par_iter()
+        .map(|i| {
+            let mut num = s.mass[i] * w0;
+            let mut den = s.mass[i] / s.rho[i] * w0;
+            for p in nb.of(i) {
+                let j = p.j as usize;
+                num += s.mass[j] * p.w;
+                den += s.mass[j] / s.rho[j] * p.w;
+            }
+            num / den
+        })
+        .collect();
+    s.rho = new;
+}

@@ -1,0 +1,311 @@
+//! The host loop, common to every stepper (DESIGN.md `src/driver/`): time-step
+//! control, boundary velocity ramps, reaction forces, stress and strain measures,
+//! energies and boundary work, stop criteria and the output schedule.
+
+mod progress;
+
+pub use progress::Progress;
+
+use crate::case::{Case, Geometry, Loading};
+use crate::output::{HistoryRow, HistoryWriter, Summary, VtkSeries};
+use crate::state::{Diagnostics, Group, ParticleState, Scene, StepControl, Stepper};
+use anyhow::{Context, Result};
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// Where and whether to write outputs, and whether to print progress.
+#[derive(Debug, Clone, Default)]
+pub struct RunOptions {
+    /// Output folder; `None` runs without writing files (tests, benchmarks).
+    pub out_dir: Option<PathBuf>,
+    /// Print a progress line on a terminal.
+    pub progress: bool,
+}
+
+/// Everything a run produced.
+#[derive(Debug, Clone)]
+pub struct RunResult {
+    pub history: Vec<HistoryRow>,
+    pub summary: Summary,
+    pub final_state: ParticleState,
+    pub final_diagnostics: Diagnostics,
+}
+
+/// Driver state that integrates the boundary motion and work.
+#[derive(Debug, Clone, Default)]
+struct Tracker {
+    time: f64,
+    step: u64,
+    disp_top: f64,
+    disp_bottom: f64,
+    boundary_work: f64,
+    last_power: Option<(f64, f64)>,
+    peak_stress: f64,
+    strain_at_peak: f64,
+    peak_force: f64,
+}
+
+/// Run a case to its stop criterion on `stepper`, writing outputs per `opts`.
+pub fn run(case: &Case, stepper: &mut dyn Stepper, opts: &RunOptions) -> Result<RunResult> {
+    let scene = Scene::new(case);
+    let state = crate::setup::build(case);
+    run_from(&scene, state, stepper, opts)
+}
+
+/// Run from a given initial state (the driver part of [`run`]).
+pub fn run_from(
+    scene: &Scene,
+    state: ParticleState,
+    stepper: &mut dyn Stepper,
+    opts: &RunOptions,
+) -> Result<RunResult> {
+    let case = &scene.case;
+    let n = state.len();
+    let specimen_particles = state
+        .group
+        .iter()
+        .filter(|g| **g == Group::Specimen)
+        .count();
+    let wall = Instant::now();
+    stepper
+        .upload(&state)
+        .context("uploading the particle state")?;
+    let info = stepper.info();
+
+    let mut history_file = None;
+    let mut vtk = None;
+    if let Some(dir) = &opts.out_dir {
+        std::fs::create_dir_all(dir)
+            .with_context(|| format!("creating output folder {}", dir.display()))?;
+        history_file = Some(
+            HistoryWriter::create(&dir.join("history.csv"))
+                .with_context(|| format!("creating {}", dir.join("history.csv").display()))?,
+        );
+        vtk = Some(VtkSeries::new(&dir.join("vtk")).context("creating the vtk folder")?);
+    }
+
+    let mut tr = Tracker::default();
+    let mut diag = stepper.diagnostics()?;
+    let mut dt = time_step(scene, &diag);
+    let mut history = Vec::new();
+    let row0 = make_row(scene, &tr, &diag, dt);
+    if let Some(w) = history_file.as_mut() {
+        w.write(&row0)?;
+    }
+    history.push(row0);
+    if let Some(v) = vtk.as_mut() {
+        v.write(scene, &state, 0, 0.0)?;
+    }
+
+    let h_every = case.output.history_every as u64;
+    let dt_every = case.numerics.dt_every as u64;
+    let vtk_every = case.output.vtk_every as u64;
+    let max_steps = case.run.max_steps.unwrap_or(u64::MAX);
+    let est_steps = (case.run.end_time / dt).ceil().max(1.0);
+    let mut progress = Progress::new(opts.progress, est_steps as u64, n);
+    let mut stop_reason = String::from("end time");
+    let mut last_vtk_step = 0;
+
+    loop {
+        // Steps until the next event: history row, Δt update, snapshot.
+        let mut batch = (h_every - tr.step % h_every).min(dt_every - tr.step % dt_every);
+        if vtk_every > 0 {
+            batch = batch.min(vtk_every - tr.step % vtk_every);
+        }
+        batch = batch.min(max_steps - tr.step);
+        let mut controls = Vec::with_capacity(batch as usize);
+        let mut t = tr.time;
+        for _ in 0..batch {
+            let step_dt = dt.min(case.run.end_time - t);
+            if step_dt <= 0.0 {
+                break;
+            }
+            let speed = case.loading.speed_at(t + 0.5 * step_dt);
+            controls.push(StepControl {
+                dt: step_dt,
+                time: t,
+                boundary_speed: speed,
+                confinement: case.loading.confinement_at(t),
+            });
+            t += step_dt;
+        }
+        if controls.is_empty() {
+            break;
+        }
+        stepper.advance(&controls)?;
+        for c in &controls {
+            tr.disp_top -= c.boundary_speed * c.dt;
+            tr.disp_bottom += c.boundary_speed * c.dt;
+        }
+        let elapsed: f64 = controls.iter().map(|c| c.dt).sum();
+        tr.time = t;
+        tr.step += controls.len() as u64;
+
+        let need_history = tr.step % h_every == 0;
+        let need_dt = tr.step % dt_every == 0;
+        let at_end = tr.time >= case.run.end_time * (1.0 - 1e-12) || tr.step >= max_steps;
+        if need_history || need_dt || at_end {
+            diag = stepper.diagnostics()?;
+            // Boundary work: trapezoid of the boundary power between samples.
+            let p = diag.boundary_power;
+            tr.boundary_work += match tr.last_power {
+                Some((t0, p0)) => 0.5 * (p0 + p) * (tr.time - t0),
+                None => p * elapsed,
+            };
+            tr.last_power = Some((tr.time, p));
+        }
+        let mut stop = at_end;
+        if need_history || at_end {
+            let row = make_row(scene, &tr, &diag, dt);
+            if row.stress_avg > tr.peak_stress {
+                tr.peak_stress = row.stress_avg;
+                tr.strain_at_peak = row.strain;
+            }
+            tr.peak_force = tr.peak_force.max(0.5 * (row.force_top + row.force_bottom));
+            if let Some(w) = history_file.as_mut() {
+                w.write(&row)?;
+            }
+            if !row.stress_avg.is_finite() || !row.kinetic_energy.is_finite() {
+                history.push(row);
+                anyhow::bail!(
+                    "the solution became non-finite at step {} (t = {:.6e} s)",
+                    tr.step,
+                    tr.time
+                );
+            }
+            if let Some(es) = case.run.end_strain {
+                if row.strain >= es {
+                    stop = true;
+                    stop_reason = "end strain".into();
+                }
+            }
+            if let Some(f) = case.run.stop_after_peak_fraction {
+                if tr.peak_stress > 0.0
+                    && row.stress_avg < f * tr.peak_stress
+                    && row.strain > tr.strain_at_peak
+                {
+                    stop = true;
+                    stop_reason = format!("stress fell below {f} of the peak");
+                }
+            }
+            history.push(row);
+        }
+        if tr.step >= max_steps {
+            stop_reason = "max steps".into();
+        }
+        if let Some(v) = vtk.as_mut() {
+            if (vtk_every > 0 && tr.step % vtk_every == 0) || stop {
+                let s = stepper.download()?;
+                v.write(scene, &s, tr.step, tr.time)?;
+                last_vtk_step = tr.step;
+            }
+        }
+        if need_dt {
+            dt = time_step(scene, &diag);
+        }
+        progress.update(tr.step, tr.time, case.run.end_time);
+        if stop {
+            break;
+        }
+    }
+    progress.finish();
+
+    let final_state = stepper.download()?;
+    let wall_seconds = wall.elapsed().as_secs_f64();
+    if let Some(v) = vtk.as_mut() {
+        if last_vtk_step != tr.step {
+            v.write(scene, &final_state, tr.step, tr.time)?;
+        }
+        v.finish(&case.name)?;
+    }
+    if let Some(w) = history_file.as_mut() {
+        w.flush()?;
+    }
+    let mut summary = Summary {
+        case: case.name.clone(),
+        description: case.description.clone(),
+        dimension: case.dimension.label().into(),
+        particles: n,
+        specimen_particles,
+        steps: tr.step,
+        end_time: tr.time,
+        stop_reason,
+        wall_seconds,
+        particle_steps_per_second: n as f64 * tr.step as f64 / wall_seconds.max(1e-9),
+        peak_stress: tr.peak_stress,
+        strain_at_peak: tr.strain_at_peak,
+        peak_force: tr.peak_force,
+        tensile_strength: brazilian_strength(case, tr.peak_force),
+        spacing: scene.dx,
+        smoothing_length: scene.h,
+        sound_speed: scene.max_sound_speed(),
+        ..Default::default()
+    };
+    summary.backend_info(&info);
+    if let Some(dir) = &opts.out_dir {
+        let json = serde_json::to_vec_pretty(&summary)?;
+        crate::output::write_atomic(&dir.join("summary.json"), &json)
+            .with_context(|| format!("writing {}", dir.join("summary.json").display()))?;
+    }
+    Ok(RunResult {
+        history,
+        summary,
+        final_state,
+        final_diagnostics: diag,
+    })
+}
+
+/// `Δt = ξ / max_i ((c_i + |v_i|)/h)` (MODEL.md 7).
+pub fn time_step(scene: &Scene, d: &Diagnostics) -> f64 {
+    let signal = if d.max_signal > 0.0 {
+        d.max_signal
+    } else {
+        scene.max_sound_speed() / scene.h
+    };
+    scene.numerics.cfl / signal
+}
+
+/// Brazilian tensile strength `2 P_max / (π D t)` (thesis 4.3) for diametral or
+/// platen-loaded discs.
+pub fn brazilian_strength(case: &Case, peak_force: f64) -> Option<f64> {
+    match (&case.geometry, &case.loading) {
+        (Geometry::Disc { diameter }, Loading::Diametral { .. } | Loading::Platens { .. }) => {
+            Some(2.0 * peak_force / (std::f64::consts::PI * diameter * case.thickness))
+        }
+        _ => None,
+    }
+}
+
+fn make_row(scene: &Scene, tr: &Tracker, d: &Diagnostics, dt: f64) -> HistoryRow {
+    let ax = scene.load_axis;
+    let force_top = d.force_top[ax];
+    let force_bottom = -d.force_bottom[ax];
+    let a = scene.cross_section;
+    let stress_top = force_top / a;
+    let stress_bottom = force_bottom / a;
+    HistoryRow {
+        step: tr.step,
+        time: tr.time,
+        dt,
+        disp_top: tr.disp_top,
+        disp_bottom: tr.disp_bottom,
+        force_top,
+        force_bottom,
+        stress_top,
+        stress_bottom,
+        stress_avg: 0.5 * (stress_top + stress_bottom),
+        strain: (tr.disp_bottom - tr.disp_top) / scene.specimen_length,
+        mean_pressure: d.mean_pressure,
+        damaged: d.damaged,
+        failed: d.failed,
+        kinetic_energy: d.kinetic_energy,
+        internal_energy: if scene.numerics.energy {
+            d.thermal_energy
+        } else {
+            d.strain_energy
+        },
+        boundary_work: tr.boundary_work,
+        strain_energy: d.strain_energy,
+        momentum_axial: d.momentum[ax],
+    }
+}

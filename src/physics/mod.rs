@@ -1,0 +1,6 @@
+//! Pure physics functions shared by the steppers (MODEL.md 1, 3, 3a, 4).
+
+pub mod elastic;
+pub mod kernel;
+pub mod tensor;
+pub mod viscosity;

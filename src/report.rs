@@ -1,0 +1,58 @@
+//! `rocksph check`: the case with every default in force, and the derived numbers.
+
+use crate::case::Case;
+use crate::driver::time_step;
+use crate::state::{Diagnostics, Group, Scene};
+
+pub fn print_check(case: &Case) {
+    let scene = Scene::new(case);
+    let state = crate::setup::build(case);
+    let mat = case.material_properties();
+    let count = |g: Group| state.group.iter().filter(|x| **x == g).count();
+    let dt = time_step(&scene, &Diagnostics::default());
+    println!(
+        "case '{}' is valid. Values in force (defaults filled in):",
+        case.name
+    );
+    match serde_json::to_string_pretty(case) {
+        Ok(s) => println!("{s}"),
+        Err(e) => println!("(cannot print the case: {e})"),
+    }
+    println!("resolved material constants:");
+    if let Ok(s) = serde_json::to_string_pretty(&mat) {
+        println!("{s}");
+    }
+    println!("derived:");
+    println!(
+        "  particles          {} (specimen {}, top {}, bottom {})",
+        state.len(),
+        count(Group::Specimen),
+        count(Group::Top),
+        count(Group::Bottom)
+    );
+    println!("  spacing dx         {:.6e} m", scene.dx);
+    println!(
+        "  smoothing h        {:.6e} m (h/dx = {})",
+        scene.h, case.particles.h_over_dx
+    );
+    println!("  sound speed c      {:.6e} m/s", mat.sound_speed);
+    println!(
+        "  time step dt       {:.6e} s (cfl {} at rest)",
+        dt, case.numerics.cfl
+    );
+    println!(
+        "  steps to end time  {:.0}",
+        (case.run.end_time / dt).ceil()
+    );
+    println!(
+        "  specimen length    {:.6e} m, cross-section {:.6e} m^2",
+        scene.specimen_length, scene.cross_section
+    );
+    let v0 = case.loading.v0();
+    if v0 > 0.0 {
+        println!(
+            "  nominal strain rate {:.6e} 1/s (2 v0 / L)",
+            2.0 * v0 / scene.specimen_length
+        );
+    }
+}

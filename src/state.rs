@@ -1,0 +1,221 @@
+//! The particle state shared by both steppers, the static scene derived from a
+//! case, and the [`Stepper`] trait that the driver runs.
+
+use crate::case::{
+    Case, Dimension, KernelCorrection, Lateral, Loading, MaterialProperties, Numerics,
+};
+use crate::physics::kernel::CubicSpline;
+use thiserror::Error;
+
+/// Symmetric 3x3 tensor stored as `[xx, yy, zz, xy, yz, zx]`.
+pub type Sym6 = [f64; 6];
+/// A 3-vector (z = 0 in 2-D).
+pub type Vec3 = [f64; 3];
+
+/// Which boundary a particle belongs to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[repr(u32)]
+pub enum Group {
+    /// A free specimen particle.
+    Specimen = 0,
+    /// Moves with `-v(t)` along the load axis (top platen or top loaded arc).
+    Top = 1,
+    /// Moves with `+v(t)` along the load axis (bottom platen or bottom loaded arc).
+    Bottom = 2,
+}
+
+impl Group {
+    pub fn is_prescribed(self) -> bool {
+        self != Group::Specimen
+    }
+}
+
+/// Every per-particle quantity, in f64 (the GPU converts on upload/download).
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct ParticleState {
+    /// Reference (initial) position, m.
+    pub x0: Vec<Vec3>,
+    /// Current position, m.
+    pub x: Vec<Vec3>,
+    /// Velocity, m/s (at the half step of the leap-frog).
+    pub v: Vec<Vec3>,
+    /// Kinematic density used in the sums, kg/m³.
+    pub rho: Vec<f64>,
+    /// Mass, kg (2-D: per thickness `t`).
+    pub mass: Vec<f64>,
+    /// Specific internal energy, J/kg.
+    pub energy: Vec<f64>,
+    /// Mean stress σm = tr σ / 3, Pa, positive in tension (its own state, MODEL.md 4).
+    pub mean_stress: Vec<f64>,
+    /// Deviatoric stress S, Pa.
+    pub dev_stress: Vec<Sym6>,
+    pub group: Vec<Group>,
+    /// Index into [`Scene::materials`].
+    pub material: Vec<u32>,
+    /// Damage D ∈ [0, 1].
+    pub damage: Vec<f64>,
+    /// Effective plastic strain.
+    pub plastic_strain: Vec<f64>,
+    /// Strength factor w_i (heterogeneity; 1 when homogeneous).
+    pub strength_factor: Vec<f64>,
+    /// Outward area vector of a confined side-surface particle, m² (else zero).
+    pub surface: Vec<Vec3>,
+}
+
+impl ParticleState {
+    pub fn len(&self) -> usize {
+        self.x.len()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.x.is_empty()
+    }
+    /// Full stress tensor σ = σm I + S of particle `i`.
+    pub fn stress(&self, i: usize) -> Sym6 {
+        let s = self.dev_stress[i];
+        let m = self.mean_stress[i];
+        [s[0] + m, s[1] + m, s[2] + m, s[3], s[4], s[5]]
+    }
+}
+
+/// The static description of a scene that both steppers are built from.
+#[derive(Debug, Clone)]
+pub struct Scene {
+    pub case: Case,
+    pub dimension: Dimension,
+    /// 2 or 3.
+    pub dims: usize,
+    /// Lattice spacing, m.
+    pub dx: f64,
+    /// Smoothing length, m.
+    pub h: f64,
+    pub kernel: CubicSpline,
+    pub materials: Vec<MaterialProperties>,
+    pub numerics: Numerics,
+    pub correction: bool,
+    /// Load axis (1 in 2-D, 2 in 3-D).
+    pub load_axis: usize,
+    pub lateral_fixed: bool,
+    /// Whether any particle carries a confining traction.
+    pub confined: bool,
+    /// Specimen length along the load axis, m.
+    pub specimen_length: f64,
+    /// Initial cross-section normal to the load axis, m².
+    pub cross_section: f64,
+}
+
+impl Scene {
+    pub fn new(case: &Case) -> Scene {
+        let dims = case.dimension.dims();
+        let dx = case.particles.spacing;
+        let h = case.h();
+        let confined =
+            matches!(case.loading, Loading::Platens { confinement, .. } if confinement > 0.0);
+        let lateral_fixed = matches!(
+            case.loading,
+            Loading::Platens {
+                lateral: Lateral::Fixed,
+                ..
+            }
+        );
+        Scene {
+            case: case.clone(),
+            dimension: case.dimension,
+            dims,
+            dx,
+            h,
+            kernel: CubicSpline::new(dims, h),
+            materials: vec![case.material_properties()],
+            numerics: case.numerics.clone(),
+            correction: case.numerics.kernel_correction == KernelCorrection::Full,
+            load_axis: case.dimension.load_axis(),
+            lateral_fixed,
+            confined,
+            specimen_length: case.specimen_length(),
+            cross_section: case.cross_section(),
+        }
+    }
+
+    /// Largest sound speed of any material, m/s.
+    pub fn max_sound_speed(&self) -> f64 {
+        self.materials
+            .iter()
+            .map(|m| m.sound_speed)
+            .fold(0.0, f64::max)
+    }
+}
+
+/// What the driver tells a stepper about one step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepControl {
+    /// Time step Δt, s.
+    pub dt: f64,
+    /// Time at the start of the step, s.
+    pub time: f64,
+    /// Boundary speed v at the half step, m/s: the top group moves with `-v`, the
+    /// bottom with `+v`, along the load axis.
+    pub boundary_speed: f64,
+    /// Confining traction at the start of the step, Pa (compression positive).
+    pub confinement: f64,
+}
+
+/// Diagnostics reduced over the particles after the last step (MODEL.md 9).
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize)]
+pub struct Diagnostics {
+    /// Σ m a over the top group: the force the specimen exerts on it, N.
+    pub force_top: Vec3,
+    /// Σ m a over the bottom group, N.
+    pub force_bottom: Vec3,
+    /// Power delivered to the specimen by the boundaries (platens, loaded arcs,
+    /// confinement), W.
+    pub boundary_power: f64,
+    /// Kinetic energy of the specimen (free) particles, J.
+    pub kinetic_energy: f64,
+    /// Σ m e (meaningful with the energy equation on), J.
+    pub thermal_energy: f64,
+    /// Elastic strain energy Σ V (σm²/(2K) + S:S/(4G)), J.
+    pub strain_energy: f64,
+    /// Volume-weighted mean pressure -σm over the specimen, Pa.
+    pub mean_pressure: f64,
+    /// Particles with D > 0.
+    pub damaged: u64,
+    /// Particles with D = 1.
+    pub failed: u64,
+    /// Total linear momentum of all particles, kg m/s.
+    pub momentum: Vec3,
+    /// max over particles of (c_i + |v_i|) / h, 1/s; Δt = cfl / max_signal.
+    pub max_signal: f64,
+}
+
+/// Which backend a stepper runs on, for the log and `summary.json`.
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize)]
+pub struct BackendInfo {
+    /// "cpu" or "gpu".
+    pub backend: String,
+    /// Adapter name ("cpu reference (f64)" on the CPU).
+    pub adapter: String,
+    /// Driver and its version, where known.
+    pub driver: String,
+    /// Graphics API (Vulkan, Metal, ...), where known.
+    pub api: String,
+}
+
+/// Errors from a stepper.
+#[derive(Debug, Error)]
+pub enum SolverError {
+    #[error("state has {got} particles, the stepper was built for {expected}")]
+    SizeMismatch { expected: usize, got: usize },
+    #[error("GPU error: {0}")]
+    Gpu(String),
+    #[error("scene does not fit the adapter: {0}")]
+    Limits(String),
+}
+
+/// One solver: upload a state, advance steps under given boundary conditions,
+/// reduce diagnostics, download the state (DESIGN.md).
+pub trait Stepper {
+    fn info(&self) -> BackendInfo;
+    fn upload(&mut self, state: &ParticleState) -> Result<(), SolverError>;
+    fn advance(&mut self, steps: &[StepControl]) -> Result<(), SolverError>;
+    fn diagnostics(&mut self) -> Result<Diagnostics, SolverError>;
+    fn download(&mut self) -> Result<ParticleState, SolverError>;
+}
