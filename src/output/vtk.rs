@@ -1,13 +1,154 @@
-//! VTK snapshots: one XML `.vtu` per snapshot (written with vtkio; point cloud
-//! with vertex cells) and a `.pvd` series file that ParaView opens.
+//! VTK snapshots: one XML `.vtu` per snapshot (written with vtkio; a point cloud
+//! with one `VTK_VERTEX` cell per particle) and a `.pvd` series file that
+//! ParaView opens as one time series.
+//!
+//! Point fields (all f64 except the integer ids), in SI units:
+//!
+//! | name              | components | meaning                                            |
+//! |-------------------|-----------:|----------------------------------------------------|
+//! | `velocity`        | 3          | v, m/s                                             |
+//! | `displacement`    | 3          | x − x0, m                                          |
+//! | `stress`          | 9          | σ = σm I + S, Pa, row-major 3x3 (tension positive) |
+//! | `pressure`        | 1          | −σm, Pa (compression positive)                     |
+//! | `von_mises`       | 1          | σeff = √(3 J2), Pa                                 |
+//! | `density`         | 1          | ρ, kg/m³                                           |
+//! | `damage`          | 1          | D ∈ [0, 1]                                         |
+//! | `plastic_strain`  | 1          | effective plastic strain                           |
+//! | `strength_factor` | 1          | heterogeneity factor w_i                           |
+//! | `material`        | 1 (UInt32) | mineral / material id (index into the scene's list)|
+//! | `group`           | 1 (UInt32) | 0 specimen, 1 top boundary, 2 bottom boundary      |
+//!
+//! Every file is written atomically (temporary name, then rename), so a viewer or
+//! a killed run never sees half a snapshot.
 
-use crate::state::{ParticleState, Scene};
+use crate::state::{ParticleState, Scene, Sym6};
+use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
+use vtkio::model::{
+    Attribute, Attributes, ByteOrder, CellType, Cells, DataArray, DataSet, UnstructuredGridPiece,
+    Version, VertexNumbers, Vtk,
+};
+
+/// Names of the point fields every snapshot carries, in file order (tests and
+/// readers may rely on this list).
+pub const POINT_FIELDS: [&str; 11] = [
+    "velocity",
+    "displacement",
+    "stress",
+    "pressure",
+    "von_mises",
+    "density",
+    "damage",
+    "plastic_strain",
+    "strength_factor",
+    "material",
+    "group",
+];
 
 /// A series of snapshots in one folder.
 pub struct VtkSeries {
     dir: PathBuf,
     entries: Vec<(f64, String)>,
+}
+
+/// Von Mises equivalent stress `√(3 J2)` of a full stress tensor
+/// (`J2 = ½ s:s`, `s` its deviator).
+pub fn von_mises(s: &Sym6) -> f64 {
+    let m = (s[0] + s[1] + s[2]) / 3.0;
+    let (a, b, c) = (s[0] - m, s[1] - m, s[2] - m);
+    let j2 = 0.5 * (a * a + b * b + c * c) + s[3] * s[3] + s[4] * s[4] + s[5] * s[5];
+    (3.0 * j2).max(0.0).sqrt()
+}
+
+/// The full 3x3 tensor of a symmetric `[xx, yy, zz, xy, yz, zx]`, row-major.
+fn full_tensor(s: &Sym6) -> [f64; 9] {
+    [s[0], s[3], s[5], s[3], s[1], s[4], s[5], s[4], s[2]]
+}
+
+/// Build the vtkio model of one snapshot.
+fn snapshot_model(state: &ParticleState, title: String) -> Vtk {
+    let n = state.len();
+    let flat3 = |v: &[[f64; 3]]| v.iter().flatten().copied().collect::<Vec<f64>>();
+    let points = flat3(&state.x);
+    let displacement: Vec<f64> = state
+        .x
+        .iter()
+        .zip(&state.x0)
+        .flat_map(|(x, x0)| [x[0] - x0[0], x[1] - x0[1], x[2] - x0[2]])
+        .collect();
+    let mut stress = Vec::with_capacity(9 * n);
+    let mut vm = Vec::with_capacity(n);
+    for i in 0..n {
+        let s = state.stress(i);
+        stress.extend_from_slice(&full_tensor(&s));
+        vm.push(von_mises(&s));
+    }
+    let pressure: Vec<f64> = state.mean_stress.iter().map(|m| -m).collect();
+    let group: Vec<u32> = state.group.iter().map(|g| *g as u32).collect();
+    let scalar = |name: &str, data: Vec<f64>| {
+        Attribute::DataArray(DataArray::scalars(name, 1).with_data(data))
+    };
+    let point = vec![
+        Attribute::DataArray(DataArray::vectors("velocity").with_data(flat3(&state.v))),
+        Attribute::DataArray(DataArray::vectors("displacement").with_data(displacement)),
+        Attribute::DataArray(DataArray::tensors("stress").with_data(stress)),
+        scalar("pressure", pressure),
+        scalar("von_mises", vm),
+        scalar("density", state.rho.clone()),
+        scalar("damage", state.damage.clone()),
+        scalar("plastic_strain", state.plastic_strain.clone()),
+        scalar("strength_factor", state.strength_factor.clone()),
+        Attribute::DataArray(DataArray::scalars("material", 1).with_data(state.material.clone())),
+        Attribute::DataArray(DataArray::scalars("group", 1).with_data(group)),
+    ];
+    Vtk {
+        version: Version::new_xml(1, 0),
+        title,
+        byte_order: ByteOrder::LittleEndian,
+        file_path: None,
+        data: DataSet::inline(UnstructuredGridPiece {
+            points: points.into(),
+            cells: Cells {
+                cell_verts: VertexNumbers::XML {
+                    connectivity: (0..n as u64).collect(),
+                    offsets: (1..=n as u64).collect(),
+                },
+                types: vec![CellType::Vertex; n],
+            },
+            data: Attributes {
+                point,
+                cell: Vec::new(),
+            },
+        }),
+    }
+}
+
+/// Keep a name safe for a file name: letters, digits, `-`, `_` and `.`.
+fn file_stem(name: &str) -> String {
+    let s: String = name
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.') {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    if s.is_empty() {
+        "series".into()
+    } else {
+        s
+    }
+}
+
+/// Escape the five XML special characters in an attribute value.
+fn xml_escape(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+        .replace('\'', "&apos;")
 }
 
 impl VtkSeries {
@@ -20,21 +161,83 @@ impl VtkSeries {
         })
     }
 
-    /// Write snapshot `step` at `time`; returns the file's path.
+    /// The snapshots written so far: (time in s, file name relative to the folder).
+    pub fn entries(&self) -> &[(f64, String)] {
+        &self.entries
+    }
+
+    /// Write snapshot `step` at `time` (s) as `snapshot_<step>.vtu`; returns the
+    /// file's path. A second snapshot of the same step replaces the first.
     pub fn write(
         &mut self,
-        _scene: &Scene,
-        _state: &ParticleState,
+        scene: &Scene,
+        state: &ParticleState,
         step: u64,
         time: f64,
     ) -> std::io::Result<PathBuf> {
         let name = format!("snapshot_{step:08}.vtu");
-        self.entries.push((time, name.clone()));
-        Ok(self.dir.join(name))
+        let path = self.dir.join(&name);
+        let title = format!("{} step {step} t = {time:.9e} s", scene.case.name);
+        let mut bytes = Vec::new();
+        snapshot_model(state, title)
+            .write_xml(&mut bytes)
+            .map_err(|e| std::io::Error::other(format!("writing {}: {e}", path.display())))?;
+        super::write_atomic(&path, &bytes)?;
+        self.entries.retain(|(_, n)| *n != name);
+        self.entries.push((time, name));
+        Ok(path)
     }
 
-    /// Write the `.pvd` series file naming every snapshot so far.
-    pub fn finish(&self, _series_name: &str) -> std::io::Result<PathBuf> {
-        Ok(self.dir.join("series.pvd"))
+    /// Write the `.pvd` series file `<series_name>.pvd` naming every snapshot so
+    /// far (ParaView opens it as one time series); returns its path.
+    pub fn finish(&self, series_name: &str) -> std::io::Result<PathBuf> {
+        let path = self.dir.join(format!("{}.pvd", file_stem(series_name)));
+        let mut xml = String::new();
+        xml.push_str("<?xml version=\"1.0\"?>\n");
+        xml.push_str(
+            "<VTKFile type=\"Collection\" version=\"1.0\" byte_order=\"LittleEndian\">\n  <Collection>\n",
+        );
+        let mut entries = self.entries.clone();
+        entries.sort_by(|a, b| a.0.total_cmp(&b.0));
+        for (time, file) in &entries {
+            // `{:e}` round-trips the f64 exactly.
+            let _ = writeln!(
+                xml,
+                "    <DataSet timestep=\"{time:e}\" group=\"\" part=\"0\" file=\"{}\"/>",
+                xml_escape(file)
+            );
+        }
+        xml.push_str("  </Collection>\n</VTKFile>\n");
+        super::write_atomic(&path, xml.as_bytes())?;
+        Ok(path)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Von Mises of uniaxial stress σ is |σ|; of pure shear τ it is √3 τ
+    /// (textbook identities).
+    #[test]
+    fn von_mises_identities() {
+        assert!((von_mises(&[-5.0, 0.0, 0.0, 0.0, 0.0, 0.0]) - 5.0).abs() < 1e-12);
+        assert!((von_mises(&[0.0, 0.0, 0.0, 2.0, 0.0, 0.0]) - 2.0 * 3f64.sqrt()).abs() < 1e-12);
+        assert!(von_mises(&[7.0, 7.0, 7.0, 0.0, 0.0, 0.0]).abs() < 1e-12);
+    }
+
+    /// The 9-component tensor is symmetric and puts each component where VTK's
+    /// row-major layout expects it.
+    #[test]
+    fn tensor_layout() {
+        let t = full_tensor(&[1.0, 2.0, 3.0, 4.0, 5.0, 6.0]);
+        assert_eq!(t, [1.0, 4.0, 6.0, 4.0, 2.0, 5.0, 6.0, 5.0, 3.0]);
+    }
+
+    #[test]
+    fn file_stems_are_safe() {
+        assert_eq!(file_stem("ucs-2d"), "ucs-2d");
+        assert_eq!(file_stem("a/b c"), "a_b_c");
+        assert_eq!(file_stem(""), "series");
     }
 }
