@@ -371,7 +371,7 @@ impl Case {
     pub fn from_json(text: &str, sets: &[String]) -> Result<Case, CaseError> {
         let mut value: serde_json::Value =
             serde_json::from_str(text).map_err(|e| CaseError::Json {
-                message: e.to_string(),
+                message: format!("{e}{}", validate::json_context(text, &e)),
             })?;
         for s in sets {
             validate::apply_set(&mut value, s)?;

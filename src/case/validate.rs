@@ -32,9 +32,14 @@ fn check_range(name: &str, v: f64, lo: f64, hi: f64, lo_open: bool) -> Result<()
     let ok_lo = if lo_open { v > lo } else { v >= lo };
     if !v.is_finite() || !ok_lo || v > hi {
         let l = if lo_open { "(" } else { "[" };
+        let h = if hi == f64::MAX {
+            "+inf)".to_string()
+        } else {
+            format!("{hi}]")
+        };
         return Err(field(
             name,
-            format!("value {v} is outside the allowed range {l}{lo}, {hi}]"),
+            format!("value {v} is outside the allowed range {l}{lo}, {h}"),
         ));
     }
     Ok(())
@@ -57,6 +62,12 @@ pub fn apply_set(root: &mut serde_json::Value, arg: &str) -> Result<(), CaseErro
         .ok_or_else(|| err("expected PATH=VALUE, e.g. loading.v0=0.15"))?;
     if path.is_empty() {
         return Err(err("empty PATH"));
+    }
+    // JSON has no NaN or infinity; catch them here rather than as a string.
+    if raw.trim().parse::<f64>().is_ok_and(|x| !x.is_finite()) {
+        return Err(err(&format!(
+            "'{raw}' is not a finite number; allowed: finite numbers, e.g. {path}=1.5e-3"
+        )));
     }
     let value: serde_json::Value =
         serde_json::from_str(raw).unwrap_or_else(|_| serde_json::Value::String(raw.to_string()));
@@ -338,5 +349,29 @@ impl Case {
             }
             (Geometry::Cylinder { diameter, height }, _) => diameter * height,
         }
+    }
+}
+
+/// The text just before a JSON syntax error, so a message such as "number out
+/// of range" (e.g. `1e999`, which is not a finite f64) shows the field it is in:
+/// ` near '"spacing": 1e999'`.
+pub(crate) fn json_context(text: &str, e: &serde_json::Error) -> String {
+    let Some(line) = text.lines().nth(e.line().saturating_sub(1)) else {
+        return String::new();
+    };
+    let chars: Vec<char> = line.chars().collect();
+    let end = e.column().min(chars.len());
+    let start = end.saturating_sub(40);
+    let near: String = chars[start..end].iter().collect();
+    let near = near.trim();
+    if near.is_empty() {
+        String::new()
+    } else {
+        let note = if e.to_string().contains("number out of range") {
+            "; allowed: finite numbers within ±1.7e308"
+        } else {
+            ""
+        };
+        format!(" near '{near}'{note}")
     }
 }
