@@ -1,0 +1,335 @@
+//! The `rocksph` binary as a user meets it (DESIGN.md "Interfaces"): bad input
+//! gives a non-zero exit and one line on stderr naming the field and what is
+//! allowed, never a panic or a backtrace; `rocksph check` accepts every case in
+//! `cases/` and prints the particle count; `rocksph run` with no case on the CPU
+//! backend writes `history.csv`, `summary.json` and `vtk/` with a `.pvd`.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+const BIN: &str = env!("CARGO_BIN_EXE_rocksph");
+
+/// A valid small case; the bad-input tests each break one thing in it.
+const GOOD: &str = r#"{
+  "name": "cli-test",
+  "dimension": "2d-plane-stress",
+  "geometry": { "shape": "box", "size": [0.01, 0.006] },
+  "particles": { "spacing": 5.0e-4, "h_over_dx": 1.0 },
+  "material": { "preset": "granite", "model": "elastic" },
+  "loading": { "kind": "platens", "v0": 0.1 },
+  "run": { "end_time": 1.0e-6 }
+}"#;
+
+/// A fresh, empty folder under Cargo's per-test scratch space.
+fn scratch(name: &str) -> PathBuf {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
+        .join("cli")
+        .join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("create scratch folder");
+    dir
+}
+
+/// Write `json` as a case file in a scratch folder of its own.
+fn case_file(name: &str, json: &str) -> PathBuf {
+    let path = scratch(name).join("case.json");
+    std::fs::write(&path, json).expect("write case file");
+    path
+}
+
+/// Run the binary with a backtrace requested, so a panic would show one.
+fn rocksph(args: &[&str]) -> Output {
+    Command::new(BIN)
+        .args(args)
+        .env("RUST_BACKTRACE", "1")
+        .env("NODEVICE_SELECT", "1")
+        .output()
+        .expect("start the rocksph binary")
+}
+
+/// Assert a failed run with exactly one line on stderr, no panic or backtrace,
+/// containing each of `needles` (the field's name and the allowed values).
+fn expect_one_line_error(out: &Output, needles: &[&str]) -> String {
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(
+        !out.status.success(),
+        "expected failure, got success; stderr: {stderr}"
+    );
+    assert!(
+        !stderr.contains("panicked") && !stderr.contains("backtrace"),
+        "panic or backtrace: {stderr}"
+    );
+    let lines: Vec<&str> = stderr.lines().filter(|l| !l.trim().is_empty()).collect();
+    assert_eq!(lines.len(), 1, "one line expected, got: {stderr}");
+    assert!(lines[0].starts_with("error: "), "error line: {stderr}");
+    for n in needles {
+        assert!(stderr.contains(n), "stderr lacks '{n}': {stderr}");
+    }
+    stderr
+}
+
+/// Check a case text; expect a one-line error containing `needles`.
+fn check_fails(name: &str, json: &str, needles: &[&str]) -> String {
+    let path = case_file(name, json);
+    let p = path.to_string_lossy().into_owned();
+    expect_one_line_error(&rocksph(&["check", &p]), needles)
+}
+
+/// The good case passes `check`, so each failure below is caused by its one edit.
+#[test]
+fn good_case_passes_check() {
+    let path = case_file("good", GOOD);
+    let out = rocksph(&["check", &path.to_string_lossy()]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+/// A missing required field (top level and nested) is named.
+#[test]
+fn missing_required_field() {
+    let top = GOOD.replace(
+        r#""particles": { "spacing": 5.0e-4, "h_over_dx": 1.0 },"#,
+        "",
+    );
+    check_fails("missing-top", &top, &["missing field", "particles"]);
+    let nested = GOOD.replace(r#""spacing": 5.0e-4, "#, "");
+    check_fails(
+        "missing-nested",
+        &nested,
+        &["particles", "missing field `spacing`"],
+    );
+}
+
+/// An unknown field is named, with the list of fields allowed there.
+#[test]
+fn unknown_field() {
+    let top = GOOD.replace(r#""name""#, r#""colour": "red", "name""#);
+    check_fails(
+        "unknown-top",
+        &top,
+        &["colour", "unknown field", "expected"],
+    );
+    let nested = GOOD.replace(r#""h_over_dx": 1.0"#, r#""h_over_dx": 1.0, "hdx": 1.2"#);
+    check_fails(
+        "unknown-nested",
+        &nested,
+        &["particles.hdx", "unknown field", "spacing", "h_over_dx"],
+    );
+}
+
+/// Negative and zero spacings are rejected with the open range (0, +inf).
+#[test]
+fn negative_and_zero_spacing() {
+    for (name, v) in [("neg-spacing", "-5.0e-4"), ("zero-spacing", "0")] {
+        let json = GOOD.replace("5.0e-4", v);
+        check_fails(
+            name,
+            &json,
+            &["particles.spacing", "allowed range (0, +inf)"],
+        );
+    }
+}
+
+/// `h_over_dx` outside [0.8, 2] is rejected, on both sides.
+#[test]
+fn h_over_dx_out_of_range() {
+    for (name, v) in [("hdx-high", "3.0"), ("hdx-low", "0.5")] {
+        let json = GOOD.replace(r#""h_over_dx": 1.0"#, &format!(r#""h_over_dx": {v}"#));
+        check_fails(name, &json, &["particles.h_over_dx", "[0.8, 2]"]);
+    }
+}
+
+/// Non-finite numbers: `1e999` in the file (JSON has no infinity, serde_json
+/// says "out of range": the message shows the field it sits in) and `nan`/`inf`
+/// through `--set`.
+#[test]
+fn non_finite_numbers() {
+    let json = GOOD.replace("5.0e-4", "1e999");
+    check_fails("inf-json", &json, &["spacing", "1e999", "finite"]);
+    let path = case_file("nan-set", GOOD);
+    let p = path.to_string_lossy().into_owned();
+    for v in ["nan", "inf", "-inf"] {
+        let set = format!("particles.spacing={v}");
+        let out = rocksph(&["check", &p, "--set", &set]);
+        expect_one_line_error(
+            &out,
+            &["particles.spacing", "not a finite number", "allowed"],
+        );
+    }
+}
+
+/// An empty geometry (`"size": []`) names the field and how many sizes it takes.
+#[test]
+fn empty_geometry() {
+    let json = GOOD.replace("[0.01, 0.006]", "[]");
+    check_fails(
+        "empty-size",
+        &json,
+        &["geometry.size", "takes 2 sizes", "got 0"],
+    );
+}
+
+/// A file that does not exist, a folder, and text that is not JSON.
+#[test]
+fn unreadable_files() {
+    let dir = scratch("unreadable");
+    let missing = dir.join("no-such-case.json");
+    let m = missing.to_string_lossy().into_owned();
+    expect_one_line_error(
+        &rocksph(&["check", &m]),
+        &["cannot read case file", "no-such-case.json"],
+    );
+    expect_one_line_error(
+        &rocksph(&[
+            "run",
+            &m,
+            "--backend",
+            "cpu",
+            "--out",
+            &dir.to_string_lossy(),
+        ]),
+        &["cannot read case file", "no-such-case.json"],
+    );
+    expect_one_line_error(
+        &rocksph(&["check", &dir.to_string_lossy()]),
+        &["cannot read case file"],
+    );
+    check_fails("not-json", "{\"name\": ", &["not valid JSON", "line"]);
+}
+
+/// Malformed `--set` arguments say what form is expected.
+#[test]
+fn malformed_set() {
+    let path = case_file("bad-set", GOOD);
+    let p = path.to_string_lossy().into_owned();
+    for (arg, needle) in [
+        ("particlesspacing", "expected PATH=VALUE"),
+        ("=3", "empty PATH"),
+        ("geometry.size.7=1", "out of range"),
+    ] {
+        expect_one_line_error(&rocksph(&["check", &p, "--set", arg]), &[arg, needle]);
+    }
+    // A well-formed --set with a bad value is caught by validation, in `run` too.
+    let out_dir = scratch("bad-set-run");
+    expect_one_line_error(
+        &rocksph(&[
+            "run",
+            "--backend",
+            "cpu",
+            "--out",
+            &out_dir.to_string_lossy(),
+            "--set",
+            "particles.h_over_dx=5",
+        ]),
+        &["particles.h_over_dx", "[0.8, 2]"],
+    );
+    assert!(
+        !out_dir.join("history.csv").exists(),
+        "no output for a bad case"
+    );
+}
+
+/// Every shipped case in `cases/` validates and `check` prints its particle count.
+#[test]
+fn check_every_shipped_case() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("cases");
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .expect("cases/ folder")
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|e| e == "json"))
+        .collect();
+    files.sort();
+    assert!(!files.is_empty(), "no cases in {}", dir.display());
+    for f in files {
+        let out = rocksph(&["check", &f.to_string_lossy()]);
+        let stdout = String::from_utf8_lossy(&out.stdout);
+        assert!(
+            out.status.success(),
+            "{}: {}",
+            f.display(),
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let count: usize = stdout
+            .lines()
+            .find_map(|l| {
+                let l = l.trim_start();
+                l.strip_prefix("particles")
+                    .and_then(|r| r.split_whitespace().next())
+                    .and_then(|n| n.parse().ok())
+            })
+            .unwrap_or_else(|| panic!("{}: no particle count in:\n{stdout}", f.display()));
+        assert!(count > 0, "{}: zero particles", f.display());
+    }
+}
+
+/// `rocksph run` with no case (the embedded default Brazilian disc) on the CPU
+/// backend writes DESIGN.md's output folder: history.csv with its header,
+/// summary.json with the listed keys (tensile_strength: it is a Brazilian
+/// scene), and vtk/*.vtu with a .pvd naming them.
+#[test]
+fn run_default_case_on_cpu_writes_outputs() {
+    let out_dir = scratch("default-run");
+    let out = rocksph(&[
+        "run",
+        "--backend",
+        "cpu",
+        "--out",
+        &out_dir.to_string_lossy(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!stderr.contains("panicked"), "{stderr}");
+
+    let history = std::fs::read_to_string(out_dir.join("history.csv")).expect("history.csv");
+    let header = history
+        .lines()
+        .find(|l| !l.starts_with('#'))
+        .expect("header row");
+    assert!(
+        header.starts_with("step,time,dt,disp_top,disp_bottom,force_top,force_bottom,stress_top,stress_bottom,stress_avg,strain,mean_pressure,damaged,failed,kinetic_energy,internal_energy,boundary_work"),
+        "header: {header}"
+    );
+    assert!(history.lines().count() > 3, "rows written");
+
+    let summary: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out_dir.join("summary.json")).expect("summary.json"))
+            .expect("summary.json is JSON");
+    for key in [
+        "case",
+        "backend",
+        "adapter",
+        "particles",
+        "steps",
+        "wall_seconds",
+        "particle_steps_per_second",
+        "peak_stress",
+        "strain_at_peak",
+        "tensile_strength",
+    ] {
+        assert!(summary.get(key).is_some(), "summary.json lacks '{key}'");
+    }
+    assert_eq!(summary["backend"], "cpu");
+    assert_eq!(summary["case"], "default-brazilian-2d");
+    assert!(summary["particles"].as_u64().unwrap_or(0) > 0);
+
+    let vtk = out_dir.join("vtk");
+    let names: Vec<String> = std::fs::read_dir(&vtk)
+        .expect("vtk folder")
+        .filter_map(|e| e.ok())
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .collect();
+    let vtus: Vec<&String> = names.iter().filter(|n| n.ends_with(".vtu")).collect();
+    assert!(vtus.len() >= 2, "snapshots: {names:?}");
+    let pvd = std::fs::read_to_string(vtk.join("default-brazilian-2d.pvd")).expect("the .pvd");
+    assert!(pvd.contains("type=\"Collection\""));
+    for v in vtus {
+        assert!(pvd.contains(&format!("file=\"{v}\"")), "{v} not in .pvd");
+    }
+}
