@@ -4,9 +4,11 @@
 //! The physics is restated in `MODEL.md` (shared with the project); the layout in
 //! `DESIGN.md`.
 
+pub mod bench;
 pub mod case;
 pub mod cpu;
 pub mod driver;
+pub mod gpu;
 pub mod output;
 pub mod physics;
 pub mod report;

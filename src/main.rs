@@ -48,6 +48,21 @@ enum Command {
         #[arg(long = "set", value_name = "PATH=VALUE")]
         sets: Vec<String>,
     },
+    /// Particle-steps per second, work counts and time per pass for a ladder of
+    /// scene sizes in 2-D and 3-D, and how the cost scales with the particle count.
+    Bench {
+        #[arg(long, value_enum, default_value = "cpu")]
+        backend: Backend,
+        /// Write the table as JSON to this file.
+        #[arg(long)]
+        json: Option<PathBuf>,
+        /// Timed steps per scene (default: about 6e6 particle-steps, 4 to 200 steps).
+        #[arg(long)]
+        steps: Option<u32>,
+        /// Only the 2-D or only the 3-D scenes.
+        #[arg(long, value_parser = clap::value_parser!(u8).range(2..=3))]
+        dims: Option<u8>,
+    },
 }
 
 fn load_case(path: &Option<PathBuf>, sets: &[String]) -> Result<Case> {
@@ -119,5 +134,47 @@ fn dispatch(cli: Cli) -> Result<()> {
             rocksph::report::print_check(&case);
             Ok(())
         }
+        Command::Bench {
+            backend,
+            json,
+            steps,
+            dims,
+        } => bench(backend, json, steps, dims),
     }
+}
+
+/// `rocksph bench`: run the scene ladder on the chosen backend, print the table,
+/// optionally write it as JSON.
+fn bench(
+    backend: Backend,
+    json: Option<PathBuf>,
+    steps: Option<u32>,
+    dims: Option<u8>,
+) -> Result<()> {
+    use rocksph::bench;
+    if backend != Backend::Cpu {
+        anyhow::bail!("bench --backend {backend:?}: only the CPU path is built into this version; use --backend cpu");
+    }
+    let scenes = bench::scenes(dims.map(usize::from))?;
+    println!(
+        "rocksph bench on {} ({} threads), {}",
+        bench::machine_name(),
+        rayon::current_num_threads(),
+        bench::utc_date()
+    );
+    let rows = bench::bench_cpu(&scenes, steps, |r| {
+        eprintln!(
+            "measured {} {} ({} particles, {} steps, {:.1} s)",
+            r.backend, r.scene, r.particles, r.steps, r.wall_seconds
+        )
+    })?;
+    let report = bench::report(rows);
+    bench::print_table(&report.rows, &report.scaling);
+    if let Some(path) = json {
+        let text = serde_json::to_vec_pretty(&report)?;
+        rocksph::output::write_atomic(&path, &text)
+            .with_context(|| format!("writing {}", path.display()))?;
+        println!("wrote {}", path.display());
+    }
+    Ok(())
 }

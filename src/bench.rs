@@ -1,0 +1,543 @@
+//! `rocksph bench`: particle-steps per second, work counts (neighbours kept and
+//! candidate pairs tested per particle) and time per pass, for a ladder of
+//! scene sizes in 2-D and 3-D, and how the cost per step scales with the
+//! particle count.
+//!
+//! The pieces are backend-neutral so the GPU path plugs in unchanged:
+//! - [`scenes`] builds the scene ladder from case JSON (elastic granite under
+//!   platen compression: the thesis' 50 x 30 mm UCS block in 2-D, its
+//!   D = 50 mm, H = 30 mm cylinder in 3-D, at refining spacings);
+//! - [`bench_stepper`] times any [`Benchable`] stepper (a [`Stepper`] that may
+//!   also report work counts and per-pass times) on one scene and returns a
+//!   [`BenchRow`];
+//! - [`scaling`] and [`print_table`] compare rows of one backend and dimension;
+//!   [`BenchReport`] is what `--json` writes.
+//!
+//! Timings are wall clock on the host: `advance` followed by a `diagnostics`
+//! read-back, so an asynchronous (GPU) stepper is timed to completion.
+
+use crate::case::Case;
+use crate::cpu::CpuStepper;
+use crate::driver::time_step;
+use crate::state::{Scene, StepControl, Stepper};
+use serde::Serialize;
+use std::time::Instant;
+use thiserror::Error;
+
+/// Errors of a benchmark run.
+#[derive(Debug, Error)]
+pub enum BenchError {
+    #[error("bench scene '{scene}': {source}")]
+    Case {
+        scene: String,
+        #[source]
+        source: crate::case::CaseError,
+    },
+    #[error("bench scene '{scene}': {source}")]
+    Solver {
+        scene: String,
+        #[source]
+        source: crate::state::SolverError,
+    },
+}
+
+/// A stepper that `rocksph bench` can time. Both extra methods are optional:
+/// a backend that cannot count pairs or time passes leaves them at their
+/// defaults and its rows show only throughput.
+pub trait Benchable: Stepper {
+    /// (candidate pairs tested, pairs kept) by the last neighbour search,
+    /// counting each ordered pair (i, j) once, i.e. both directions.
+    fn pair_counts(&self) -> Option<(u64, u64)> {
+        None
+    }
+    /// Wall time spent so far in each pass, seconds, accumulated over all steps
+    /// (the bench takes differences).
+    fn pass_seconds(&self) -> Vec<(String, f64)> {
+        Vec::new()
+    }
+}
+
+impl Benchable for CpuStepper {
+    fn pair_counts(&self) -> Option<(u64, u64)> {
+        Some(self.last_counts)
+    }
+    fn pass_seconds(&self) -> Vec<(String, f64)> {
+        self.times
+            .entries
+            .iter()
+            .map(|(n, t)| (n.to_string(), t.as_secs_f64()))
+            .collect()
+    }
+}
+
+/// One scene of the ladder.
+#[derive(Debug, Clone)]
+pub struct BenchScene {
+    /// Short label, e.g. `2d-box-dx0.2mm`.
+    pub label: String,
+    /// 2 or 3.
+    pub dims: usize,
+    pub case: Case,
+}
+
+/// Case JSON of an elastic granite specimen under platen compression at a
+/// nominal strain rate of 10 /s (v0 = 0.15 m/s over L = 30 mm).
+fn bench_case_json(name: &str, dims: usize, dx: f64) -> String {
+    let (dimension, geometry) = if dims == 2 {
+        (
+            "2d-plane-stress",
+            r#"{ "shape": "box", "size": [0.05, 0.03] }"#,
+        )
+    } else {
+        (
+            "3d",
+            r#"{ "shape": "cylinder", "diameter": 0.05, "height": 0.03 }"#,
+        )
+    };
+    format!(
+        r#"{{
+  "name": "{name}",
+  "description": "rocksph bench: elastic Bukit Timah granite (thesis Table 3-2) under platen compression, thesis UCS geometry",
+  "dimension": "{dimension}",
+  "geometry": {geometry},
+  "particles": {{ "spacing": {dx:e}, "h_over_dx": 1.0 }},
+  "material": {{ "preset": "granite", "model": "elastic" }},
+  "loading": {{ "kind": "platens", "v0": 0.15, "ramp_time": 5.0e-5 }},
+  "run": {{ "end_time": 1.0e-4 }},
+  "output": {{ "history_every": 10, "vtk_every": 0 }}
+}}"#
+    )
+}
+
+/// The scene ladder: three sizes in 2-D (the 50 x 30 mm block at dx = 0.4, 0.2,
+/// 0.1 mm: about 10 k, 40 k, 150 k particles) and three in 3-D (the
+/// D = 50 mm x 30 mm cylinder at dx = 1.6, 1.0, 0.625 mm: about 15 k, 60 k,
+/// 250 k). `which` filters by dimension (`None`: both).
+pub fn scenes(which: Option<usize>) -> Result<Vec<BenchScene>, BenchError> {
+    let ladder: [(usize, f64); 6] = [
+        (2, 4.0e-4),
+        (2, 2.0e-4),
+        (2, 1.0e-4),
+        (3, 1.6e-3),
+        (3, 1.0e-3),
+        (3, 6.25e-4),
+    ];
+    ladder
+        .iter()
+        .filter(|(d, _)| which.is_none_or(|w| w == *d))
+        .map(|&(dims, dx)| {
+            let shape = if dims == 2 { "box" } else { "cyl" };
+            let label = format!("{dims}d-{shape}-{}mm", dx * 1e3);
+            let case =
+                Case::from_json(&bench_case_json(&label, dims, dx), &[]).map_err(|source| {
+                    BenchError::Case {
+                        scene: label.clone(),
+                        source,
+                    }
+                })?;
+            Ok(BenchScene { label, dims, case })
+        })
+        .collect()
+}
+
+/// Time per step of one pass.
+#[derive(Debug, Clone, Serialize)]
+pub struct PassTime {
+    pub name: String,
+    /// s per step
+    pub seconds_per_step: f64,
+    /// share of the summed pass times
+    pub fraction: f64,
+}
+
+/// One measured (backend, scene) pair.
+#[derive(Debug, Clone, Serialize)]
+pub struct BenchRow {
+    /// "cpu" or "gpu".
+    pub backend: String,
+    pub adapter: String,
+    pub scene: String,
+    pub dims: usize,
+    /// All particles, platens included.
+    pub particles: usize,
+    /// Timed steps (after the warm-up).
+    pub steps: u32,
+    pub warmup_steps: u32,
+    /// s, the timed steps.
+    pub wall_seconds: f64,
+    pub seconds_per_step: f64,
+    pub particle_steps_per_second: f64,
+    /// ns per particle-step (the cost that should stay flat as n grows).
+    pub ns_per_particle_step: f64,
+    /// Mean neighbours kept per particle (pairs with r < 2h).
+    pub mean_neighbours: Option<f64>,
+    /// Mean candidate pairs tested per particle by the cell search.
+    pub candidates_per_particle: Option<f64>,
+    pub passes: Vec<PassTime>,
+}
+
+/// Throughput of consecutive sizes of one backend and dimension.
+#[derive(Debug, Clone, Serialize)]
+pub struct ScalingStep {
+    pub backend: String,
+    pub dims: usize,
+    pub from: String,
+    pub to: String,
+    /// n_to / n_from
+    pub particle_ratio: f64,
+    /// (s/step)_to / (s/step)_from
+    pub step_time_ratio: f64,
+    /// log(step_time_ratio) / log(particle_ratio): 1 is linear.
+    pub exponent: f64,
+}
+
+/// Everything `rocksph bench --json` writes.
+#[derive(Debug, Clone, Serialize)]
+pub struct BenchReport {
+    /// UTC date, YYYY-MM-DD.
+    pub date: String,
+    /// CPU model name (from /proc/cpuinfo where available).
+    pub machine: String,
+    /// Worker threads of the CPU path (rayon).
+    pub threads: usize,
+    pub rows: Vec<BenchRow>,
+    pub scaling: Vec<ScalingStep>,
+}
+
+/// How many steps a scene of `n` particles runs by default: about 6 million
+/// particle-steps, between 4 and 200 steps, so the whole CPU ladder takes a few
+/// minutes on two cores.
+pub fn default_steps(n: usize) -> u32 {
+    (6.0e6 / n.max(1) as f64).round().clamp(4.0, 200.0) as u32
+}
+
+/// Time `steps` steps (after `warmup` untimed ones) of `stepper` on `scene`,
+/// from the scene's initial state with its platens at full speed v0 and Δt from
+/// the CFL condition at rest.
+pub fn bench_stepper(
+    scene: &BenchScene,
+    stepper: &mut dyn Benchable,
+    steps: u32,
+    warmup: u32,
+) -> Result<BenchRow, BenchError> {
+    let err = |source| BenchError::Solver {
+        scene: scene.label.clone(),
+        source,
+    };
+    let sc = Scene::new(&scene.case);
+    let state = crate::setup::build(&scene.case);
+    let n = state.len();
+    stepper.upload(&state).map_err(err)?;
+    let dt = time_step(&sc, &stepper.diagnostics().map_err(err)?);
+    let v0 = scene.case.loading.v0();
+    let controls = |first: u32, count: u32| -> Vec<StepControl> {
+        (first..first + count)
+            .map(|k| StepControl {
+                dt,
+                time: k as f64 * dt,
+                boundary_speed: v0,
+                confinement: 0.0,
+            })
+            .collect()
+    };
+    if warmup > 0 {
+        stepper.advance(&controls(0, warmup)).map_err(err)?;
+        stepper.diagnostics().map_err(err)?;
+    }
+    let before = stepper.pass_seconds();
+    let timed = controls(warmup, steps);
+    let t0 = Instant::now();
+    stepper.advance(&timed).map_err(err)?;
+    stepper.diagnostics().map_err(err)?;
+    let wall = t0.elapsed().as_secs_f64().max(1e-12);
+    let after = stepper.pass_seconds();
+
+    let steps_f = steps.max(1) as f64;
+    let mut passes: Vec<PassTime> = after
+        .iter()
+        .map(|(name, t)| {
+            let t0 = before
+                .iter()
+                .find(|(b, _)| b == name)
+                .map_or(0.0, |(_, t)| *t);
+            PassTime {
+                name: name.clone(),
+                seconds_per_step: (t - t0) / steps_f,
+                fraction: 0.0,
+            }
+        })
+        .collect();
+    let total: f64 = passes.iter().map(|p| p.seconds_per_step).sum();
+    for p in &mut passes {
+        p.fraction = if total > 0.0 {
+            p.seconds_per_step / total
+        } else {
+            0.0
+        };
+    }
+    let counts = stepper.pair_counts();
+    let info = stepper.info();
+    let per_step = wall / steps_f;
+    Ok(BenchRow {
+        backend: info.backend,
+        adapter: info.adapter,
+        scene: scene.label.clone(),
+        dims: scene.dims,
+        particles: n,
+        steps,
+        warmup_steps: warmup,
+        wall_seconds: wall,
+        seconds_per_step: per_step,
+        particle_steps_per_second: n as f64 / per_step,
+        ns_per_particle_step: per_step / n.max(1) as f64 * 1e9,
+        mean_neighbours: counts.map(|(_, kept)| kept as f64 / n.max(1) as f64),
+        candidates_per_particle: counts.map(|(cand, _)| cand as f64 / n.max(1) as f64),
+        passes,
+    })
+}
+
+/// Bench the CPU reference stepper on each scene. `steps`: timed steps per
+/// scene (`None`: [`default_steps`]). `on_row` sees each row as it is measured.
+pub fn bench_cpu(
+    scenes: &[BenchScene],
+    steps: Option<u32>,
+    mut on_row: impl FnMut(&BenchRow),
+) -> Result<Vec<BenchRow>, BenchError> {
+    let mut rows = Vec::new();
+    for s in scenes {
+        let sc = Scene::new(&s.case);
+        let n = crate::setup::build(&s.case).len();
+        let mut cpu = CpuStepper::new(&sc);
+        let row = bench_stepper(s, &mut cpu, steps.unwrap_or_else(|| default_steps(n)), 1)?;
+        on_row(&row);
+        rows.push(row);
+    }
+    Ok(rows)
+}
+
+/// Step-time ratios between consecutive sizes of each (backend, dimension).
+pub fn scaling(rows: &[BenchRow]) -> Vec<ScalingStep> {
+    let mut out = Vec::new();
+    for (k, b) in rows.iter().enumerate() {
+        // The next larger row of the same backend and dimension.
+        let next = rows[k + 1..]
+            .iter()
+            .filter(|r| r.backend == b.backend && r.dims == b.dims && r.particles > b.particles)
+            .min_by_key(|r| r.particles);
+        if let Some(a) = next {
+            let pr = a.particles as f64 / b.particles as f64;
+            let tr = a.seconds_per_step / b.seconds_per_step;
+            out.push(ScalingStep {
+                backend: b.backend.clone(),
+                dims: b.dims,
+                from: b.scene.clone(),
+                to: a.scene.clone(),
+                particle_ratio: pr,
+                step_time_ratio: tr,
+                exponent: tr.ln() / pr.ln(),
+            });
+        }
+    }
+    out
+}
+
+/// The header of [`row_line`].
+pub fn table_header() -> String {
+    format!(
+        "{:<7} {:<16} {:>9} {:>6} {:>10} {:>12} {:>10} {:>8} {:>8}",
+        "backend",
+        "scene",
+        "particles",
+        "steps",
+        "ms/step",
+        "p-steps/s",
+        "ns/p-step",
+        "neigh/p",
+        "cand/p"
+    )
+}
+
+/// One row of the table.
+pub fn row_line(r: &BenchRow) -> String {
+    let opt = |v: Option<f64>| v.map_or("-".to_string(), |x| format!("{x:.1}"));
+    format!(
+        "{:<7} {:<16} {:>9} {:>6} {:>10.2} {:>12.3e} {:>10.1} {:>8} {:>8}",
+        r.backend,
+        r.scene,
+        r.particles,
+        r.steps,
+        r.seconds_per_step * 1e3,
+        r.particle_steps_per_second,
+        r.ns_per_particle_step,
+        opt(r.mean_neighbours),
+        opt(r.candidates_per_particle)
+    )
+}
+
+/// Print the throughput table, the per-pass times and the scaling.
+pub fn print_table(rows: &[BenchRow], scale: &[ScalingStep]) {
+    println!("{}", table_header());
+    for r in rows {
+        println!("{}", row_line(r));
+    }
+    let mut names: Vec<String> = Vec::new();
+    for r in rows {
+        for p in &r.passes {
+            if !names.contains(&p.name) {
+                names.push(p.name.clone());
+            }
+        }
+    }
+    if !names.is_empty() {
+        println!();
+        println!("time per pass, ms/step (share of the summed passes):");
+        let mut head = format!("  {:<20}", "pass");
+        for r in rows {
+            head.push_str(&format!(" {:>18}", format!("{} {}", r.backend, r.scene)));
+        }
+        println!("{head}");
+        for n in &names {
+            let mut line = format!("  {n:<20}");
+            for r in rows {
+                let cell = r.passes.iter().find(|p| &p.name == n).map_or_else(
+                    || "-".to_string(),
+                    |p| {
+                        format!(
+                            "{:.2} ({:.0}%)",
+                            p.seconds_per_step * 1e3,
+                            p.fraction * 100.0
+                        )
+                    },
+                );
+                line.push_str(&format!(" {cell:>18}"));
+            }
+            println!("{line}");
+        }
+    }
+    if !scale.is_empty() {
+        println!();
+        println!("scaling of the cost per step with the particle count (exponent 1 = linear):");
+        for s in scale {
+            println!(
+                "  {:<7} {}-D {:>16} -> {:<16} particles x{:.2}, s/step x{:.2}, exponent {:.2}",
+                s.backend, s.dims, s.from, s.to, s.particle_ratio, s.step_time_ratio, s.exponent
+            );
+        }
+    }
+}
+
+/// The CPU's model name from `/proc/cpuinfo` ("unknown" elsewhere).
+pub fn machine_name() -> String {
+    std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|t| {
+            t.lines()
+                .find(|l| l.starts_with("model name"))
+                .and_then(|l| l.split_once(':'))
+                .map(|(_, v)| v.trim().to_string())
+        })
+        .unwrap_or_else(|| "unknown".into())
+}
+
+/// Today's UTC date as YYYY-MM-DD (civil-from-days, H. Hinnant's algorithm).
+pub fn utc_date() -> String {
+    let secs = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_secs()) as i64;
+    let z = secs.div_euclid(86_400) + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z - era * 146_097;
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let d = doy - (153 * mp + 2) / 5 + 1;
+    let m = if mp < 10 { mp + 3 } else { mp - 9 };
+    let y = yoe + era * 400 + i64::from(m <= 2);
+    format!("{y:04}-{m:02}-{d:02}")
+}
+
+/// Assemble the report of a set of rows.
+pub fn report(rows: Vec<BenchRow>) -> BenchReport {
+    let scaling = scaling(&rows);
+    BenchReport {
+        date: utc_date(),
+        machine: machine_name(),
+        threads: rayon::current_num_threads(),
+        rows,
+        scaling,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every scene of the ladder is a valid case, and the sizes grow within
+    /// each dimension (the scaling table needs that).
+    #[test]
+    fn ladder_is_valid_and_grows() {
+        let all = scenes(None).expect("valid bench cases");
+        assert_eq!(all.len(), 6);
+        for d in [2, 3] {
+            let n: Vec<f64> = all
+                .iter()
+                .filter(|s| s.dims == d)
+                .map(|s| s.case.particles.spacing)
+                .collect();
+            assert!(n.windows(2).all(|w| w[1] < w[0]), "spacings refine");
+        }
+    }
+
+    /// A tiny bench run of the CPU stepper gives finite, positive numbers, work
+    /// counts and pass times (no timing assertions: only that they exist).
+    #[test]
+    fn bench_row_is_complete() {
+        let json = bench_case_json("tiny", 2, 2.0e-3);
+        let case = Case::from_json(&json, &[]).expect("valid");
+        let scene = BenchScene {
+            label: "tiny".into(),
+            dims: 2,
+            case,
+        };
+        let mut cpu = CpuStepper::new(&Scene::new(&scene.case));
+        let row = bench_stepper(&scene, &mut cpu, 3, 1).expect("bench");
+        assert!(row.particles > 0 && row.particle_steps_per_second > 0.0);
+        assert!(row.mean_neighbours.is_some_and(|m| m > 1.0));
+        assert!(row.candidates_per_particle >= row.mean_neighbours);
+        assert!(row.passes.iter().any(|p| p.name == "momentum"));
+        let fsum: f64 = row.passes.iter().map(|p| p.fraction).sum();
+        assert!((fsum - 1.0).abs() < 1e-9);
+    }
+
+    /// The exponent of the scaling is 1 for a linear cost and 2 for a quadratic.
+    #[test]
+    fn scaling_exponent() {
+        let row = |n: usize, t: f64| BenchRow {
+            backend: "cpu".into(),
+            adapter: String::new(),
+            scene: format!("n{n}"),
+            dims: 2,
+            particles: n,
+            steps: 1,
+            warmup_steps: 0,
+            wall_seconds: t,
+            seconds_per_step: t,
+            particle_steps_per_second: n as f64 / t,
+            ns_per_particle_step: 0.0,
+            mean_neighbours: None,
+            candidates_per_particle: None,
+            passes: vec![],
+        };
+        let s = scaling(&[row(100, 1.0), row(400, 4.0), row(1600, 64.0)]);
+        assert_eq!(s.len(), 2);
+        assert!((s[0].exponent - 1.0).abs() < 1e-12);
+        assert!((s[1].exponent - 2.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn date_format() {
+        let d = utc_date();
+        assert_eq!(d.len(), 10);
+        assert!(d.starts_with("20"));
+    }
+}
