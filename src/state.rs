@@ -95,6 +95,10 @@ pub struct Scene {
     /// Load axis (1 in 2-D, 2 in 3-D).
     pub load_axis: usize,
     pub lateral_fixed: bool,
+    /// Whether the prescribed particles are platen layers (their stress is then
+    /// extrapolated from the specimen, `cpu::boundary`), rather than loaded
+    /// specimen particles (diametral arcs), whose stress evolves as usual.
+    pub platens: bool,
     /// Whether any particle carries a confining traction.
     pub confined: bool,
     /// Specimen length along the load axis, m.
@@ -129,6 +133,7 @@ impl Scene {
             correction: case.numerics.kernel_correction == KernelCorrection::Full,
             load_axis: case.dimension.load_axis(),
             lateral_fixed,
+            platens: matches!(case.loading, Loading::Platens { .. }),
             confined,
             specimen_length: case.specimen_length(),
             cross_section: case.cross_section(),

@@ -1,52 +1,69 @@
 //! Reductions for the history (MODEL.md 9) and the time step (MODEL.md 7).
+//!
+//! "Material" particles are the specimen's, loaded arcs included; platen particles
+//! are boundary only (their `v` is a ghost velocity, `cpu::boundary`). Energies,
+//! momentum, pressure and counts are over material particles. Boundary power is
+//! the axial constraint force times the prescribed axial speed,
+//! `−Σ_{Top,Bottom} m a_axis v_axis`, plus the confining traction's power: a
+//! laterally free platen is frictionless and does no lateral work.
 
+use super::boundary::platen_velocity;
 use crate::physics::tensor::{dot, sym_ddot};
 use crate::state::{Diagnostics, Group, ParticleState, Scene, Vec3};
 
-pub fn reduce(scene: &Scene, s: &ParticleState, acc: &[Vec3], confinement: f64) -> Diagnostics {
+/// `speed` is the boundary speed of the last step.
+pub fn reduce(
+    scene: &Scene,
+    s: &ParticleState,
+    acc: &[Vec3],
+    confinement: f64,
+    speed: f64,
+) -> Diagnostics {
     let mut d = Diagnostics::default();
+    let ax = scene.load_axis;
     let (mut vol, mut pv) = (0.0, 0.0);
     for i in 0..s.len() {
         let m = s.mass[i];
         let v = s.v[i];
+        let g = s.group[i];
         let mat = &scene.materials[s.material[i] as usize];
+        d.max_signal = d
+            .max_signal
+            .max((mat.sound_speed + dot(v, v).sqrt()) / scene.h);
+        if g.is_prescribed() {
+            let f = if g == Group::Top {
+                &mut d.force_top
+            } else {
+                &mut d.force_bottom
+            };
+            for k in 0..3 {
+                f[k] += m * acc[i][k];
+            }
+            d.boundary_power -= m * acc[i][ax] * platen_velocity(g, speed, ax)[ax];
+            if scene.platens {
+                continue;
+            }
+        }
         for k in 0..3 {
             d.momentum[k] += m * v[k];
         }
-        let speed = dot(v, v).sqrt();
-        d.max_signal = d.max_signal.max((mat.sound_speed + speed) / scene.h);
-        match s.group[i] {
-            Group::Top | Group::Bottom => {
-                let f = if s.group[i] == Group::Top {
-                    &mut d.force_top
-                } else {
-                    &mut d.force_bottom
-                };
-                for k in 0..3 {
-                    f[k] += m * acc[i][k];
-                }
-                d.boundary_power -= m * dot(acc[i], v);
-            }
-            Group::Specimen => {
-                let vi = m / s.rho[i];
-                d.kinetic_energy += 0.5 * m * dot(v, v);
-                d.thermal_energy += m * s.energy[i];
-                let dev = &s.dev_stress[i];
-                d.strain_energy += vi
-                    * (s.mean_stress[i] * s.mean_stress[i] / (2.0 * mat.bulk_modulus)
-                        + sym_ddot(dev, dev) / (4.0 * mat.shear_modulus));
-                vol += vi;
-                pv -= vi * s.mean_stress[i];
-                if s.damage[i] > 0.0 {
-                    d.damaged += 1;
-                }
-                if s.damage[i] >= 1.0 {
-                    d.failed += 1;
-                }
-                if scene.confined {
-                    d.boundary_power -= confinement * dot(s.surface[i], v);
-                }
-            }
+        let vi = m / s.rho[i];
+        d.kinetic_energy += 0.5 * m * dot(v, v);
+        d.thermal_energy += m * s.energy[i];
+        let dev = &s.dev_stress[i];
+        d.strain_energy += vi
+            * (s.mean_stress[i] * s.mean_stress[i] / (2.0 * mat.bulk_modulus)
+                + sym_ddot(dev, dev) / (4.0 * mat.shear_modulus));
+        vol += vi;
+        pv -= vi * s.mean_stress[i];
+        if s.damage[i] > 0.0 {
+            d.damaged += 1;
+        }
+        if s.damage[i] >= 1.0 {
+            d.failed += 1;
+        }
+        if scene.confined {
+            d.boundary_power -= confinement * dot(s.surface[i], v);
         }
     }
     d.mean_pressure = if vol > 0.0 { pv / vol } else { 0.0 };

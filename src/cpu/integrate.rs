@@ -3,7 +3,8 @@
 //! speed), then, after the rates are evaluated with `v^{n+½}`,
 //! `x^{n+1} = x^n + Δt v^{n+½}`, `ρ^{n+1} = ρ^n + Δt ρ̇`, `e^{n+1} = e^n + Δt ė`.
 
-use crate::state::{Group, ParticleState, Scene, StepControl, Vec3};
+use super::boundary::platen_velocity;
+use crate::state::{ParticleState, Scene, StepControl, Vec3};
 use rayon::prelude::*;
 
 /// Kick: update velocities, with the boundary groups' axial speed prescribed
@@ -12,39 +13,61 @@ use rayon::prelude::*;
 pub fn integrate_velocity(scene: &Scene, s: &mut ParticleState, acc: &[Vec3], ctl: &StepControl) {
     let axis = scene.load_axis;
     let dims = scene.dims;
-    let fixed = scene.lateral_fixed;
+    let platens = scene.platens;
     let group = &s.group;
     s.v.par_iter_mut().enumerate().for_each(|(i, v)| {
         let g = group[i];
+        if g.is_prescribed() && platens {
+            // Platen particles: set by `boundary_velocity`.
+            return;
+        }
         for d in 0..dims {
-            v[d] += ctl.dt * acc[i][d];
+            if !(g.is_prescribed() && d == axis) {
+                v[d] += ctl.dt * acc[i][d];
+            }
         }
         if g.is_prescribed() {
-            if fixed {
-                *v = [0.0; 3];
-            }
-            v[axis] = if g == Group::Top {
-                -ctl.boundary_speed
-            } else {
-                ctl.boundary_speed
-            };
+            // Loaded specimen particles (diametral arcs): axial speed prescribed,
+            // lateral motion free.
+            v[axis] = platen_velocity(g, ctl.boundary_speed, axis)[axis];
         }
     });
 }
 
-/// Drift: positions, density and energy.
-pub fn integrate_state(s: &mut ParticleState, drho: &[f64], de: &[f64], dt: f64, energy: bool) {
+/// Drift: positions, density and energy. Platen particles move rigidly with the
+/// prescribed speed along the load axis (their `v` there is the ghost velocity)
+/// and keep their density.
+pub fn integrate_state(
+    scene: &Scene,
+    s: &mut ParticleState,
+    drho: &[f64],
+    de: &[f64],
+    ctl: &StepControl,
+) {
+    let dt = ctl.dt;
+    let axis = scene.load_axis;
+    let platens = scene.platens;
     let v = &s.v;
+    let group = &s.group;
     s.x.par_iter_mut().enumerate().for_each(|(i, x)| {
+        let mut vi = v[i];
+        if platens && group[i].is_prescribed() {
+            vi[axis] = platen_velocity(group[i], ctl.boundary_speed, axis)[axis];
+        }
         for d in 0..3 {
-            x[d] += dt * v[i][d];
+            x[d] += dt * vi[d];
         }
     });
     s.rho
         .par_iter_mut()
         .zip(drho)
-        .for_each(|(r, dr)| *r += dt * dr);
-    if energy {
+        .enumerate()
+        .for_each(|(i, (r, dr))| {
+            if !(platens && group[i].is_prescribed()) {
+                *r += dt * dr;
+            }
+        });
+    if scene.numerics.energy {
         s.energy
             .par_iter_mut()
             .zip(de)

@@ -3,12 +3,15 @@
 //!
 //! One step (MODEL.md 7, leap-frog with velocities at half steps):
 //! 1. `neighbours` at `x^n`;  2. `correction` (`B_i`);
-//! 3. `momentum` (`a^n` from `σ^n`, viscosity with `v^{n-½}`, energy rate);
-//! 4. `integrate_velocity` (`v^{n+½}`, boundary speeds);
-//! 5. `velocity_gradient` (`L`, `ρ̇` from `v^{n+½}`);  6. `constitutive` (`σ^{n+1}`);
-//! 7. `integrate_state` (`x^{n+1}`, `ρ^{n+1}`, `e^{n+1}`);
-//! 8. `smoothing` and `shepard` where the scene asks for them.
+//! 3. `boundary_stress` (platen scenes: platen stress from the specimen);
+//! 4. `momentum` (`a^n` from `σ^n`, viscosity with `v^{n-½}`, energy rate);
+//! 5. `integrate_velocity` (`v^{n+½}`, prescribed speeds of loaded arcs);
+//! 6. `boundary_velocity` (platen scenes: the platen particles' ghost velocity);
+//! 7. `velocity_gradient` (`L`, `ρ̇` from `v^{n+½}`);  8. `constitutive` (`σ^{n+1}`);
+//! 9. `integrate_state` (`x^{n+1}`, `ρ^{n+1}`, `e^{n+1}`; platens move rigidly);
+//! 10. `smoothing` and `shepard` where the scene asks for them.
 
+pub mod boundary;
 pub mod constitutive;
 pub mod correction;
 pub mod diagnostics;
@@ -50,6 +53,7 @@ pub struct CpuStepper {
     b: Vec<Mat3>,
     l: Vec<Mat3>,
     last_confinement: f64,
+    last_speed: f64,
     steps_done: u64,
     /// Per-pass wall time accumulated over all steps.
     pub times: PassTimes,
@@ -68,6 +72,7 @@ impl CpuStepper {
             b: Vec::new(),
             l: Vec::new(),
             last_confinement: 0.0,
+            last_speed: 0.0,
             steps_done: 0,
             times: PassTimes::default(),
             last_counts: (0, 0),
@@ -113,6 +118,16 @@ impl CpuStepper {
         lap(&mut self.times, "momentum");
         integrate::integrate_velocity(sc, &mut self.state, &self.acc, ctl);
         lap(&mut self.times, "integrate_velocity");
+        if sc.platens {
+            boundary::boundary_velocity(
+                &mut self.state,
+                &nb,
+                ctl.boundary_speed,
+                sc.load_axis,
+                sc.lateral_fixed,
+            );
+            lap(&mut self.times, "boundary_velocity");
+        }
         velocity_gradient::velocity_gradient(
             &self.state,
             &nb,
@@ -123,13 +138,7 @@ impl CpuStepper {
         lap(&mut self.times, "velocity_gradient");
         constitutive::constitutive(sc, &mut self.state, &self.l, ctl.dt);
         lap(&mut self.times, "constitutive");
-        integrate::integrate_state(
-            &mut self.state,
-            &self.drho,
-            &self.de,
-            ctl.dt,
-            sc.numerics.energy,
-        );
+        integrate::integrate_state(sc, &mut self.state, &self.drho, &self.de, ctl);
         lap(&mut self.times, "integrate_state");
         self.steps_done += 1;
         if sc.numerics.smoothing > 0.0 {
@@ -142,6 +151,7 @@ impl CpuStepper {
             lap(&mut self.times, "shepard");
         }
         self.last_confinement = ctl.confinement;
+        self.last_speed = ctl.boundary_speed;
     }
 }
 
@@ -182,6 +192,7 @@ impl Stepper for CpuStepper {
             &self.state,
             &self.acc,
             self.last_confinement,
+            self.last_speed,
         ))
     }
 

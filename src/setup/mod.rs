@@ -106,12 +106,13 @@ fn platen_layers(
     let mut t = Vec::new();
     let mut b = Vec::new();
     for k in 1..=layers {
+        let k = k as f64;
         for c in &columns {
             let mut p = *c;
-            p[axis] = top + k as f64 * dx;
+            p[axis] = top + k * dx;
             t.push(p);
             let mut q = *c;
-            q[axis] = bottom - k as f64 * dx;
+            q[axis] = bottom - k * dx;
             b.push(q);
         }
     }

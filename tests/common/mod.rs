@@ -1,0 +1,36 @@
+//! Helpers shared by the integration tests.
+#![allow(dead_code)]
+
+use rocksph::case::Case;
+use rocksph::cpu::CpuStepper;
+use rocksph::driver::{run, RunOptions, RunResult};
+use rocksph::state::Scene;
+
+/// Parse a case (panics with the error: a test case must be valid).
+pub fn case(json: &str, sets: &[&str]) -> Case {
+    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    Case::from_json(json, &sets).unwrap_or_else(|e| panic!("invalid test case: {e}"))
+}
+
+/// Run a case on the CPU reference path without writing files.
+pub fn run_cpu(case: &Case) -> RunResult {
+    let scene = Scene::new(case);
+    let mut stepper = CpuStepper::new(&scene);
+    run(case, &mut stepper, &RunOptions::default()).unwrap_or_else(|e| panic!("run failed: {e:#}"))
+}
+
+/// Least-squares slope of y against x.
+pub fn slope(x: &[f64], y: &[f64]) -> f64 {
+    let n = x.len() as f64;
+    let mx = x.iter().sum::<f64>() / n;
+    let my = y.iter().sum::<f64>() / n;
+    let sxy: f64 = x.iter().zip(y).map(|(a, b)| (a - mx) * (b - my)).sum();
+    let sxx: f64 = x.iter().map(|a| (a - mx) * (a - mx)).sum();
+    sxy / sxx
+}
+
+/// A case file from cases/ by name.
+pub fn case_file(name: &str) -> String {
+    let path = format!("{}/cases/{name}", env!("CARGO_MANIFEST_DIR"));
+    std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"))
+}
