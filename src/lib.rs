@@ -6,8 +6,10 @@
 
 pub mod bench;
 pub mod case;
+pub mod compare;
 pub mod cpu;
 pub mod driver;
+pub mod gpu;
 pub mod output;
 pub mod physics;
 pub mod report;

@@ -3,7 +3,7 @@
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand, ValueEnum};
 use rocksph::case::Case;
-use rocksph::driver::{run, RunOptions};
+use rocksph::driver::RunOptions;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -47,6 +47,23 @@ enum Command {
         case: Option<PathBuf>,
         #[arg(long = "set", value_name = "PATH=VALUE")]
         sets: Vec<String>,
+    },
+    /// Run the CPU reference and the GPU path on the same case with identical
+    /// time steps and print the max and RMS relative differences per field and per
+    /// history column; exit non-zero when any RMS difference exceeds the tolerance.
+    Compare {
+        case: Option<PathBuf>,
+        /// Steps to run.
+        #[arg(long, default_value = "200")]
+        steps: u64,
+        #[arg(long = "set", value_name = "PATH=VALUE")]
+        sets: Vec<String>,
+        /// Largest RMS relative difference accepted (fields and history columns).
+        #[arg(long, default_value = "5e-3")]
+        tolerance: f64,
+        /// Steps between history samples (default: the case's history_every).
+        #[arg(long, default_value = "0")]
+        every: u64,
     },
     /// Particle-steps per second, work counts and time per pass for a ladder of
     /// scene sizes in 2-D and 3-D, and how the cost scales with the particle count.
@@ -94,17 +111,21 @@ fn dispatch(cli: Cli) -> Result<()> {
         } => {
             let case = load_case(&case, &sets)?;
             let out = out.unwrap_or_else(|| PathBuf::from("out").join(&case.name));
-            if backend == Backend::Gpu {
-                anyhow::bail!("--backend gpu: the GPU path is not built into this version yet; use --backend cpu");
-            }
-            if backend == Backend::Auto {
-                eprintln!("warning: no GPU path in this build; running the CPU reference path");
-            }
             let scene = rocksph::state::Scene::new(&case);
-            let mut stepper = rocksph::cpu::CpuStepper::new(&scene);
-            let r = run(
-                &case,
-                &mut stepper,
+            let state = rocksph::setup::build(&case);
+            let mut stepper = make_stepper(backend, &scene, state.len())?;
+            let info = stepper.info();
+            eprintln!(
+                "backend {}: {}{}{}",
+                info.backend,
+                info.adapter,
+                if info.driver.is_empty() { String::new() } else { format!(", driver {}", info.driver) },
+                if info.api.is_empty() { String::new() } else { format!(", {}", info.api) }
+            );
+            let r = rocksph::driver::run_from(
+                &scene,
+                state,
+                stepper.as_mut(),
                 &RunOptions {
                     out_dir: Some(out.clone()),
                     progress: true,
@@ -129,6 +150,27 @@ fn dispatch(cli: Cli) -> Result<()> {
             println!("outputs in {}", out.display());
             Ok(())
         }
+        Command::Compare {
+            case,
+            steps,
+            sets,
+            tolerance,
+            every,
+        } => {
+            let case = load_case(&case, &sets)?;
+            let ctx = rocksph::gpu::GpuContext::new()?
+                .ok_or_else(|| anyhow::anyhow!("compare: no GPU adapter found (install a Vulkan driver, e.g. mesa-vulkan-drivers)"))?;
+            let info = ctx.backend_info();
+            println!("{}: CPU reference (f64) against {} ({})", case.name, info.adapter, info.driver);
+            let c = rocksph::compare::compare(&case, &ctx, steps, every)?;
+            print!("{}", rocksph::compare::format(&c));
+            let worst = c.worst_rms();
+            if worst > tolerance {
+                anyhow::bail!("largest RMS relative difference {worst:.3e} exceeds the tolerance {tolerance:.3e}");
+            }
+            println!("largest RMS relative difference {worst:.3e} within the tolerance {tolerance:.3e}");
+            Ok(())
+        }
         Command::Check { case, sets } => {
             let case = load_case(&case, &sets)?;
             rocksph::report::print_check(&case);
@@ -140,6 +182,44 @@ fn dispatch(cli: Cli) -> Result<()> {
             steps,
             dims,
         } => bench(backend, json, steps, dims),
+    }
+}
+
+/// The stepper for `--backend`: `cpu` the reference; `gpu` the best adapter
+/// (hardware first, then software) or an error; `auto` the GPU when there is an
+/// adapter, else the CPU with a warning. Scenes over the adapter's limits are
+/// refused up front (for `auto`: with a warning, on the CPU).
+fn make_stepper(
+    backend: Backend,
+    scene: &rocksph::state::Scene,
+    particles: usize,
+) -> Result<Box<dyn rocksph::state::Stepper>> {
+    use rocksph::gpu::{GpuContext, GpuStepper};
+    if backend == Backend::Cpu {
+        return Ok(Box::new(rocksph::cpu::CpuStepper::new(scene)));
+    }
+    let gpu = GpuContext::new().and_then(|ctx| match ctx {
+        None => Ok(None),
+        Some(ctx) => {
+            let s = GpuStepper::new(&ctx, scene)?;
+            s.check_limits(particles)?;
+            Ok(Some(s))
+        }
+    });
+    match (backend, gpu) {
+        (_, Ok(Some(s))) => Ok(Box::new(s)),
+        (Backend::Gpu, Ok(None)) => anyhow::bail!(
+            "--backend gpu: no GPU adapter found (neither hardware nor software such as lavapipe); install a Vulkan driver or use --backend cpu"
+        ),
+        (Backend::Gpu, Err(e)) => Err(anyhow::Error::new(e).context("--backend gpu")),
+        (_, Ok(None)) => {
+            eprintln!("warning: no GPU adapter found; running the CPU reference path");
+            Ok(Box::new(rocksph::cpu::CpuStepper::new(scene)))
+        }
+        (_, Err(e)) => {
+            eprintln!("warning: GPU path unavailable ({e}); running the CPU reference path");
+            Ok(Box::new(rocksph::cpu::CpuStepper::new(scene)))
+        }
     }
 }
 

@@ -1,0 +1,60 @@
+// Platen particles as a wall boundary (solid analogue of Adami, Hu & Adams 2012,
+// eqs. 22-23); CPU twin src/cpu/boundary.rs. Dispatched in PLATENS scenes only.
+// boundary_velocity (after integrate_velocity): a platen particle's velocity in
+// the sums is the ghost velocity v_w = 2 v_platen − ṽ, ṽ = Σ_f v_f W_wf / Σ_f W_wf
+// over its specimen neighbours f, along the load axis and (LATERAL_FIXED)
+// laterally; a laterally free platen takes ṽ laterally. No neighbours: v_platen.
+// Reads specimen velocities only and writes platen velocities only (no race).
+
+@compute @workgroup_size(WG)
+fn boundary_velocity(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
+    let i = linear_id(gid, nwg);
+    if i >= P.n {
+        return;
+    }
+    let g = group_of(i);
+    if g == GROUP_SPECIMEN {
+        return;
+    }
+    let ui = disp[i].xyz;
+    let ci = cellc[i].xyz;
+    var wsum = 0.0;
+    var vs = vec3<f32>(0.0);
+    for (var dz = -ZR; dz <= ZR; dz++) {
+        for (var dy = -1; dy <= 1; dy++) {
+            for (var dx = -1; dx <= 1; dx++) {
+                let c = ci + vec3<i32>(dx, dy, dz);
+                let slot = hash_cell(c);
+                let end = cell_start[slot + 1u];
+                for (var k = cell_start[slot]; k < end; k++) {
+                    let j = sorted[k];
+                    if j == i || any(cellc[j].xyz != c) || group_of(j) != GROUP_SPECIMEN {
+                        continue;
+                    }
+                    let xij = pair_vec(i, j, ui, disp[j].xyz);
+                    let r2 = dot(xij, xij);
+                    if r2 >= P.support2 {
+                        continue;
+                    }
+                    let w = kernel_w(sqrt(r2));
+                    wsum += w;
+                    vs += w * vel[j].xyz;
+                }
+            }
+        }
+    }
+    var wall = vec3<f32>(0.0);
+    wall[LOAD_AXIS] = select(S.boundary_speed, -S.boundary_speed, g == GROUP_TOP);
+    var v = wall;
+    if wsum > 0.0 {
+        let vt = vs / wsum;
+        for (var d = 0u; d < 3u; d++) {
+            if d == LOAD_AXIS || LATERAL_FIXED {
+                v[d] = 2.0 * wall[d] - vt[d];
+            } else {
+                v[d] = vt[d];
+            }
+        }
+    }
+    vel[i] = vec4<f32>(v, 0.0);
+}

@@ -1,0 +1,53 @@
+// Per-particle elastic update (thesis 3.69-3.71; MODEL.md 4); CPU twins
+// src/cpu/constitutive.rs and src/physics/elastic.rs:
+//   ε̇ = sym L; plane strain ε̇_zz = 0; plane stress
+//   ε̇_zz = −(λ (ε̇_xx + ε̇_yy) + σ_zz/Δt)/(λ + 2G);
+//   σm += Δt K tr ε̇;  S += Δt (2G (ε̇ − tr ε̇/3 I) + Ω S − S Ω),  Ω = (L − Lᵀ)/2.
+
+@compute @workgroup_size(WG)
+fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
+    let i = linear_id(gid, nwg);
+    if i >= P.n {
+        return;
+    }
+    let l0 = lgrad[3u * i].xyz;
+    let l1 = lgrad[3u * i + 1u].xyz;
+    let l2 = lgrad[3u * i + 2u].xyz;
+    let mat = materials[material_of(i)];
+    let sa = stress_a[i];
+    let sb = stress_b[i].xyz;
+    let dt = S.dt;
+    // Strain rate (xx, yy, zz) and (xy, yz, zx).
+    var dd = vec3<f32>(l0.x, l1.y, l2.z);
+    let doff = vec3<f32>(0.5 * (l0.y + l1.x), 0.5 * (l1.z + l2.y), 0.5 * (l2.x + l0.z));
+    if PLANE_STRAIN {
+        dd.z = 0.0;
+    }
+    if PLANE_STRESS {
+        let sigma_zz = sa.w + sa.z;
+        dd.z = -(mat.lambda * (dd.x + dd.y) + sigma_zz / dt) / (mat.lambda + 2.0 * mat.shear);
+    }
+    let tr = dd.x + dd.y + dd.z;
+    let mean_new = sa.w + dt * mat.bulk * tr;
+    let g2 = 2.0 * mat.shear;
+    var rd = g2 * (dd - vec3<f32>(tr / 3.0));
+    var ro = g2 * doff;
+    if ROTATION {
+        // Ω S − S Ω with Ω = (L − Lᵀ)/2.
+        let wxy = 0.5 * (l0.y - l1.x);
+        let wyz = 0.5 * (l1.z - l2.y);
+        let wzx = 0.5 * (l2.x - l0.z);
+        let om = Rows(vec3<f32>(0.0, wxy, -wzx), vec3<f32>(-wxy, 0.0, wyz), vec3<f32>(wzx, -wyz, 0.0));
+        let sm = Rows(
+            vec3<f32>(sa.x, sb.x, sb.z),
+            vec3<f32>(sb.x, sa.y, sb.y),
+            vec3<f32>(sb.z, sb.y, sa.z),
+        );
+        let os = rows_mul(om, sm);
+        let so = rows_mul(sm, om);
+        rd += vec3<f32>(os.r0.x - so.r0.x, os.r1.y - so.r1.y, os.r2.z - so.r2.z);
+        ro += vec3<f32>(os.r0.y - so.r0.y, os.r1.z - so.r1.z, os.r2.x - so.r2.x);
+    }
+    stress_a[i] = vec4<f32>(sa.xyz + dt * rd, mean_new);
+    stress_b[i] = vec4<f32>(sb + dt * ro, 0.0);
+}

@@ -1,0 +1,31 @@
+// Leap-frog drift (MODEL.md 7); CPU twin src/cpu/integrate.rs::integrate_state:
+// u^{n+1} = u^n + Δt v^{n+½} (position as x0 + u, MODEL.md 13),
+// δρ^{n+1} = δρ^n + Δt ρ̇, e^{n+1} = e^n + Δt ė. Platen particles (PLATENS) move
+// with the prescribed speed along the load axis (their v there is the ghost
+// velocity) and keep their density.
+
+@compute @workgroup_size(WG)
+fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
+    let i = linear_id(gid, nwg);
+    if i >= P.n {
+        return;
+    }
+    let u = disp[i];
+    if SMOOTH {
+        disp_old[i] = u;
+    }
+    let g = group_of(i);
+    let platen = PLATENS && g != GROUP_SPECIMEN;
+    var v = vel[i].xyz;
+    if platen {
+        v[LOAD_AXIS] = select(S.boundary_speed, -S.boundary_speed, g == GROUP_TOP);
+    }
+    disp[i] = vec4<f32>(u.xyz + S.dt * v, 0.0);
+    if !platen {
+        let d = dens[i];
+        dens[i] = vec2<f32>(d.x, d.y + S.dt * lgrad[3u * i].w);
+    }
+    if ENERGY {
+        energy[i] = energy[i] + S.dt * acc[i].w;
+    }
+}

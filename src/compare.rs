@@ -1,0 +1,227 @@
+//! `rocksph compare`: the CPU reference (f64) and the GPU path (f32) side by side
+//! on one case, with identical `StepControl`s (Δt re-evaluated from the CPU's
+//! diagnostics every `dt_every` steps, as the driver does), and per field and
+//! per history column the max and RMS differences relative to the field's
+//! largest CPU magnitude (so that near-zero entries do not blow up).
+
+use crate::case::Case;
+use crate::cpu::CpuStepper;
+use crate::driver::time_step;
+use crate::gpu::{GpuContext, GpuStepper};
+use crate::state::{Diagnostics, ParticleState, Scene, SolverError, StepControl, Stepper};
+
+/// One compared quantity.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Difference {
+    pub name: String,
+    /// max_i |gpu_i − cpu_i| / max_i |cpu_i|
+    pub max_rel: f64,
+    /// sqrt(mean_i |gpu_i − cpu_i|²) / max_i |cpu_i|
+    pub rms_rel: f64,
+    /// max_i |cpu_i| (the normalisation), SI units.
+    pub scale: f64,
+}
+
+/// Everything `compare` measured.
+#[derive(Debug, Clone)]
+pub struct Comparison {
+    pub steps: u64,
+    pub particles: usize,
+    pub fields: Vec<Difference>,
+    pub history: Vec<Difference>,
+}
+
+impl Comparison {
+    /// The largest RMS relative difference over fields and history columns.
+    pub fn worst_rms(&self) -> f64 {
+        self.fields
+            .iter()
+            .chain(&self.history)
+            .map(|d| d.rms_rel)
+            .fold(0.0, f64::max)
+    }
+}
+
+/// Differences of vectors (each entry a small vector; its Euclidean norm).
+pub fn difference(name: &str, gpu: &[Vec<f64>], cpu: &[Vec<f64>]) -> Difference {
+    let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
+    let scale = cpu.iter().map(|c| norm(c)).fold(0.0, f64::max);
+    let mut max = 0.0f64;
+    let mut sum2 = 0.0;
+    for (g, c) in gpu.iter().zip(cpu) {
+        let d: Vec<f64> = g.iter().zip(c).map(|(a, b)| a - b).collect();
+        let e = norm(&d);
+        max = max.max(e);
+        sum2 += e * e;
+    }
+    let n = cpu.len().max(1) as f64;
+    let s = if scale > 0.0 { scale } else { 1.0 };
+    Difference {
+        name: name.into(),
+        max_rel: max / s,
+        rms_rel: (sum2 / n).sqrt() / s,
+        scale,
+    }
+}
+
+/// Per-field differences of two states of the same scene: displacement x − x0,
+/// velocity, density change ρ − ρ_initial, stress tensor (σm I + S).
+pub fn field_differences(
+    gpu: &ParticleState,
+    cpu: &ParticleState,
+    rho0: &[f64],
+) -> Vec<Difference> {
+    let n = cpu.len();
+    let disp = |s: &ParticleState| -> Vec<Vec<f64>> {
+        (0..n)
+            .map(|i| (0..3).map(|k| s.x[i][k] - s.x0[i][k]).collect())
+            .collect()
+    };
+    let vel = |s: &ParticleState| -> Vec<Vec<f64>> { s.v.iter().map(|v| v.to_vec()).collect() };
+    let drho =
+        |s: &ParticleState| -> Vec<Vec<f64>> { (0..n).map(|i| vec![s.rho[i] - rho0[i]]).collect() };
+    let stress = |s: &ParticleState| -> Vec<Vec<f64>> {
+        (0..n)
+            .map(|i| {
+                let t = s.stress(i);
+                // Off-diagonals count twice in the Frobenius norm.
+                let r2 = std::f64::consts::SQRT_2;
+                vec![t[0], t[1], t[2], r2 * t[3], r2 * t[4], r2 * t[5]]
+            })
+            .collect()
+    };
+    vec![
+        difference("displacement", &disp(gpu), &disp(cpu)),
+        difference("velocity", &vel(gpu), &vel(cpu)),
+        difference("density change", &drho(gpu), &drho(cpu)),
+        difference("stress", &stress(gpu), &stress(cpu)),
+    ]
+}
+
+/// The history columns compared (from [`Diagnostics`], per sample).
+fn columns(scene: &Scene, d: &Diagnostics) -> Vec<(&'static str, f64)> {
+    let ax = scene.load_axis;
+    let a = scene.cross_section;
+    let top = d.force_top[ax];
+    let bottom = -d.force_bottom[ax];
+    vec![
+        ("force_top", top),
+        ("force_bottom", bottom),
+        ("stress_avg", 0.5 * (top + bottom) / a),
+        ("mean_pressure", d.mean_pressure),
+        ("kinetic_energy", d.kinetic_energy),
+        ("strain_energy", d.strain_energy),
+        ("boundary_power", d.boundary_power),
+        ("max_signal", d.max_signal),
+    ]
+}
+
+/// Run `steps` steps of `case` on both paths and compare. `sample_every`: steps
+/// between history samples (0: the case's `history_every`).
+pub fn compare(
+    case: &Case,
+    ctx: &GpuContext,
+    steps: u64,
+    sample_every: u64,
+) -> Result<Comparison, SolverError> {
+    let scene = Scene::new(case);
+    let state = crate::setup::build(case);
+    compare_from(&scene, &state, ctx, steps, sample_every)
+}
+
+/// [`compare`] from a given initial state.
+pub fn compare_from(
+    scene: &Scene,
+    state: &ParticleState,
+    ctx: &GpuContext,
+    steps: u64,
+    sample_every: u64,
+) -> Result<Comparison, SolverError> {
+    let case = &scene.case;
+    let mut cpu = CpuStepper::new(scene);
+    let mut gpu = GpuStepper::new(ctx, scene)?;
+    cpu.upload(state)?;
+    gpu.upload(state)?;
+    let every = if sample_every > 0 {
+        sample_every
+    } else {
+        case.output.history_every.max(1) as u64
+    };
+    let dt_every = case.numerics.dt_every.max(1) as u64;
+    let mut series_cpu: Vec<Vec<(&'static str, f64)>> = Vec::new();
+    let mut series_gpu: Vec<Vec<(&'static str, f64)>> = Vec::new();
+    let mut dc = cpu.diagnostics()?;
+    let mut dt = time_step(scene, &dc);
+    let (mut t, mut done) = (0.0, 0u64);
+    while done < steps {
+        let batch = (every - done % every)
+            .min(dt_every - done % dt_every)
+            .min(steps - done);
+        let controls: Vec<StepControl> = (0..batch)
+            .map(|k| {
+                let tk = t + k as f64 * dt;
+                StepControl {
+                    dt,
+                    time: tk,
+                    boundary_speed: case.loading.speed_at(tk + 0.5 * dt),
+                    confinement: case.loading.confinement_at(tk),
+                }
+            })
+            .collect();
+        cpu.advance(&controls)?;
+        gpu.advance(&controls)?;
+        t += batch as f64 * dt;
+        done += batch;
+        dc = cpu.diagnostics()?;
+        if done % every == 0 || done == steps {
+            let dg = gpu.diagnostics()?;
+            series_cpu.push(columns(scene, &dc));
+            series_gpu.push(columns(scene, &dg));
+        }
+        if done % dt_every == 0 {
+            dt = time_step(scene, &dc);
+        }
+    }
+    let sc = cpu.download()?;
+    let sg = gpu.download()?;
+    let fields = field_differences(&sg, &sc, &state.rho);
+    let mut history = Vec::new();
+    if let Some(first) = series_cpu.first() {
+        for (k, (name, _)) in first.iter().enumerate() {
+            let c: Vec<Vec<f64>> = series_cpu.iter().map(|r| vec![r[k].1]).collect();
+            let g: Vec<Vec<f64>> = series_gpu.iter().map(|r| vec![r[k].1]).collect();
+            history.push(difference(name, &g, &c));
+        }
+    }
+    Ok(Comparison {
+        steps: done,
+        particles: state.len(),
+        fields,
+        history,
+    })
+}
+
+/// The comparison as a table.
+pub fn format(c: &Comparison) -> String {
+    let mut s = format!(
+        "{} particles, {} steps; differences relative to the CPU field's largest magnitude\n{:<16} {:>12} {:>12} {:>12}\n",
+        c.particles, c.steps, "field", "max rel", "rms rel", "scale"
+    );
+    for d in &c.fields {
+        s.push_str(&format!(
+            "{:<16} {:>12.3e} {:>12.3e} {:>12.4e}\n",
+            d.name, d.max_rel, d.rms_rel, d.scale
+        ));
+    }
+    s.push_str(&format!(
+        "{:<16} {:>12} {:>12} {:>12}\n",
+        "history", "max rel", "rms rel", "scale"
+    ));
+    for d in &c.history {
+        s.push_str(&format!(
+            "{:<16} {:>12.3e} {:>12.3e} {:>12.4e}\n",
+            d.name, d.max_rel, d.rms_rel, d.scale
+        ));
+    }
+    s
+}

@@ -1,0 +1,125 @@
+//! Host twins of the WGSL structs in `shaders/shared/params.wgsl`: `#[repr(C)]`
+//! bytemuck `Pod` types with explicit padding (no vec3). `tests/gpu_layout.rs`
+//! checks their sizes and field offsets against naga's layouter.
+
+use bytemuck::{Pod, Zeroable};
+
+/// Scene constants (WGSL `Params`), derived on the host in f64 and uploaded once.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable, PartialEq)]
+pub struct Params {
+    /// Particle count.
+    pub n: u32,
+    /// Hash-table slots minus one (the slot count is a power of two).
+    pub table_mask: u32,
+    pub n_materials: u32,
+    pub _pad0: u32,
+    /// Smoothing length h, m.
+    pub h: f32,
+    pub inv_h: f32,
+    /// (2h)², m².
+    pub support2: f32,
+    /// 1 / cell size, cell size = 2h.
+    pub inv_cell: f32,
+    /// Kernel normalisation αD (MODEL.md 1).
+    pub kernel_alpha: f32,
+    /// η² = (av_eta h)² of the viscosity.
+    pub eta2: f32,
+    pub av_alpha: f32,
+    pub av_beta: f32,
+    /// Correction guard: smallest eigenvalue of M allowed (MODEL.md 3a).
+    pub min_eigenvalue: f32,
+    /// Conservative smoothing coefficient α_cs.
+    pub smoothing: f32,
+    /// W(0) of the kernel (Shepard's self term).
+    pub w0: f32,
+    pub _pad1: f32,
+}
+
+/// One step's values of the driver's `StepControl` (WGSL `StepParams`).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable, PartialEq)]
+pub struct StepParams {
+    pub dt: f32,
+    pub boundary_speed: f32,
+    pub confinement: f32,
+    pub _pad: f32,
+}
+
+/// Material constants (WGSL `Material`), derived on the host in f64.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable, PartialEq)]
+pub struct MaterialGpu {
+    pub density: f32,
+    pub bulk: f32,
+    pub shear: f32,
+    pub sound_speed: f32,
+    /// Lamé's λ = K − 2G/3.
+    pub lambda: f32,
+    /// 1/(2K) of the strain energy.
+    pub inv_2bulk: f32,
+    /// 1/(4G) of the strain energy.
+    pub inv_4shear: f32,
+    pub _pad: f32,
+}
+
+/// Byte stride between per-step slots of the step uniform buffer (the
+/// `min_uniform_buffer_offset_alignment` of every adapter is at most 256).
+pub const STEP_STRIDE: u64 = 256;
+
+/// Floats per workgroup partial of the diagnostics reduction (5 vec4).
+pub const PARTIAL_VEC4S: usize = 5;
+
+/// (struct name in WGSL, size of the Rust twin, (field, Rust offset) list) for
+/// the layout test.
+pub fn host_layouts() -> Vec<(&'static str, usize, Vec<(&'static str, usize)>)> {
+    use std::mem::{offset_of, size_of};
+    vec![
+        (
+            "Params",
+            size_of::<Params>(),
+            vec![
+                ("n", offset_of!(Params, n)),
+                ("table_mask", offset_of!(Params, table_mask)),
+                ("n_materials", offset_of!(Params, n_materials)),
+                ("_pad0", offset_of!(Params, _pad0)),
+                ("h", offset_of!(Params, h)),
+                ("inv_h", offset_of!(Params, inv_h)),
+                ("support2", offset_of!(Params, support2)),
+                ("inv_cell", offset_of!(Params, inv_cell)),
+                ("kernel_alpha", offset_of!(Params, kernel_alpha)),
+                ("eta2", offset_of!(Params, eta2)),
+                ("av_alpha", offset_of!(Params, av_alpha)),
+                ("av_beta", offset_of!(Params, av_beta)),
+                ("min_eigenvalue", offset_of!(Params, min_eigenvalue)),
+                ("smoothing", offset_of!(Params, smoothing)),
+                ("w0", offset_of!(Params, w0)),
+                ("_pad1", offset_of!(Params, _pad1)),
+            ],
+        ),
+        (
+            "StepParams",
+            size_of::<StepParams>(),
+            vec![
+                ("dt", offset_of!(StepParams, dt)),
+                ("boundary_speed", offset_of!(StepParams, boundary_speed)),
+                ("confinement", offset_of!(StepParams, confinement)),
+                ("_pad", offset_of!(StepParams, _pad)),
+            ],
+        ),
+        (
+            "Material",
+            size_of::<MaterialGpu>(),
+            vec![
+                ("density", offset_of!(MaterialGpu, density)),
+                ("bulk", offset_of!(MaterialGpu, bulk)),
+                ("shear", offset_of!(MaterialGpu, shear)),
+                ("sound_speed", offset_of!(MaterialGpu, sound_speed)),
+                ("lambda", offset_of!(MaterialGpu, lambda)),
+                ("inv_2bulk", offset_of!(MaterialGpu, inv_2bulk)),
+                ("inv_4shear", offset_of!(MaterialGpu, inv_4shear)),
+                ("_pad", offset_of!(MaterialGpu, _pad)),
+            ],
+        ),
+    ]
+}

@@ -1,0 +1,316 @@
+//! WGSL composition and reflection.
+//!
+//! Each pass is one file in `shaders/` (named after its CPU twin in `src/cpu/`),
+//! composed as: a header of specialisation constants for the scene ([`Variant`]),
+//! then the shared files of `shaders/shared/`, then the pass. The constants are
+//! plain WGSL `const`s, so a 2-D elastic scene's pipelines contain no 3-D, energy,
+//! rotation, correction or confinement code (the compiler folds the branches).
+//!
+//! The bind group layouts are derived from the composed module with naga: each
+//! entry point gets exactly the bindings it uses (so the storage-buffer count per
+//! stage is that of the pass, not of the whole solver).
+
+use crate::case::Dimension;
+use crate::state::Scene;
+
+/// Workgroup size of the particle passes (a power of two, for the reduction).
+pub const WORKGROUP: u32 = 64;
+/// Workgroup size and block length of the prefix sum (`shaders/scan.wgsl`).
+pub const SCAN_BLOCK: u32 = 256;
+
+const PARAMS: &str = include_str!("../../shaders/shared/params.wgsl");
+const KERNEL: &str = include_str!("../../shaders/shared/kernel.wgsl");
+const TENSOR: &str = include_str!("../../shaders/shared/tensor.wgsl");
+const CELLS: &str = include_str!("../../shaders/shared/cells.wgsl");
+const GRID: &str = include_str!("../../shaders/shared/grid.wgsl");
+
+/// One pass's source and which shared files it needs.
+#[derive(Debug, Clone, Copy)]
+pub struct PassSource {
+    pub name: &'static str,
+    pub source: &'static str,
+    /// Prepend the particle bindings, kernel, tensor and cell helpers.
+    pub particles: bool,
+    /// Prepend the read-only grid bindings (gather passes).
+    pub grid: bool,
+    pub entry_points: &'static [&'static str],
+}
+
+/// Every pass of the solver.
+pub const PASSES: &[PassSource] = &[
+    PassSource {
+        name: "neighbours",
+        source: include_str!("../../shaders/neighbours.wgsl"),
+        particles: true,
+        grid: false,
+        entry_points: &["clear_counts", "bin", "scatter"],
+    },
+    PassSource {
+        name: "scan",
+        source: include_str!("../../shaders/scan.wgsl"),
+        particles: false,
+        grid: false,
+        entry_points: &["scan_blocks", "add_offsets"],
+    },
+    PassSource {
+        name: "correction",
+        source: include_str!("../../shaders/correction.wgsl"),
+        particles: true,
+        grid: true,
+        entry_points: &["main"],
+    },
+    PassSource {
+        name: "momentum",
+        source: include_str!("../../shaders/momentum.wgsl"),
+        particles: true,
+        grid: true,
+        entry_points: &["main"],
+    },
+    PassSource {
+        name: "integrate_velocity",
+        source: include_str!("../../shaders/integrate_velocity.wgsl"),
+        particles: true,
+        grid: false,
+        entry_points: &["main"],
+    },
+    PassSource {
+        name: "boundary",
+        source: include_str!("../../shaders/boundary.wgsl"),
+        particles: true,
+        grid: true,
+        entry_points: &["boundary_velocity"],
+    },
+    PassSource {
+        name: "velocity_gradient",
+        source: include_str!("../../shaders/velocity_gradient.wgsl"),
+        particles: true,
+        grid: true,
+        entry_points: &["main"],
+    },
+    PassSource {
+        name: "constitutive",
+        source: include_str!("../../shaders/constitutive.wgsl"),
+        particles: true,
+        grid: false,
+        entry_points: &["main"],
+    },
+    PassSource {
+        name: "integrate_state",
+        source: include_str!("../../shaders/integrate_state.wgsl"),
+        particles: true,
+        grid: false,
+        entry_points: &["main"],
+    },
+    PassSource {
+        name: "smoothing",
+        source: include_str!("../../shaders/smoothing.wgsl"),
+        particles: true,
+        grid: true,
+        entry_points: &["main", "apply"],
+    },
+    PassSource {
+        name: "shepard",
+        source: include_str!("../../shaders/shepard.wgsl"),
+        particles: true,
+        grid: true,
+        entry_points: &["main", "apply"],
+    },
+    PassSource {
+        name: "diagnostics",
+        source: include_str!("../../shaders/diagnostics.wgsl"),
+        particles: true,
+        grid: false,
+        entry_points: &["main"],
+    },
+];
+
+/// Find a pass by name.
+pub fn pass(name: &str) -> Option<&'static PassSource> {
+    PASSES.iter().find(|p| p.name == name)
+}
+
+/// The scene features a pipeline is specialised to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Variant {
+    pub dimension: Dimension,
+    pub correction: bool,
+    pub energy: bool,
+    pub rotation: bool,
+    pub confined: bool,
+    pub lateral_fixed: bool,
+    /// Platen particles are a wall boundary (`src/cpu/boundary.rs`).
+    pub platens: bool,
+    /// Smoothing or Shepard on: keep the step-start displacement.
+    pub smooth: bool,
+}
+
+impl Variant {
+    pub fn of(scene: &Scene) -> Variant {
+        Variant {
+            dimension: scene.dimension,
+            correction: scene.correction,
+            energy: scene.numerics.energy,
+            rotation: scene.numerics.rotation,
+            confined: scene.confined,
+            lateral_fixed: scene.lateral_fixed,
+            platens: scene.platens,
+            smooth: scene.numerics.smoothing > 0.0 || scene.numerics.shepard_every > 0,
+        }
+    }
+
+    /// Every combination (for the naga validation test).
+    pub fn all() -> Vec<Variant> {
+        let mut out = Vec::new();
+        for dimension in [
+            Dimension::PlaneStress,
+            Dimension::PlaneStrain,
+            Dimension::Three,
+        ] {
+            for bits in 0u32..128 {
+                let b = |k: u32| bits & (1 << k) != 0;
+                out.push(Variant {
+                    dimension,
+                    correction: b(0),
+                    energy: b(1),
+                    rotation: b(2),
+                    confined: b(3),
+                    lateral_fixed: b(4),
+                    smooth: b(5),
+                    platens: b(6),
+                });
+            }
+        }
+        out
+    }
+
+    /// The WGSL constants header.
+    pub fn header(&self) -> String {
+        let dims = self.dimension.dims();
+        format!(
+            "// Specialisation constants (src/gpu/shaders.rs).\n\
+             const DIMS: u32 = {dims}u;\n\
+             const LOAD_AXIS: u32 = {axis}u;\n\
+             const PLANE_STRESS: bool = {ps};\n\
+             const PLANE_STRAIN: bool = {pe};\n\
+             const CORRECTION: bool = {c};\n\
+             const ENERGY: bool = {e};\n\
+             const ROTATION: bool = {r};\n\
+             const CONFINED: bool = {conf};\n\
+             const LATERAL_FIXED: bool = {lf};\n\
+             const SMOOTH: bool = {sm};\n\
+             const PLATENS: bool = {pl};\n\
+             const WG: u32 = {wg}u;\n",
+            axis = self.dimension.load_axis(),
+            ps = self.dimension == Dimension::PlaneStress,
+            pe = self.dimension == Dimension::PlaneStrain,
+            c = self.correction,
+            e = self.energy,
+            r = self.rotation,
+            conf = self.confined,
+            lf = self.lateral_fixed,
+            sm = self.smooth,
+            pl = self.platens,
+            wg = WORKGROUP,
+        )
+    }
+
+    /// The full WGSL source of one pass for this variant.
+    pub fn compose(&self, p: &PassSource) -> String {
+        let mut s = self.header();
+        if p.particles {
+            for part in [PARAMS, KERNEL, TENSOR, CELLS] {
+                s.push_str(part);
+                s.push('\n');
+            }
+        }
+        if p.grid {
+            s.push_str(GRID);
+            s.push('\n');
+        }
+        s.push_str(p.source);
+        s
+    }
+}
+
+/// How an entry point uses one binding.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct BindingUse {
+    pub group: u32,
+    pub binding: u32,
+    pub kind: BindingKind,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BindingKind {
+    Uniform,
+    Storage { read_only: bool },
+}
+
+/// Parse and validate a composed WGSL source with naga.
+pub fn validate(source: &str) -> Result<(naga::Module, naga::valid::ModuleInfo), String> {
+    let module = naga::front::wgsl::parse_str(source).map_err(|e| e.emit_to_string(source))?;
+    let info = naga::valid::Validator::new(
+        naga::valid::ValidationFlags::all(),
+        naga::valid::Capabilities::all(),
+    )
+    .validate(&module)
+    .map_err(|e| e.emit_to_string(source))?;
+    Ok((module, info))
+}
+
+/// The bindings an entry point uses, sorted by (group, binding).
+pub fn reflect(
+    module: &naga::Module,
+    info: &naga::valid::ModuleInfo,
+    entry: &str,
+) -> Result<Vec<BindingUse>, String> {
+    let idx = module
+        .entry_points
+        .iter()
+        .position(|e| e.name == entry)
+        .ok_or_else(|| format!("no entry point '{entry}'"))?;
+    let fi = info.get_entry_point(idx);
+    let mut out = Vec::new();
+    for (h, g) in module.global_variables.iter() {
+        if fi[h].is_empty() {
+            continue;
+        }
+        let Some(rb) = &g.binding else { continue };
+        let kind = match g.space {
+            naga::AddressSpace::Uniform => BindingKind::Uniform,
+            naga::AddressSpace::Storage { access } => BindingKind::Storage {
+                read_only: !access.contains(naga::StorageAccess::STORE),
+            },
+            _ => continue,
+        };
+        out.push(BindingUse {
+            group: rb.group,
+            binding: rb.binding,
+            kind,
+        });
+    }
+    out.sort_by_key(|b| (b.group, b.binding));
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every pass of every variant parses and validates, and every entry point
+    /// reflects (no GPU needed).
+    #[test]
+    fn all_variants_validate() {
+        for v in Variant::all() {
+            for p in PASSES {
+                let src = v.compose(p);
+                let (m, info) = validate(&src)
+                    .unwrap_or_else(|e| panic!("{} ({v:?}) does not validate:\n{e}", p.name));
+                for e in p.entry_points {
+                    let b = reflect(&m, &info, e).expect("entry point");
+                    assert!(!b.is_empty(), "{}::{e} uses no bindings", p.name);
+                }
+            }
+        }
+    }
+}

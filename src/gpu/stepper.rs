@@ -1,0 +1,1245 @@
+//! The GPU stepper: buffers, pipelines and the per-step command stream. It runs
+//! the passes of `src/cpu/mod.rs` in the same order, one compute pass per batch
+//! of steps and one submission per batch (`advance`); diagnostics are reduced on
+//! the GPU (per-workgroup partials, added in f64 on the host) and read back only
+//! when the driver asks.
+
+use super::context::GpuContext;
+use super::layout::{MaterialGpu, Params, StepParams, PARTIAL_VEC4S, STEP_STRIDE};
+use super::shaders::{self, BindingKind, BindingUse, Variant, SCAN_BLOCK, WORKGROUP};
+use crate::state::{
+    BackendInfo, Diagnostics, Group, ParticleState, Scene, SolverError, StepControl, Stepper,
+};
+use std::collections::HashMap;
+use std::time::{Duration, Instant};
+
+/// Steps encoded per submission (the step uniform buffer holds this many slots).
+pub const MAX_BATCH: usize = 256;
+
+/// One compute pipeline with the bind group layouts naga reflection gave it.
+struct Pipe {
+    pipeline: wgpu::ComputePipeline,
+    bgl0: wgpu::BindGroupLayout,
+    uses: Vec<BindingUse>,
+    /// Uses the per-step uniform (group 1).
+    step: bool,
+}
+
+/// Binding numbers of `shaders/shared/params.wgsl`, `grid.wgsl` and the binning
+/// and diagnostics passes.
+mod slot {
+    pub const PARAMS: u32 = 0;
+    pub const MATERIALS: u32 = 1;
+    pub const X0M: u32 = 2;
+    pub const DISP: u32 = 3;
+    pub const DISP_OLD: u32 = 4;
+    pub const VEL: u32 = 5;
+    pub const DENS: u32 = 6;
+    pub const STRESS_A: u32 = 7;
+    pub const STRESS_B: u32 = 8;
+    pub const ACC: u32 = 9;
+    pub const BMAT: u32 = 10;
+    pub const LGRAD: u32 = 11;
+    pub const ENERGY: u32 = 12;
+    pub const INFO: u32 = 13;
+    pub const SURFACE: u32 = 14;
+    pub const CELLC: u32 = 15;
+    pub const RANK: u32 = 16;
+    pub const COUNTS: u32 = 17;
+    pub const SORTED: u32 = 18;
+    pub const PARTIALS: u32 = 19;
+    pub const TMP_VEL: u32 = 20;
+    pub const TMP_DENS: u32 = 21;
+    pub const TMP_ENERGY: u32 = 22;
+}
+
+/// The particle and grid buffers of one uploaded state.
+struct Buffers {
+    n: usize,
+    /// Hash-table slots (a power of two).
+    table: usize,
+    /// Length of the count/start array: table + 1, padded to whole scan blocks.
+    counts_len: usize,
+    by_slot: HashMap<u32, wgpu::Buffer>,
+    /// Scan levels: level 0 is the count array, level k+1 the block sums of level k.
+    scan_levels: Vec<wgpu::Buffer>,
+    scan_total: wgpu::Buffer,
+    step_uniform: wgpu::Buffer,
+    diag_uniform: wgpu::Buffer,
+    bind_groups: HashMap<(&'static str, &'static str), wgpu::BindGroup>,
+    /// (scan_blocks, add_offsets) bind groups per level.
+    scan_groups: Vec<wgpu::BindGroup>,
+    step_group: wgpu::BindGroup,
+    diag_group: wgpu::BindGroup,
+    partial_groups: u32,
+}
+
+/// Host-side fields the elastic GPU path does not evolve, kept for `download`.
+struct HostCopy {
+    x0: Vec<[f64; 3]>,
+    group: Vec<Group>,
+    material: Vec<u32>,
+    mass: Vec<f64>,
+    damage: Vec<f64>,
+    plastic_strain: Vec<f64>,
+    strength_factor: Vec<f64>,
+    surface: Vec<[f64; 3]>,
+}
+
+/// Work counts and timings for `rocksph bench`.
+#[derive(Debug, Clone, Default)]
+pub struct GpuStats {
+    /// Host wall time of `advance` (including the wait at the end of a batch when
+    /// `sync_each_batch`), summed.
+    pub advance_time: Duration,
+    pub steps: u64,
+    /// Compute dispatches per step.
+    pub dispatches_per_step: u32,
+}
+
+/// The GPU solver.
+pub struct GpuStepper {
+    ctx: GpuContext,
+    scene: Scene,
+    variant: Variant,
+    pipes: HashMap<(&'static str, &'static str), Pipe>,
+    step_bgl: wgpu::BindGroupLayout,
+    bufs: Option<Buffers>,
+    host: Option<HostCopy>,
+    steps_done: u64,
+    last_confinement: f64,
+    last_speed: f64,
+    pub stats: GpuStats,
+}
+
+fn gpu_err(what: &str, e: impl std::fmt::Display) -> SolverError {
+    SolverError::Gpu(format!("{what}: {e}"))
+}
+
+/// Workgroup grid (x, y) covering `groups` workgroups with at most `max` per
+/// dimension (the shaders linearise `gid.x + gid.y * nwg.x * WG`).
+fn grid(groups: u32, max: u32) -> (u32, u32) {
+    if groups <= max {
+        (groups.max(1), 1)
+    } else {
+        (max, groups.div_ceil(max))
+    }
+}
+
+impl GpuStepper {
+    /// Build the pipelines of `scene` on `ctx` (no particles yet: see `upload`).
+    pub fn new(ctx: &GpuContext, scene: &Scene) -> Result<GpuStepper, SolverError> {
+        let device = &ctx.device;
+        let variant = Variant::of(scene);
+        let step_bgl = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("step params"),
+            entries: &[wgpu::BindGroupLayoutEntry {
+                binding: 0,
+                visibility: wgpu::ShaderStages::COMPUTE,
+                ty: wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Uniform,
+                    has_dynamic_offset: true,
+                    min_binding_size: wgpu::BufferSize::new(
+                        std::mem::size_of::<StepParams>() as u64
+                    ),
+                },
+                count: None,
+            }],
+        });
+        let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let mut pipes = HashMap::new();
+        let mut max_storage = 0usize;
+        for p in shaders::PASSES {
+            let src = variant.compose(p);
+            let (module, info) = shaders::validate(&src).map_err(|e| {
+                SolverError::Gpu(format!("shader {} does not validate: {e}", p.name))
+            })?;
+            let sm = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some(p.name),
+                source: wgpu::ShaderSource::Wgsl(src.into()),
+            });
+            for &entry in p.entry_points {
+                let uses =
+                    shaders::reflect(&module, &info, entry).map_err(|e| SolverError::Gpu(e))?;
+                max_storage = max_storage.max(
+                    uses.iter()
+                        .filter(|u| matches!(u.kind, BindingKind::Storage { .. }))
+                        .count(),
+                );
+                let entries: Vec<wgpu::BindGroupLayoutEntry> = uses
+                    .iter()
+                    .filter(|u| u.group == 0)
+                    .map(|u| wgpu::BindGroupLayoutEntry {
+                        binding: u.binding,
+                        visibility: wgpu::ShaderStages::COMPUTE,
+                        ty: wgpu::BindingType::Buffer {
+                            ty: match u.kind {
+                                BindingKind::Uniform => wgpu::BufferBindingType::Uniform,
+                                BindingKind::Storage { read_only } => {
+                                    wgpu::BufferBindingType::Storage { read_only }
+                                }
+                            },
+                            has_dynamic_offset: false,
+                            min_binding_size: None,
+                        },
+                        count: None,
+                    })
+                    .collect();
+                let bgl0 = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                    label: Some(entry),
+                    entries: &entries,
+                });
+                let step = uses.iter().any(|u| u.group == 1);
+                let layouts: Vec<Option<&wgpu::BindGroupLayout>> = if step {
+                    vec![Some(&bgl0), Some(&step_bgl)]
+                } else {
+                    vec![Some(&bgl0)]
+                };
+                let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                    label: Some(p.name),
+                    bind_group_layouts: &layouts,
+                    immediate_size: 0,
+                });
+                let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                    label: Some(p.name),
+                    layout: Some(&layout),
+                    module: &sm,
+                    entry_point: Some(entry),
+                    compilation_options: Default::default(),
+                    cache: None,
+                });
+                pipes.insert(
+                    (p.name, entry),
+                    Pipe {
+                        pipeline,
+                        bgl0,
+                        uses,
+                        step,
+                    },
+                );
+            }
+        }
+        if let Some(e) = pollster::block_on(scope.pop()) {
+            return Err(gpu_err("building the pipelines", e));
+        }
+        let l = &ctx.limits;
+        let checks: [(&str, u64, u64); 4] = [
+            (
+                "max_storage_buffers_per_shader_stage",
+                max_storage as u64,
+                l.max_storage_buffers_per_shader_stage as u64,
+            ),
+            (
+                "max_compute_invocations_per_workgroup",
+                SCAN_BLOCK.max(WORKGROUP) as u64,
+                l.max_compute_invocations_per_workgroup as u64,
+            ),
+            (
+                "max_compute_workgroup_storage_size",
+                (WORKGROUP as u64) * (PARTIAL_VEC4S as u64) * 16,
+                l.max_compute_workgroup_storage_size as u64,
+            ),
+            (
+                "min_uniform_buffer_offset_alignment",
+                l.min_uniform_buffer_offset_alignment as u64,
+                STEP_STRIDE,
+            ),
+        ];
+        for (name, need, have) in checks {
+            if need > have {
+                return Err(SolverError::Limits(format!(
+                    "{name}: the solver needs {need}, the adapter allows {have} (short by {})",
+                    need - have
+                )));
+            }
+        }
+        Ok(GpuStepper {
+            ctx: ctx.clone(),
+            scene: scene.clone(),
+            variant,
+            pipes,
+            step_bgl,
+            bufs: None,
+            host: None,
+            steps_done: 0,
+            last_confinement: 0.0,
+            last_speed: 0.0,
+            stats: GpuStats::default(),
+        })
+    }
+
+    /// Sizes of the buffers `upload` would create for `n` particles:
+    /// (name, bytes, bound as storage).
+    pub fn buffer_plan(n: usize) -> (usize, usize, Vec<(&'static str, u64)>) {
+        let table = n.max(1024).next_power_of_two();
+        let counts_len = (table + 1).div_ceil(SCAN_BLOCK as usize) * SCAN_BLOCK as usize;
+        let n = n.max(1) as u64;
+        let v4 = 16 * n;
+        let plan = vec![
+            ("x0m", v4),
+            ("disp", v4),
+            ("disp_old", v4),
+            ("vel", v4),
+            ("dens", 8 * n),
+            ("stress_a", v4),
+            ("stress_b", v4),
+            ("acc", v4),
+            ("bmat", 3 * v4),
+            ("lgrad", 3 * v4),
+            ("energy", 4 * n),
+            ("info", 4 * n),
+            ("surface", v4),
+            ("cellc", v4),
+            ("rank", 4 * n),
+            ("counts", 4 * counts_len as u64),
+            ("sorted", 4 * n),
+            ("tmp_vel", v4),
+            ("tmp_dens", 4 * n),
+            ("tmp_energy", 4 * n),
+        ];
+        (table, counts_len, plan)
+    }
+
+    /// Refuse a particle count that exceeds the adapter's limits, naming the limit
+    /// and by how much (SolverError::Limits).
+    pub fn check_limits(&self, n: usize) -> Result<(), SolverError> {
+        check_limits(&self.ctx.limits, n)
+    }
+
+    fn pipe(&self, pass: &'static str, entry: &'static str) -> Result<&Pipe, SolverError> {
+        self.pipes
+            .get(&(pass, entry))
+            .ok_or_else(|| SolverError::Gpu(format!("no pipeline {pass}::{entry}")))
+    }
+
+    fn create_buffers(&self, s: &ParticleState) -> Result<Buffers, SolverError> {
+        let device = &self.ctx.device;
+        let n = s.len();
+        let (table, counts_len, plan) = Self::buffer_plan(n);
+        let sc = &self.scene;
+        let storage = wgpu::BufferUsages::STORAGE
+            | wgpu::BufferUsages::COPY_DST
+            | wgpu::BufferUsages::COPY_SRC;
+        let mut by_slot: HashMap<u32, wgpu::Buffer> = HashMap::new();
+        let mk = |label: &str, size: u64, usage: wgpu::BufferUsages| {
+            device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size: size.max(16).next_multiple_of(16),
+                usage,
+                mapped_at_creation: false,
+            })
+        };
+        let slots: HashMap<&str, u32> = [
+            ("x0m", slot::X0M),
+            ("disp", slot::DISP),
+            ("disp_old", slot::DISP_OLD),
+            ("vel", slot::VEL),
+            ("dens", slot::DENS),
+            ("stress_a", slot::STRESS_A),
+            ("stress_b", slot::STRESS_B),
+            ("acc", slot::ACC),
+            ("bmat", slot::BMAT),
+            ("lgrad", slot::LGRAD),
+            ("energy", slot::ENERGY),
+            ("info", slot::INFO),
+            ("surface", slot::SURFACE),
+            ("cellc", slot::CELLC),
+            ("rank", slot::RANK),
+            ("counts", slot::COUNTS),
+            ("sorted", slot::SORTED),
+            ("tmp_vel", slot::TMP_VEL),
+            ("tmp_dens", slot::TMP_DENS),
+            ("tmp_energy", slot::TMP_ENERGY),
+        ]
+        .into_iter()
+        .collect();
+        for (name, size) in &plan {
+            let b = if *name == "counts" {
+                // Exact size: the scan reads its length with arrayLength.
+                device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some("counts"),
+                    size: *size,
+                    usage: storage,
+                    mapped_at_creation: false,
+                })
+            } else {
+                mk(name, *size, storage)
+            };
+            by_slot.insert(slots[name], b);
+        }
+        // Constants, derived in f64 here and uploaded once.
+        let h = sc.h;
+        let num = &sc.numerics;
+        let params = Params {
+            n: n as u32,
+            table_mask: (table - 1) as u32,
+            n_materials: sc.materials.len() as u32,
+            _pad0: 0,
+            h: h as f32,
+            inv_h: (1.0 / h) as f32,
+            support2: (sc.kernel.support() * sc.kernel.support()) as f32,
+            inv_cell: (1.0 / sc.kernel.support()) as f32,
+            kernel_alpha: sc.kernel.alpha as f32,
+            eta2: ((num.av_eta * h) * (num.av_eta * h)) as f32,
+            av_alpha: num.av_alpha as f32,
+            av_beta: num.av_beta as f32,
+            min_eigenvalue: num.correction_min_eigenvalue as f32,
+            smoothing: num.smoothing as f32,
+            w0: sc.kernel.w(0.0) as f32,
+            _pad1: 0.0,
+        };
+        let pbuf = mk(
+            "params",
+            std::mem::size_of::<Params>() as u64,
+            wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+        );
+        self.ctx
+            .queue
+            .write_buffer(&pbuf, 0, bytemuck::bytes_of(&params));
+        by_slot.insert(slot::PARAMS, pbuf);
+        let mats: Vec<MaterialGpu> = sc
+            .materials
+            .iter()
+            .map(|m| MaterialGpu {
+                density: m.density as f32,
+                bulk: m.bulk_modulus as f32,
+                shear: m.shear_modulus as f32,
+                sound_speed: m.sound_speed as f32,
+                lambda: (m.bulk_modulus - 2.0 * m.shear_modulus / 3.0) as f32,
+                inv_2bulk: (0.5 / m.bulk_modulus) as f32,
+                inv_4shear: (0.25 / m.shear_modulus) as f32,
+                _pad: 0.0,
+            })
+            .collect();
+        let mbuf = mk(
+            "materials",
+            (mats.len() * std::mem::size_of::<MaterialGpu>()) as u64,
+            storage,
+        );
+        self.ctx
+            .queue
+            .write_buffer(&mbuf, 0, bytemuck::cast_slice(&mats));
+        by_slot.insert(slot::MATERIALS, mbuf);
+        let max_wg = self.ctx.limits.max_compute_workgroups_per_dimension;
+        let (gx, gy) = grid((n as u32).div_ceil(WORKGROUP), max_wg);
+        let partial_groups = gx * gy;
+        by_slot.insert(
+            slot::PARTIALS,
+            mk(
+                "partials",
+                partial_groups as u64 * PARTIAL_VEC4S as u64 * 16,
+                storage,
+            ),
+        );
+        // Scan levels.
+        let mut scan_levels = Vec::new();
+        let mut len = counts_len;
+        while len > SCAN_BLOCK as usize {
+            let next =
+                (len / SCAN_BLOCK as usize).div_ceil(SCAN_BLOCK as usize) * SCAN_BLOCK as usize;
+            scan_levels.push(device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("scan level"),
+                size: 4 * next as u64,
+                usage: storage,
+                mapped_at_creation: false,
+            }));
+            len = next;
+        }
+        let scan_total = mk("scan total", 16, storage);
+        let step_uniform = mk(
+            "step params",
+            STEP_STRIDE * MAX_BATCH as u64,
+            wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+        );
+        let diag_uniform = mk(
+            "diagnostics step params",
+            STEP_STRIDE,
+            wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+        );
+        let step_binding = |b: &wgpu::Buffer| {
+            device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("step"),
+                layout: &self.step_bgl,
+                entries: &[wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                        buffer: b,
+                        offset: 0,
+                        size: wgpu::BufferSize::new(std::mem::size_of::<StepParams>() as u64),
+                    }),
+                }],
+            })
+        };
+        let step_group = step_binding(&step_uniform);
+        let diag_group = step_binding(&diag_uniform);
+        // Bind groups of the particle passes, from each entry point's reflection.
+        let mut bind_groups = HashMap::new();
+        for (key, pipe) in &self.pipes {
+            if key.0 == "scan" {
+                continue;
+            }
+            let mut entries = Vec::new();
+            for u in pipe.uses.iter().filter(|u| u.group == 0) {
+                let b = by_slot.get(&u.binding).ok_or_else(|| {
+                    SolverError::Gpu(format!(
+                        "{}::{} binding {} has no buffer",
+                        key.0, key.1, u.binding
+                    ))
+                })?;
+                entries.push(wgpu::BindGroupEntry {
+                    binding: u.binding,
+                    resource: b.as_entire_binding(),
+                });
+            }
+            bind_groups.insert(
+                *key,
+                device.create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: Some(key.0),
+                    layout: &pipe.bgl0,
+                    entries: &entries,
+                }),
+            );
+        }
+        // Scan bind groups: level l scans data_l with sums data_{l+1}.
+        let scan_pipe = self.pipe("scan", "scan_blocks")?;
+        let mut datas: Vec<&wgpu::Buffer> = vec![&by_slot[&slot::COUNTS]];
+        datas.extend(scan_levels.iter());
+        let mut scan_groups = Vec::new();
+        for l in 0..datas.len() {
+            let sums = if l + 1 < datas.len() {
+                datas[l + 1]
+            } else {
+                &scan_total
+            };
+            scan_groups.push(device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("scan level"),
+                layout: &scan_pipe.bgl0,
+                entries: &[
+                    wgpu::BindGroupEntry {
+                        binding: 0,
+                        resource: datas[l].as_entire_binding(),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 1,
+                        resource: sums.as_entire_binding(),
+                    },
+                ],
+            }));
+        }
+        Ok(Buffers {
+            n,
+            table,
+            counts_len,
+            by_slot,
+            scan_levels,
+            scan_total,
+            step_uniform,
+            diag_uniform,
+            bind_groups,
+            scan_groups,
+            step_group,
+            diag_group,
+            partial_groups,
+        })
+    }
+
+    fn dispatch(
+        &self,
+        pass: &mut wgpu::ComputePass<'_>,
+        b: &Buffers,
+        name: &'static str,
+        entry: &'static str,
+        threads: usize,
+        step_offset: u32,
+        step_group: &wgpu::BindGroup,
+    ) -> Result<(), SolverError> {
+        let p = self.pipe(name, entry)?;
+        let bg = b
+            .bind_groups
+            .get(&(name, entry))
+            .ok_or_else(|| SolverError::Gpu(format!("no bind group {name}::{entry}")))?;
+        pass.set_pipeline(&p.pipeline);
+        pass.set_bind_group(0, bg, &[]);
+        if p.step {
+            pass.set_bind_group(1, step_group, &[step_offset]);
+        }
+        let (x, y) = grid(
+            (threads as u32).div_ceil(WORKGROUP),
+            self.ctx.limits.max_compute_workgroups_per_dimension,
+        );
+        pass.dispatch_workgroups(x, y, 1);
+        Ok(())
+    }
+
+    /// The binning passes: clear, bin, prefix sum, scatter.
+    fn encode_neighbours(
+        &self,
+        pass: &mut wgpu::ComputePass<'_>,
+        b: &Buffers,
+    ) -> Result<(), SolverError> {
+        let sg = &b.step_group;
+        self.dispatch(pass, b, "neighbours", "clear_counts", b.counts_len, 0, sg)?;
+        self.dispatch(pass, b, "neighbours", "bin", b.n, 0, sg)?;
+        self.encode_scan(pass, b)?;
+        self.dispatch(pass, b, "neighbours", "scatter", b.n, 0, sg)
+    }
+
+    /// Exclusive prefix sum of the count array, level by level.
+    fn encode_scan(
+        &self,
+        pass: &mut wgpu::ComputePass<'_>,
+        b: &Buffers,
+    ) -> Result<(), SolverError> {
+        let max = self.ctx.limits.max_compute_workgroups_per_dimension;
+        let mut lens = vec![b.counts_len];
+        for l in &b.scan_levels {
+            lens.push((l.size() / 4) as usize);
+        }
+        let scan = self.pipe("scan", "scan_blocks")?;
+        let add = self.pipe("scan", "add_offsets")?;
+        pass.set_pipeline(&scan.pipeline);
+        for (l, len) in lens.iter().enumerate() {
+            pass.set_bind_group(0, &b.scan_groups[l], &[]);
+            let (x, y) = grid((*len as u32).div_ceil(SCAN_BLOCK), max);
+            pass.dispatch_workgroups(x, y, 1);
+        }
+        pass.set_pipeline(&add.pipeline);
+        for l in (0..lens.len() - 1).rev() {
+            pass.set_bind_group(0, &b.scan_groups[l], &[]);
+            let (x, y) = grid((lens[l] as u32).div_ceil(SCAN_BLOCK), max);
+            pass.dispatch_workgroups(x, y, 1);
+        }
+        Ok(())
+    }
+
+    /// One step's passes, in the order of `src/cpu/mod.rs`.
+    fn encode_step(
+        &self,
+        pass: &mut wgpu::ComputePass<'_>,
+        b: &Buffers,
+        offset: u32,
+        shepard: bool,
+    ) -> Result<u32, SolverError> {
+        let n = b.n;
+        let sg = &b.step_group;
+        let mut count = 0;
+        let mut d = |s: &Self, pass: &mut wgpu::ComputePass<'_>, name, entry| {
+            count += 1;
+            s.dispatch(pass, b, name, entry, n, offset, sg)
+        };
+        self.encode_neighbours(pass, b)?;
+        if self.scene.correction {
+            d(self, pass, "correction", "main")?;
+        }
+        d(self, pass, "momentum", "main")?;
+        d(self, pass, "integrate_velocity", "main")?;
+        if self.scene.platens {
+            d(self, pass, "boundary", "boundary_velocity")?;
+        }
+        d(self, pass, "velocity_gradient", "main")?;
+        d(self, pass, "constitutive", "main")?;
+        d(self, pass, "integrate_state", "main")?;
+        if self.scene.numerics.smoothing > 0.0 {
+            d(self, pass, "smoothing", "main")?;
+            d(self, pass, "smoothing", "apply")?;
+        }
+        if shepard {
+            d(self, pass, "shepard", "main")?;
+            d(self, pass, "shepard", "apply")?;
+        }
+        Ok(count + 3 + 2 * b.scan_groups.len() as u32)
+    }
+
+    fn bufs(&self) -> Result<&Buffers, SolverError> {
+        self.bufs
+            .as_ref()
+            .ok_or_else(|| SolverError::Gpu("no state uploaded".into()))
+    }
+
+    /// Copy `size` bytes of `src` to the host (one submission and a wait).
+    fn read_back(&self, src: &wgpu::Buffer, size: u64) -> Result<Vec<u8>, SolverError> {
+        read_buffers(&self.ctx, &[(src, size)]).map(|mut v| v.remove(0))
+    }
+
+    /// Run only the binning passes (tests): returns (cell starts, sorted indices,
+    /// cell coordinates with slot).
+    pub fn debug_bin(&mut self) -> Result<(Vec<u32>, Vec<u32>, Vec<[i32; 4]>), SolverError> {
+        let b = self.bufs()?;
+        let mut enc = self
+            .ctx
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("bin") });
+        {
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor::default());
+            self.encode_neighbours(&mut pass, b)?;
+        }
+        self.ctx.queue.submit([enc.finish()]);
+        let n = b.n as u64;
+        let out = read_buffers(
+            &self.ctx,
+            &[
+                (&b.by_slot[&slot::COUNTS], 4 * b.counts_len as u64),
+                (&b.by_slot[&slot::SORTED], 4 * n),
+                (&b.by_slot[&slot::CELLC], 16 * n),
+            ],
+        )?;
+        Ok((
+            bytemuck::cast_slice(&out[0]).to_vec(),
+            bytemuck::cast_slice(&out[1]).to_vec(),
+            bytemuck::cast_slice(&out[2]).to_vec(),
+        ))
+    }
+
+    /// Run the listed passes once (after binning) with `ctl`, for the pass-by-pass
+    /// tests; `passes` are (file, entry) names, e.g. ("momentum", "main").
+    pub fn debug_run(
+        &mut self,
+        passes: &[(&'static str, &'static str)],
+        ctl: &StepControl,
+    ) -> Result<(), SolverError> {
+        self.write_steps(std::slice::from_ref(ctl))?;
+        let b = self.bufs()?;
+        let mut enc = self
+            .ctx
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("debug"),
+            });
+        {
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor::default());
+            self.encode_neighbours(&mut pass, b)?;
+            for (name, entry) in passes {
+                self.dispatch(&mut pass, b, name, entry, b.n, 0, &b.step_group)?;
+            }
+        }
+        self.ctx.queue.submit([enc.finish()]);
+        Ok(())
+    }
+
+    /// Raw f32 contents of a particle buffer (tests): "acc", "bmat", "lgrad", ...
+    pub fn debug_read(&self, name: &str) -> Result<Vec<f32>, SolverError> {
+        let b = self.bufs()?;
+        let n = b.n as u64;
+        let (s, len) = match name {
+            "acc" => (slot::ACC, 16 * n),
+            "bmat" => (slot::BMAT, 48 * n),
+            "lgrad" => (slot::LGRAD, 48 * n),
+            "vel" => (slot::VEL, 16 * n),
+            "disp" => (slot::DISP, 16 * n),
+            "dens" => (slot::DENS, 8 * n),
+            "stress_a" => (slot::STRESS_A, 16 * n),
+            "stress_b" => (slot::STRESS_B, 16 * n),
+            _ => return Err(SolverError::Gpu(format!("no debug buffer {name}"))),
+        };
+        let bytes = self.read_back(&b.by_slot[&s], len)?;
+        Ok(bytemuck::cast_slice(&bytes).to_vec())
+    }
+
+    fn write_steps(&self, steps: &[StepControl]) -> Result<(), SolverError> {
+        let b = self.bufs()?;
+        let mut bytes = vec![0u8; STEP_STRIDE as usize * steps.len()];
+        for (k, c) in steps.iter().enumerate() {
+            let p = StepParams {
+                dt: c.dt as f32,
+                boundary_speed: c.boundary_speed as f32,
+                confinement: c.confinement as f32,
+                _pad: 0.0,
+            };
+            let o = k * STEP_STRIDE as usize;
+            bytes[o..o + std::mem::size_of::<StepParams>()].copy_from_slice(bytemuck::bytes_of(&p));
+        }
+        self.ctx.queue.write_buffer(&b.step_uniform, 0, &bytes);
+        Ok(())
+    }
+
+    /// Time per pass with GPU timestamps (one compute pass per dispatch) over
+    /// `steps`, when the adapter has TIMESTAMP_QUERY; else `None`. The state
+    /// advances by these steps.
+    pub fn profile_passes(
+        &mut self,
+        ctl: &StepControl,
+        steps: usize,
+    ) -> Result<Option<Vec<(String, f64)>>, SolverError> {
+        if !self.ctx.features.contains(wgpu::Features::TIMESTAMP_QUERY) {
+            return Ok(None);
+        }
+        self.write_steps(std::slice::from_ref(ctl))?;
+        let b = self.bufs()?;
+        let mut list: Vec<(&'static str, &'static str)> = vec![
+            ("neighbours", "clear_counts"),
+            ("neighbours", "bin"),
+            ("scan", "all levels"),
+            ("neighbours", "scatter"),
+        ];
+        if self.scene.correction {
+            list.push(("correction", "main"));
+        }
+        list.extend([("momentum", "main"), ("integrate_velocity", "main")]);
+        if self.scene.platens {
+            list.push(("boundary", "boundary_velocity"));
+        }
+        list.extend([
+            ("velocity_gradient", "main"),
+            ("constitutive", "main"),
+            ("integrate_state", "main"),
+        ]);
+        if self.scene.numerics.smoothing > 0.0 {
+            list.push(("smoothing", "main"));
+            list.push(("smoothing", "apply"));
+        }
+        let q = list.len() as u32 * 2;
+        let qs = self.ctx.device.create_query_set(&wgpu::QuerySetDescriptor {
+            label: Some("pass times"),
+            ty: wgpu::QueryType::Timestamp,
+            count: q,
+        });
+        let resolve = self.ctx.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("timestamps"),
+            size: 8 * q as u64,
+            usage: wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
+            mapped_at_creation: false,
+        });
+        let period = self.ctx.queue.get_timestamp_period() as f64 * 1e-9;
+        let mut totals = vec![0.0f64; list.len()];
+        for _ in 0..steps {
+            let mut enc = self
+                .ctx
+                .device
+                .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                    label: Some("profile"),
+                });
+            for (k, (name, entry)) in list.iter().enumerate() {
+                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                    label: Some(name),
+                    timestamp_writes: Some(wgpu::ComputePassTimestampWrites {
+                        query_set: &qs,
+                        beginning_of_pass_write_index: Some(2 * k as u32),
+                        end_of_pass_write_index: Some(2 * k as u32 + 1),
+                    }),
+                });
+                if *name == "scan" {
+                    self.encode_scan(&mut pass, b)?;
+                } else {
+                    let threads = if *entry == "clear_counts" {
+                        b.counts_len
+                    } else {
+                        b.n
+                    };
+                    self.dispatch(&mut pass, b, name, entry, threads, 0, &b.step_group)?;
+                }
+            }
+            enc.resolve_query_set(&qs, 0..q, &resolve, 0);
+            self.ctx.queue.submit([enc.finish()]);
+            let raw = self.read_back(&resolve, 8 * q as u64)?;
+            let t: &[u64] = bytemuck::cast_slice(&raw);
+            for k in 0..list.len() {
+                totals[k] += t[2 * k + 1].saturating_sub(t[2 * k]) as f64 * period;
+            }
+        }
+        self.steps_done += steps as u64;
+        self.last_confinement = ctl.confinement;
+        self.last_speed = ctl.boundary_speed;
+        Ok(Some(
+            list.iter()
+                .zip(totals)
+                .map(|((n, e), t)| {
+                    let name = if *e == "main" || *n == "scan" {
+                        n.to_string()
+                    } else {
+                        format!("{n}::{e}")
+                    };
+                    (name, t / steps.max(1) as f64)
+                })
+                .collect(),
+        ))
+    }
+
+    /// The scene this stepper was built for.
+    pub fn scene(&self) -> &Scene {
+        &self.scene
+    }
+
+    /// The variant its pipelines are specialised to.
+    pub fn variant(&self) -> Variant {
+        self.variant
+    }
+
+    /// Bytes bound by each dispatch of one step (an estimate of the memory
+    /// traffic: every bound buffer's particle-sized range read or written once;
+    /// neighbour reads that hit caches are not counted), per particle.
+    pub fn bytes_per_particle_step(&self) -> Result<f64, SolverError> {
+        let b = self.bufs()?;
+        let mut total = 0u64;
+        let mut add = |name: &'static str, entry: &'static str| -> Result<(), SolverError> {
+            let p = self.pipe(name, entry)?;
+            for u in p.uses.iter().filter(|u| u.group == 0) {
+                if let Some(buf) = b.by_slot.get(&u.binding) {
+                    if u.binding != slot::PARAMS && u.binding != slot::MATERIALS {
+                        total += buf.size();
+                    }
+                }
+            }
+            Ok(())
+        };
+        add("neighbours", "bin")?;
+        add("neighbours", "scatter")?;
+        if self.scene.correction {
+            add("correction", "main")?;
+        }
+        for p in [
+            "momentum",
+            "integrate_velocity",
+            "velocity_gradient",
+            "constitutive",
+            "integrate_state",
+        ] {
+            add(p, "main")?;
+        }
+        if self.scene.platens {
+            add("boundary", "boundary_velocity")?;
+        }
+        if self.scene.numerics.smoothing > 0.0 {
+            add("smoothing", "main")?;
+            add("smoothing", "apply")?;
+        }
+        let scan_bytes: u64 = 4 * b.counts_len as u64 * 3;
+        Ok((total + scan_bytes) as f64 / b.n.max(1) as f64)
+    }
+}
+
+/// Limits check for `n` particles (see [`GpuStepper::check_limits`]).
+pub fn check_limits(l: &wgpu::Limits, n: usize) -> Result<(), SolverError> {
+    let (_, _, plan) = GpuStepper::buffer_plan(n);
+    let (name, largest) = plan
+        .iter()
+        .max_by_key(|p| p.1)
+        .copied()
+        .unwrap_or(("none", 0));
+    if largest > l.max_storage_buffer_binding_size as u64 {
+        return Err(SolverError::Limits(format!(
+            "{n} particles need a {largest}-byte storage binding ('{name}'), over max_storage_buffer_binding_size = {} by {} bytes",
+            l.max_storage_buffer_binding_size,
+            largest - l.max_storage_buffer_binding_size as u64
+        )));
+    }
+    if largest > l.max_buffer_size {
+        return Err(SolverError::Limits(format!(
+            "{n} particles need a {largest}-byte buffer ('{name}'), over max_buffer_size = {} by {} bytes",
+            l.max_buffer_size,
+            largest - l.max_buffer_size
+        )));
+    }
+    let groups = (n as u64).div_ceil(WORKGROUP as u64);
+    let max = l.max_compute_workgroups_per_dimension as u64;
+    if groups > max * max {
+        return Err(SolverError::Limits(format!(
+            "{n} particles need {groups} workgroups, over max_compute_workgroups_per_dimension² = {} by {}",
+            max * max,
+            groups - max * max
+        )));
+    }
+    if n >= (1usize << 32) / 2 {
+        return Err(SolverError::Limits(format!(
+            "{n} particles exceed the u32 index range"
+        )));
+    }
+    Ok(())
+}
+
+/// Copy several buffers to the host in one submission.
+pub fn read_buffers(
+    ctx: &GpuContext,
+    srcs: &[(&wgpu::Buffer, u64)],
+) -> Result<Vec<Vec<u8>>, SolverError> {
+    let device = &ctx.device;
+    let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+        label: Some("read back"),
+    });
+    let mut stages = Vec::new();
+    for (src, size) in srcs {
+        let size = size.next_multiple_of(4);
+        let st = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("staging"),
+            size,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        enc.copy_buffer_to_buffer(src, 0, &st, 0, size);
+        stages.push(st);
+    }
+    ctx.queue.submit([enc.finish()]);
+    let (tx, rx) = std::sync::mpsc::channel();
+    for (k, st) in stages.iter().enumerate() {
+        let tx = tx.clone();
+        st.slice(..).map_async(wgpu::MapMode::Read, move |r| {
+            let _ = tx.send((k, r));
+        });
+    }
+    drop(tx);
+    device
+        .poll(wgpu::PollType::wait_indefinitely())
+        .map_err(|e| gpu_err("waiting for the device", e))?;
+    for _ in 0..stages.len() {
+        let (_, r) = rx
+            .recv()
+            .map_err(|e| gpu_err("mapping a read-back buffer", e))?;
+        r.map_err(|e| gpu_err("mapping a read-back buffer", e))?;
+    }
+    let mut out = Vec::new();
+    for st in &stages {
+        let view = st
+            .slice(..)
+            .get_mapped_range()
+            .map_err(|e| gpu_err("reading a mapped buffer", e))?;
+        out.push(view.to_vec());
+        drop(view);
+        st.unmap();
+    }
+    Ok(out)
+}
+
+fn f32x4(v: [f64; 3], w: f64) -> [f32; 4] {
+    [v[0] as f32, v[1] as f32, v[2] as f32, w as f32]
+}
+
+impl Stepper for GpuStepper {
+    fn info(&self) -> BackendInfo {
+        self.ctx.backend_info()
+    }
+
+    fn upload(&mut self, s: &ParticleState) -> Result<(), SolverError> {
+        let n = s.len();
+        self.check_limits(n)?;
+        let b = self.create_buffers(s)?;
+        let q = &self.ctx.queue;
+        let mats = &self.scene.materials;
+        let put = |slot: u32, bytes: &[u8]| q.write_buffer(&b.by_slot[&slot], 0, bytes);
+        let x0m: Vec<[f32; 4]> = (0..n).map(|i| f32x4(s.x0[i], s.mass[i])).collect();
+        put(slot::X0M, bytemuck::cast_slice(&x0m));
+        let disp: Vec<[f32; 4]> = (0..n)
+            .map(|i| {
+                let (x, x0) = (s.x[i], s.x0[i]);
+                f32x4([x[0] - x0[0], x[1] - x0[1], x[2] - x0[2]], 0.0)
+            })
+            .collect();
+        put(slot::DISP, bytemuck::cast_slice(&disp));
+        put(slot::DISP_OLD, bytemuck::cast_slice(&disp));
+        let vel: Vec<[f32; 4]> = s.v.iter().map(|v| f32x4(*v, 0.0)).collect();
+        put(slot::VEL, bytemuck::cast_slice(&vel));
+        let dens: Vec<[f32; 2]> = (0..n)
+            .map(|i| {
+                let r0 = mats
+                    .get(s.material[i] as usize)
+                    .map(|m| m.density as f32)
+                    .unwrap_or(s.rho[i] as f32);
+                [r0, (s.rho[i] - r0 as f64) as f32]
+            })
+            .collect();
+        put(slot::DENS, bytemuck::cast_slice(&dens));
+        let sa: Vec<[f32; 4]> = (0..n)
+            .map(|i| {
+                let d = s.dev_stress[i];
+                f32x4([d[0], d[1], d[2]], s.mean_stress[i])
+            })
+            .collect();
+        put(slot::STRESS_A, bytemuck::cast_slice(&sa));
+        let sb: Vec<[f32; 4]> = (0..n)
+            .map(|i| {
+                let d = s.dev_stress[i];
+                f32x4([d[3], d[4], d[5]], 0.0)
+            })
+            .collect();
+        put(slot::STRESS_B, bytemuck::cast_slice(&sb));
+        let mut bm = vec![[0f32; 4]; 3 * n];
+        for i in 0..n {
+            for r in 0..3 {
+                bm[3 * i + r][r] = 1.0;
+            }
+        }
+        put(slot::BMAT, bytemuck::cast_slice(&bm));
+        let e: Vec<f32> = s.energy.iter().map(|e| *e as f32).collect();
+        put(slot::ENERGY, bytemuck::cast_slice(&e));
+        let info: Vec<u32> = (0..n)
+            .map(|i| (s.group[i] as u32) | (s.material[i] << 8))
+            .collect();
+        put(slot::INFO, bytemuck::cast_slice(&info));
+        let surf: Vec<[f32; 4]> = s.surface.iter().map(|a| f32x4(*a, 0.0)).collect();
+        put(slot::SURFACE, bytemuck::cast_slice(&surf));
+        // acc, lgrad, tmp_* start at zero (wgpu zero-initialises buffers).
+        self.host = Some(HostCopy {
+            x0: s.x0.clone(),
+            group: s.group.clone(),
+            material: s.material.clone(),
+            mass: s.mass.clone(),
+            damage: s.damage.clone(),
+            plastic_strain: s.plastic_strain.clone(),
+            strength_factor: s.strength_factor.clone(),
+            surface: s.surface.clone(),
+        });
+        self.bufs = Some(b);
+        self.steps_done = 0;
+        self.last_confinement = 0.0;
+        self.last_speed = 0.0;
+        Ok(())
+    }
+
+    fn advance(&mut self, steps: &[StepControl]) -> Result<(), SolverError> {
+        let t0 = Instant::now();
+        let every = self.scene.numerics.shepard_every as u64;
+        for chunk in steps.chunks(MAX_BATCH) {
+            self.write_steps(chunk)?;
+            let b = self.bufs()?;
+            let mut enc = self
+                .ctx
+                .device
+                .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                    label: Some("advance"),
+                });
+            let mut done = self.steps_done;
+            let mut per_step = 0;
+            {
+                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                    label: Some("steps"),
+                    timestamp_writes: None,
+                });
+                for k in 0..chunk.len() {
+                    done += 1;
+                    let shepard = every > 0 && done % every == 0;
+                    per_step =
+                        self.encode_step(&mut pass, b, (k as u64 * STEP_STRIDE) as u32, shepard)?;
+                }
+            }
+            self.ctx.queue.submit([enc.finish()]);
+            self.steps_done = done;
+            self.stats.dispatches_per_step = per_step;
+            if let Some(c) = chunk.last() {
+                self.last_confinement = c.confinement;
+                self.last_speed = c.boundary_speed;
+            }
+        }
+        self.stats.steps += steps.len() as u64;
+        self.stats.advance_time += t0.elapsed();
+        Ok(())
+    }
+
+    fn diagnostics(&mut self) -> Result<Diagnostics, SolverError> {
+        let b = self.bufs()?;
+        let p = StepParams {
+            dt: 0.0,
+            boundary_speed: self.last_speed as f32,
+            confinement: self.last_confinement as f32,
+            _pad: 0.0,
+        };
+        self.ctx
+            .queue
+            .write_buffer(&b.diag_uniform, 0, bytemuck::bytes_of(&p));
+        let mut enc = self
+            .ctx
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("diagnostics"),
+            });
+        {
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor::default());
+            self.dispatch(&mut pass, b, "diagnostics", "main", b.n, 0, &b.diag_group)?;
+        }
+        self.ctx.queue.submit([enc.finish()]);
+        let raw = self.read_back(
+            &b.by_slot[&slot::PARTIALS],
+            b.partial_groups as u64 * PARTIAL_VEC4S as u64 * 16,
+        )?;
+        let f: &[f32] = bytemuck::cast_slice(&raw);
+        let mut sum = [0f64; 20];
+        let mut max_signal = 0f64;
+        for w in f.chunks_exact(4 * PARTIAL_VEC4S) {
+            for k in 0..20 {
+                if k == 15 {
+                    max_signal = max_signal.max(w[k] as f64);
+                } else {
+                    sum[k] += w[k] as f64;
+                }
+            }
+        }
+        Ok(Diagnostics {
+            force_top: [sum[0], sum[1], sum[2]],
+            boundary_power: sum[3],
+            force_bottom: [sum[4], sum[5], sum[6]],
+            kinetic_energy: sum[7],
+            momentum: [sum[8], sum[9], sum[10]],
+            thermal_energy: sum[11],
+            strain_energy: sum[12],
+            mean_pressure: if sum[13] > 0.0 {
+                sum[14] / sum[13]
+            } else {
+                0.0
+            },
+            max_signal,
+            damaged: sum[16].round() as u64,
+            failed: sum[17].round() as u64,
+        })
+    }
+
+    fn download(&mut self) -> Result<ParticleState, SolverError> {
+        let b = self.bufs()?;
+        let host = self
+            .host
+            .as_ref()
+            .ok_or_else(|| SolverError::Gpu("no state uploaded".into()))?;
+        let n = b.n as u64;
+        let raw = read_buffers(
+            &self.ctx,
+            &[
+                (&b.by_slot[&slot::DISP], 16 * n),
+                (&b.by_slot[&slot::VEL], 16 * n),
+                (&b.by_slot[&slot::DENS], 8 * n),
+                (&b.by_slot[&slot::STRESS_A], 16 * n),
+                (&b.by_slot[&slot::STRESS_B], 16 * n),
+                (&b.by_slot[&slot::ENERGY], 4 * n),
+            ],
+        )?;
+        let disp: &[[f32; 4]] = bytemuck::cast_slice(&raw[0]);
+        let vel: &[[f32; 4]] = bytemuck::cast_slice(&raw[1]);
+        let dens: &[[f32; 2]] = bytemuck::cast_slice(&raw[2]);
+        let sa: &[[f32; 4]] = bytemuck::cast_slice(&raw[3]);
+        let sb: &[[f32; 4]] = bytemuck::cast_slice(&raw[4]);
+        let en: &[f32] = bytemuck::cast_slice(&raw[5]);
+        let n = b.n;
+        let v3 = |a: [f32; 4]| [a[0] as f64, a[1] as f64, a[2] as f64];
+        Ok(ParticleState {
+            x0: host.x0.clone(),
+            x: (0..n)
+                .map(|i| {
+                    let u = v3(disp[i]);
+                    let x0 = host.x0[i];
+                    [x0[0] + u[0], x0[1] + u[1], x0[2] + u[2]]
+                })
+                .collect(),
+            v: (0..n).map(|i| v3(vel[i])).collect(),
+            rho: (0..n)
+                .map(|i| dens[i][0] as f64 + dens[i][1] as f64)
+                .collect(),
+            mass: host.mass.clone(),
+            energy: en[..n].iter().map(|e| *e as f64).collect(),
+            mean_stress: (0..n).map(|i| sa[i][3] as f64).collect(),
+            dev_stress: (0..n)
+                .map(|i| {
+                    let (a, c) = (sa[i], sb[i]);
+                    [
+                        a[0] as f64,
+                        a[1] as f64,
+                        a[2] as f64,
+                        c[0] as f64,
+                        c[1] as f64,
+                        c[2] as f64,
+                    ]
+                })
+                .collect(),
+            group: host.group.clone(),
+            material: host.material.clone(),
+            damage: host.damage.clone(),
+            plastic_strain: host.plastic_strain.clone(),
+            strength_factor: host.strength_factor.clone(),
+            surface: host.surface.clone(),
+        })
+    }
+}
