@@ -14,7 +14,11 @@
 //!   [`BenchReport`] is what `--json` writes.
 //!
 //! Timings are wall clock on the host: `advance` followed by a `diagnostics`
-//! read-back, so an asynchronous (GPU) stepper is timed to completion.
+//! read-back, so an asynchronous (GPU) stepper is timed to completion. On Linux
+//! the CPU time of the process over the same interval (all threads, from
+//! `/proc/self/task/*/schedstat`) is recorded beside it: on a machine shared with
+//! other jobs it measures the work done, where the wall time also counts the
+//! time other processes held the cores.
 
 use crate::case::Case;
 use crate::cpu::CpuStepper;
@@ -169,6 +173,8 @@ pub struct BenchRow {
     pub particle_steps_per_second: f64,
     /// ns per particle-step (the cost that should stay flat as n grows).
     pub ns_per_particle_step: f64,
+    /// CPU time of the whole process (all threads) per step, s (Linux only).
+    pub cpu_seconds_per_step: Option<f64>,
     /// Mean neighbours kept per particle (pairs with r < 2h).
     pub mean_neighbours: Option<f64>,
     /// Mean candidate pairs tested per particle by the cell search.
@@ -189,6 +195,9 @@ pub struct ScalingStep {
     pub step_time_ratio: f64,
     /// log(step_time_ratio) / log(particle_ratio): 1 is linear.
     pub exponent: f64,
+    /// The same ratio and exponent for the process CPU time per step.
+    pub cpu_time_ratio: Option<f64>,
+    pub cpu_exponent: Option<f64>,
 }
 
 /// Everything `rocksph bench --json` writes.
@@ -246,10 +255,15 @@ pub fn bench_stepper(
     }
     let before = stepper.pass_seconds();
     let timed = controls(warmup, steps);
+    let cpu0 = process_cpu_seconds();
     let t0 = Instant::now();
     stepper.advance(&timed).map_err(err)?;
     stepper.diagnostics().map_err(err)?;
     let wall = t0.elapsed().as_secs_f64().max(1e-12);
+    let cpu = match (cpu0, process_cpu_seconds()) {
+        (Some(a), Some(b)) if b >= a => Some(b - a),
+        _ => None,
+    };
     let after = stepper.pass_seconds();
 
     let steps_f = steps.max(1) as f64;
@@ -290,6 +304,7 @@ pub fn bench_stepper(
         seconds_per_step: per_step,
         particle_steps_per_second: n as f64 / per_step,
         ns_per_particle_step: per_step / n.max(1) as f64 * 1e9,
+        cpu_seconds_per_step: cpu.map(|c| c / steps_f),
         mean_neighbours: counts.map(|(_, kept)| kept as f64 / n.max(1) as f64),
         candidates_per_particle: counts.map(|(cand, _)| cand as f64 / n.max(1) as f64),
         passes,
@@ -327,6 +342,10 @@ pub fn scaling(rows: &[BenchRow]) -> Vec<ScalingStep> {
         if let Some(a) = next {
             let pr = a.particles as f64 / b.particles as f64;
             let tr = a.seconds_per_step / b.seconds_per_step;
+            let cr = match (a.cpu_seconds_per_step, b.cpu_seconds_per_step) {
+                (Some(x), Some(y)) if y > 0.0 => Some(x / y),
+                _ => None,
+            };
             out.push(ScalingStep {
                 backend: b.backend.clone(),
                 dims: b.dims,
@@ -335,6 +354,8 @@ pub fn scaling(rows: &[BenchRow]) -> Vec<ScalingStep> {
                 particle_ratio: pr,
                 step_time_ratio: tr,
                 exponent: tr.ln() / pr.ln(),
+                cpu_time_ratio: cr,
+                cpu_exponent: cr.map(|c| c.ln() / pr.ln()),
             });
         }
     }
@@ -344,7 +365,7 @@ pub fn scaling(rows: &[BenchRow]) -> Vec<ScalingStep> {
 /// The header of [`row_line`].
 pub fn table_header() -> String {
     format!(
-        "{:<7} {:<16} {:>9} {:>6} {:>10} {:>12} {:>10} {:>8} {:>8}",
+        "{:<7} {:<16} {:>9} {:>6} {:>10} {:>12} {:>10} {:>11} {:>8} {:>8}",
         "backend",
         "scene",
         "particles",
@@ -352,6 +373,7 @@ pub fn table_header() -> String {
         "ms/step",
         "p-steps/s",
         "ns/p-step",
+        "cpu-ms/step",
         "neigh/p",
         "cand/p"
     )
@@ -361,7 +383,7 @@ pub fn table_header() -> String {
 pub fn row_line(r: &BenchRow) -> String {
     let opt = |v: Option<f64>| v.map_or("-".to_string(), |x| format!("{x:.1}"));
     format!(
-        "{:<7} {:<16} {:>9} {:>6} {:>10.2} {:>12.3e} {:>10.1} {:>8} {:>8}",
+        "{:<7} {:<16} {:>9} {:>6} {:>10.2} {:>12.3e} {:>10.1} {:>11} {:>8} {:>8}",
         r.backend,
         r.scene,
         r.particles,
@@ -369,6 +391,8 @@ pub fn row_line(r: &BenchRow) -> String {
         r.seconds_per_step * 1e3,
         r.particle_steps_per_second,
         r.ns_per_particle_step,
+        r.cpu_seconds_per_step
+            .map_or("-".to_string(), |c| format!("{:.2}", c * 1e3)),
         opt(r.mean_neighbours),
         opt(r.candidates_per_particle)
     )
@@ -416,14 +440,45 @@ pub fn print_table(rows: &[BenchRow], scale: &[ScalingStep]) {
     }
     if !scale.is_empty() {
         println!();
-        println!("scaling of the cost per step with the particle count (exponent 1 = linear):");
+        println!(
+            "scaling of the cost per step with the particle count \
+             (exponent = log(time ratio)/log(particle ratio); 1 = linear):"
+        );
         for s in scale {
+            let cpu = match (s.cpu_time_ratio, s.cpu_exponent) {
+                (Some(r), Some(e)) => format!("; cpu-s/step x{r:.2}, exponent {e:.2}"),
+                _ => String::new(),
+            };
             println!(
-                "  {:<7} {}-D {:>16} -> {:<16} particles x{:.2}, s/step x{:.2}, exponent {:.2}",
+                "  {:<7} {}-D {:>16} -> {:<16} particles x{:.2}, wall s/step x{:.2}, exponent {:.2}{cpu}",
                 s.backend, s.dims, s.from, s.to, s.particle_ratio, s.step_time_ratio, s.exponent
             );
         }
     }
+}
+
+/// CPU time used so far by all live threads of this process, s: the sum of the
+/// first field (ns on the CPU) of `/proc/self/task/*/schedstat`. `None` where
+/// that is not available (not Linux). The rayon pool's threads live for the
+/// whole process, so differences over an interval are exact.
+pub fn process_cpu_seconds() -> Option<f64> {
+    let tasks = std::fs::read_dir("/proc/self/task").ok()?;
+    let mut ns: u128 = 0;
+    let mut any = false;
+    for t in tasks.flatten() {
+        let Ok(text) = std::fs::read_to_string(t.path().join("schedstat")) else {
+            continue;
+        };
+        if let Some(v) = text
+            .split_whitespace()
+            .next()
+            .and_then(|f| f.parse::<u128>().ok())
+        {
+            ns += v;
+            any = true;
+        }
+    }
+    any.then(|| ns as f64 * 1e-9)
 }
 
 /// The CPU's model name from `/proc/cpuinfo` ("unknown" elsewhere).
@@ -524,6 +579,7 @@ mod tests {
             seconds_per_step: t,
             particle_steps_per_second: n as f64 / t,
             ns_per_particle_step: 0.0,
+            cpu_seconds_per_step: Some(t),
             mean_neighbours: None,
             candidates_per_particle: None,
             passes: vec![],
@@ -532,6 +588,7 @@ mod tests {
         assert_eq!(s.len(), 2);
         assert!((s[0].exponent - 1.0).abs() < 1e-12);
         assert!((s[1].exponent - 2.0).abs() < 1e-12);
+        assert!(s[1].cpu_exponent.is_some_and(|e| (e - 2.0).abs() < 1e-12));
     }
 
     #[test]
