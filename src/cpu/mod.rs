@@ -4,8 +4,9 @@
 //! One step (MODEL.md 7, leap-frog with velocities at half steps):
 //! 1. `neighbours` at `x^n`;  2. `correction` (`B_i`);
 //! 3. `boundary_stress` (platen scenes: platen stress from the specimen);
-//! 4. `momentum` (`a^n` from `σ^n`, viscosity with `v^{n-½}`, energy rate);
+//! 4. `momentum` (`a^n` from `σ^n`, viscosity with `v^{n-½}`);
 //! 5. `integrate_velocity` (`v^{n+½}`, prescribed speeds of loaded arcs);
+//!    then `energy` (`ė` with the time-centred velocity) where the scene asks;
 //! 6. `boundary_velocity` (platen scenes: the platen particles' ghost velocity);
 //! 7. `velocity_gradient` (`L`, `ρ̇` from `v^{n+½}`);  8. `constitutive` (`σ^{n+1}`);
 //! 9. `integrate_state` (`x^{n+1}`, `ρ^{n+1}`, `e^{n+1}`; platens move rigidly);
@@ -15,6 +16,7 @@ pub mod boundary;
 pub mod constitutive;
 pub mod correction;
 pub mod diagnostics;
+pub mod energy;
 pub mod integrate;
 pub mod momentum;
 pub mod neighbours;
@@ -113,11 +115,22 @@ impl CpuStepper {
             &self.b,
             ctl.confinement,
             &mut self.acc,
-            &mut self.de,
         );
         lap(&mut self.times, "momentum");
         integrate::integrate_velocity(sc, &mut self.state, &self.acc, ctl);
         lap(&mut self.times, "integrate_velocity");
+        if sc.numerics.energy {
+            energy::energy(
+                sc,
+                &self.state,
+                &nb,
+                &self.b,
+                &self.acc,
+                ctl.dt,
+                &mut self.de,
+            );
+            lap(&mut self.times, "energy");
+        }
         if sc.platens {
             boundary::boundary_velocity(
                 &mut self.state,
