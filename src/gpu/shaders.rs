@@ -23,6 +23,7 @@ const KERNEL: &str = include_str!("../../shaders/shared/kernel.wgsl");
 const TENSOR: &str = include_str!("../../shaders/shared/tensor.wgsl");
 const CELLS: &str = include_str!("../../shaders/shared/cells.wgsl");
 const GRID: &str = include_str!("../../shaders/shared/grid.wgsl");
+const FORCE: &str = include_str!("../../shaders/shared/force.wgsl");
 
 /// One pass's source and which shared files it needs.
 #[derive(Debug, Clone, Copy)]
@@ -33,6 +34,8 @@ pub struct PassSource {
     pub particles: bool,
     /// Prepend the read-only grid bindings (gather passes).
     pub grid: bool,
+    /// Prepend the pair force of momentum and energy.
+    pub force: bool,
     pub entry_points: &'static [&'static str],
 }
 
@@ -43,6 +46,7 @@ pub const PASSES: &[PassSource] = &[
         source: include_str!("../../shaders/neighbours.wgsl"),
         particles: true,
         grid: false,
+        force: false,
         entry_points: &["clear_counts", "bin", "scatter"],
     },
     PassSource {
@@ -50,6 +54,7 @@ pub const PASSES: &[PassSource] = &[
         source: include_str!("../../shaders/scan.wgsl"),
         particles: false,
         grid: false,
+        force: false,
         entry_points: &["scan_blocks", "add_offsets"],
     },
     PassSource {
@@ -57,6 +62,7 @@ pub const PASSES: &[PassSource] = &[
         source: include_str!("../../shaders/correction.wgsl"),
         particles: true,
         grid: true,
+        force: false,
         entry_points: &["main"],
     },
     PassSource {
@@ -64,6 +70,7 @@ pub const PASSES: &[PassSource] = &[
         source: include_str!("../../shaders/momentum.wgsl"),
         particles: true,
         grid: true,
+        force: true,
         entry_points: &["main"],
     },
     PassSource {
@@ -71,6 +78,15 @@ pub const PASSES: &[PassSource] = &[
         source: include_str!("../../shaders/integrate_velocity.wgsl"),
         particles: true,
         grid: false,
+        force: false,
+        entry_points: &["main"],
+    },
+    PassSource {
+        name: "energy",
+        source: include_str!("../../shaders/energy.wgsl"),
+        particles: true,
+        grid: true,
+        force: true,
         entry_points: &["main"],
     },
     PassSource {
@@ -78,6 +94,7 @@ pub const PASSES: &[PassSource] = &[
         source: include_str!("../../shaders/boundary.wgsl"),
         particles: true,
         grid: true,
+        force: false,
         entry_points: &["boundary_velocity"],
     },
     PassSource {
@@ -85,6 +102,7 @@ pub const PASSES: &[PassSource] = &[
         source: include_str!("../../shaders/velocity_gradient.wgsl"),
         particles: true,
         grid: true,
+        force: false,
         entry_points: &["main"],
     },
     PassSource {
@@ -92,6 +110,7 @@ pub const PASSES: &[PassSource] = &[
         source: include_str!("../../shaders/constitutive.wgsl"),
         particles: true,
         grid: false,
+        force: false,
         entry_points: &["main"],
     },
     PassSource {
@@ -99,6 +118,7 @@ pub const PASSES: &[PassSource] = &[
         source: include_str!("../../shaders/integrate_state.wgsl"),
         particles: true,
         grid: false,
+        force: false,
         entry_points: &["main"],
     },
     PassSource {
@@ -106,6 +126,7 @@ pub const PASSES: &[PassSource] = &[
         source: include_str!("../../shaders/smoothing.wgsl"),
         particles: true,
         grid: true,
+        force: false,
         entry_points: &["main", "apply"],
     },
     PassSource {
@@ -113,6 +134,7 @@ pub const PASSES: &[PassSource] = &[
         source: include_str!("../../shaders/shepard.wgsl"),
         particles: true,
         grid: true,
+        force: false,
         entry_points: &["main", "apply"],
     },
     PassSource {
@@ -120,6 +142,7 @@ pub const PASSES: &[PassSource] = &[
         source: include_str!("../../shaders/diagnostics.wgsl"),
         particles: true,
         grid: false,
+        force: false,
         entry_points: &["main"],
     },
 ];
@@ -225,6 +248,10 @@ impl Variant {
         }
         if p.grid {
             s.push_str(GRID);
+            s.push('\n');
+        }
+        if p.force {
+            s.push_str(FORCE);
             s.push('\n');
         }
         s.push_str(p.source);

@@ -633,6 +633,9 @@ impl GpuStepper {
         }
         d(self, pass, "momentum", "main")?;
         d(self, pass, "integrate_velocity", "main")?;
+        if self.scene.numerics.energy {
+            d(self, pass, "energy", "main")?;
+        }
         if self.scene.platens {
             d(self, pass, "boundary", "boundary_velocity")?;
         }
@@ -897,6 +900,9 @@ impl GpuStepper {
         }
         if self.scene.platens {
             add("boundary", "boundary_velocity")?;
+        }
+        if self.scene.numerics.energy {
+            add("energy", "main")?;
         }
         if self.scene.numerics.smoothing > 0.0 {
             add("smoothing", "main")?;
