@@ -2,5 +2,6 @@
 
 pub mod elastic;
 pub mod kernel;
+pub mod strength;
 pub mod tensor;
 pub mod viscosity;

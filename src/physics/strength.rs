@@ -1,0 +1,383 @@
+//! The UTSS elasto-plastic damage model (thesis section 3.2; MODEL.md 5):
+//! Unified Twin Shear Strength deviatoric shape (3.49-3.52), pressure-dependent
+//! intact / fractured / damaged meridians (3.53-3.59, 3.63-3.68), the exact radial
+//! return with damage (3.72-3.80, MODEL.md 5.3), and the pressure cutoff
+//! (MODEL.md 5.5).
+//!
+//! Sign convention: stress positive in tension, `σm = tr σ / 3`,
+//! `p* = σm / pT` (negative in compression), `pT = σt / 3`.
+
+use crate::state::Sym6;
+
+const SIN60: f64 = 0.866_025_403_784_438_6;
+const SQRT_2_3: f64 = 0.816_496_580_927_726;
+const SQRT_3_2: f64 = 1.224_744_871_391_589;
+
+/// Strength constants of one particle (σc and σt already scaled by its Weibull
+/// strength factor).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Strength {
+    /// Uniaxial compressive strength σc, Pa.
+    pub sigma_c: f64,
+    /// Uniaxial tensile strength σt, Pa.
+    pub sigma_t: f64,
+    /// UTSS weighting b ∈ [0, 1] (3.52).
+    pub b: f64,
+    /// rt / rc (3.62).
+    pub rtc: f64,
+    /// Intact meridian A (1 - p*)^N.
+    pub a: f64,
+    pub n: f64,
+    /// Fractured meridian B (-p*)^M.
+    pub bf: f64,
+    pub m: f64,
+    /// Plastic strain to fracture D1 (1 - p*)^D2.
+    pub d1: f64,
+    pub d2: f64,
+}
+
+/// What the return did to a particle.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Returned {
+    pub mean: f64,
+    pub dev: Sym6,
+    pub damage: f64,
+    /// Effective plastic strain increment Δεp.
+    pub plastic_increment: f64,
+}
+
+/// `J2 = S:S / 2` of a deviator.
+pub fn j2(s: &Sym6) -> f64 {
+    0.5 * (s[0] * s[0] + s[1] * s[1] + s[2] * s[2]) + s[3] * s[3] + s[4] * s[4] + s[5] * s[5]
+}
+
+/// `J3 = det S`.
+pub fn j3(s: &Sym6) -> f64 {
+    s[0] * (s[1] * s[2] - s[4] * s[4]) - s[3] * (s[3] * s[2] - s[4] * s[5])
+        + s[5] * (s[3] * s[4] - s[1] * s[5])
+}
+
+/// Lode angle θ ∈ [0, π/3] from `cos 3θ = (3√3/2) J3 / J2^{3/2}` (MODEL.md 0):
+/// 0 on the tensile meridian, π/3 on the compressive one. Zero for a zero deviator.
+pub fn lode_angle(s: &Sym6) -> f64 {
+    let j2 = j2(s);
+    if j2 <= 0.0 {
+        return 0.0;
+    }
+    let c = 1.5 * 3f64.sqrt() * j3(s) / (j2 * j2.sqrt());
+    c.clamp(-1.0, 1.0).acos() / 3.0
+}
+
+impl Strength {
+    /// Hydrostatic tensile limit pT = σt / 3, Pa.
+    pub fn p_t(&self) -> f64 {
+        self.sigma_t / 3.0
+    }
+
+    /// Normalised intact, fractured and damaged strengths at `p*` (3.55-3.57).
+    pub fn meridians(&self, p_star: f64, damage: f64) -> (f64, f64, f64) {
+        let intact = if p_star < 1.0 {
+            self.a * (1.0 - p_star).powf(self.n)
+        } else {
+            0.0
+        };
+        let fractured = if p_star < 0.0 {
+            self.bf * (-p_star).powf(self.m)
+        } else {
+            0.0
+        };
+        (intact, fractured, intact - damage * (intact - fractured))
+    }
+
+    /// Compressive-meridian radius `rc = sqrt(2/3) σc σD*`, Pa.
+    pub fn rc(&self, mean: f64, damage: f64) -> f64 {
+        SQRT_2_3 * self.sigma_c * self.meridians(mean / self.p_t(), damage).2
+    }
+
+    /// `r(θ) / rc` of the UTSS shape (3.49-3.52) with `rt = rtc rc`.
+    pub fn shape(&self, theta: f64) -> f64 {
+        let rt = self.rtc;
+        let third = std::f64::consts::FRAC_PI_3;
+        let inner = rt * SIN60 / (rt * theta.sin() + (third - theta).sin());
+        let theta_b = ((2.0 / rt - 1.0) / 3f64.sqrt()).atan();
+        let outer = if theta <= theta_b {
+            rt / theta.cos()
+        } else {
+            1.0 / (third - theta).cos()
+        };
+        (1.0 - self.b) * inner + self.b * outer
+    }
+
+    /// Deviatoric radius of the surface `r(σm, θ, D)`, Pa.
+    pub fn radius(&self, mean: f64, theta: f64, damage: f64) -> f64 {
+        self.rc(mean, damage) * self.shape(theta)
+    }
+
+    /// Plastic strain to fracture `εpf = D1 (1 - p*)^D2` (3.59), floored at 1e-12.
+    pub fn fracture_strain(&self, mean: f64) -> f64 {
+        let p = mean / self.p_t();
+        (self.d1 * (1.0 - p).max(0.0).powf(self.d2)).max(1e-12)
+    }
+
+    /// Pressure cutoff and radial return of an elastic trial state (MODEL.md 5.3-5.5).
+    ///
+    /// Tension beyond `σm > pT (1 - D)` fails the particle (`D = 1`, `σm = 0`,
+    /// `S = 0`). Otherwise, outside the surface, find `Δεp ≥ 0` with
+    /// `σeff_tr - 3 G Δεp = sqrt(3/2) r(σm, θ_tr, D_old + Δεp/εpf)` by bisection
+    /// (the flow direction is `S` itself, so σm and θ are unchanged and the return
+    /// is exact), and scale `S` by `(σeff_tr - 3 G Δεp)/σeff_tr`.
+    pub fn return_map(
+        &self,
+        shear: f64,
+        mean: f64,
+        dev: &Sym6,
+        damage: f64,
+        iterations: u32,
+    ) -> Returned {
+        if mean > self.p_t() * (1.0 - damage) {
+            return Returned {
+                mean: 0.0,
+                dev: [0.0; 6],
+                damage: 1.0,
+                plastic_increment: 0.0,
+            };
+        }
+        let sigma_eff = (3.0 * j2(dev)).sqrt();
+        let theta = lode_angle(dev);
+        let shape = self.shape(theta);
+        let rc_of = |d: f64| self.rc(mean, d.min(1.0));
+        if SQRT_2_3 * sigma_eff <= rc_of(damage) * shape {
+            return Returned {
+                mean,
+                dev: *dev,
+                damage,
+                plastic_increment: 0.0,
+            };
+        }
+        let eps_f = self.fracture_strain(mean);
+        // F(Δ) = σeff_tr − 3GΔ − sqrt(3/2) r(D_old + Δ/εpf): F(0) > 0.
+        let f = |x: f64| sigma_eff - 3.0 * shear * x - SQRT_3_2 * rc_of(damage + x / eps_f) * shape;
+        let d_full = (1.0 - damage) * eps_f;
+        let delta = if f(d_full) > 0.0 {
+            // Still outside at D = 1: return onto the fractured surface, linear in Δ.
+            (sigma_eff - SQRT_3_2 * rc_of(1.0) * shape) / (3.0 * shear)
+        } else {
+            let (mut lo, mut hi) = (0.0, d_full);
+            for _ in 0..iterations {
+                let mid = 0.5 * (lo + hi);
+                if f(mid) > 0.0 {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            0.5 * (lo + hi)
+        };
+        let scale = ((sigma_eff - 3.0 * shear * delta) / sigma_eff).max(0.0);
+        Returned {
+            mean,
+            dev: dev.map(|c| c * scale),
+            damage: (damage + delta / eps_f).min(1.0),
+            plastic_increment: delta,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn granite(b: f64) -> Strength {
+        // Thesis Table 3-2 (MODEL.md 5.6).
+        Strength {
+            sigma_c: 157.0e6,
+            sigma_t: 16.1e6,
+            b,
+            rtc: 0.5831,
+            a: 0.1334,
+            n: 0.8536,
+            bf: 0.04446,
+            m: 0.8536,
+            d1: 1.748e-4,
+            d2: 0.9326,
+        }
+    }
+
+    const G: f64 = 31.33e9;
+
+    /// Deviator of a principal stress state.
+    fn principal(s1: f64, s2: f64, s3: f64) -> (f64, Sym6) {
+        let m = (s1 + s2 + s3) / 3.0;
+        (m, [s1 - m, s2 - m, s3 - m, 0.0, 0.0, 0.0])
+    }
+
+    /// r(0°) = rt and r(60°) = rc for every b (exact identities of 3.49-3.52).
+    #[test]
+    fn shape_meridians_for_every_b() {
+        for b in [0.0, 0.6, 1.0] {
+            let s = granite(b);
+            assert!((s.shape(0.0) - s.rtc).abs() < 1e-12, "b {b}");
+            assert!(
+                (s.shape(std::f64::consts::FRAC_PI_3) - 1.0).abs() < 1e-12,
+                "b {b}"
+            );
+        }
+    }
+
+    /// b = 0 is the straight line between the meridian points (Mohr-Coulomb-like):
+    /// in the deviatoric plane, points r(θ) at angle θ lie on the chord from
+    /// (rt, 0°) to (rc, 60°).
+    #[test]
+    fn b_zero_is_a_straight_side() {
+        let s = granite(0.0);
+        let pt = |t: f64| {
+            let r = s.shape(t);
+            (r * t.cos(), r * t.sin())
+        };
+        let (a, c) = (pt(0.0), pt(std::f64::consts::FRAC_PI_3));
+        for k in 1..20 {
+            let p = pt(k as f64 * std::f64::consts::FRAC_PI_3 / 20.0);
+            let cross = (c.0 - a.0) * (p.1 - a.1) - (c.1 - a.1) * (p.0 - a.0);
+            assert!(cross.abs() < 1e-12, "off the chord at k = {k}: {cross}");
+        }
+    }
+
+    /// Convexity for b ∈ [0, 1]. The radius mixture (3.52) of two straight sides is
+    /// itself not exactly straight: between the corners (θ = 0, θb, 60°) it bows
+    /// inwards by up to 0.094 % of the radius (b = 0.6, measured). The test: at
+    /// b = 0 and 1 the sides are straight (convex exactly), and for every b the
+    /// curve lies outside its convex hull (the chords between the corners) by at
+    /// most 0.1 % of the radius, while the corners themselves are convex.
+    #[test]
+    fn surface_is_convex_to_a_tenth_of_a_percent() {
+        let third = std::f64::consts::FRAC_PI_3;
+        for b in [0.0, 0.3, 0.6, 1.0] {
+            let s = granite(b);
+            let tb = ((2.0 / s.rtc - 1.0) / 3f64.sqrt()).atan();
+            let p = |t: f64| (s.shape(t) * t.cos(), s.shape(t) * t.sin());
+            let mut worst = 0.0f64;
+            for (t0, t1) in [(0.0, tb), (tb, third)] {
+                let ((x0, y0), (x1, y1)) = (p(t0), p(t1));
+                for k in 1..1000 {
+                    let t = t0 + (t1 - t0) * k as f64 / 1000.0;
+                    // Radius of the chord at angle t.
+                    let (dx, dy) = (x1 - x0, y1 - y0);
+                    let chord = (x0 * dy - y0 * dx) / (t.cos() * dy - t.sin() * dx);
+                    worst = worst.max((chord - s.shape(t)) / chord);
+                }
+            }
+            assert!(worst < 1e-3, "b {b}: bows in by {worst}");
+            if b == 0.0 || b == 1.0 {
+                assert!(worst < 1e-12, "b {b}: sides not straight ({worst})");
+            }
+            // Convex corner: at θb the slope dr/dθ drops (or is continuous).
+            let h = 1e-7;
+            let left = (s.shape(tb) - s.shape(tb - h)) / h;
+            let right = (s.shape(tb + h) - s.shape(tb)) / h;
+            assert!(right <= left + 1e-6, "b {b}: concave corner at θb");
+        }
+    }
+
+    /// The return lands on the surface, keeps σm and θ, and its Δεp matches the
+    /// drop of σeff over 3G; damage grows by Δεp/εpf.
+    #[test]
+    fn return_lands_on_surface() {
+        let s = granite(0.6);
+        let (m, dev) = principal(-700e6, -60e6, -40e6);
+        let theta = lode_angle(&dev);
+        let r = s.return_map(G, m, &dev, 0.0, 60);
+        assert!(r.plastic_increment > 0.0);
+        assert_eq!(r.mean, m);
+        assert!((lode_angle(&r.dev) - theta).abs() < 1e-9);
+        let radius = (2.0 * j2(&r.dev)).sqrt();
+        let target = s.radius(m, theta, r.damage);
+        assert!((radius / target - 1.0).abs() < 1e-9, "{radius} vs {target}");
+        let drop = (3.0 * j2(&dev)).sqrt() - (3.0 * j2(&r.dev)).sqrt();
+        assert!((drop / (3.0 * G) / r.plastic_increment - 1.0).abs() < 1e-9);
+        assert!((r.damage - r.plastic_increment / s.fracture_strain(m)).abs() < 1e-12);
+    }
+
+    /// Damage saturates at 1 and then the fractured surface carries the shear.
+    #[test]
+    fn damage_saturates() {
+        let s = granite(0.6);
+        let (m, dev) = principal(-900e6, -40e6, -40e6);
+        let r = s.return_map(G, m, &dev, 0.9, 60);
+        assert_eq!(r.damage, 1.0);
+        let radius = (2.0 * j2(&r.dev)).sqrt();
+        assert!((radius / s.radius(m, lode_angle(&dev), 1.0) - 1.0).abs() < 1e-9);
+    }
+
+    /// Tensile cutoff: σm > pT (1 - D) fails the particle.
+    #[test]
+    fn tensile_cutoff() {
+        let s = granite(0.6);
+        let pt = s.p_t();
+        let r = s.return_map(G, 1.01 * pt * 0.5, &[0.0; 6], 0.5, 60);
+        assert_eq!((r.damage, r.mean, r.dev), (1.0, 0.0, [0.0; 6]));
+        let r = s.return_map(G, 0.99 * pt * 0.5, &[0.0; 6], 0.5, 60);
+        assert_eq!(r.damage, 0.5);
+    }
+
+    /// Uniaxial compression path of a homogeneous stress point (elastic trial,
+    /// σ = E ε along the axis, lateral free) reaches the intact surface at 166.3 MPa
+    /// (MODEL.md 5.6) within 0.5 %.
+    #[test]
+    fn uniaxial_compression_reaches_166_mpa() {
+        let s = granite(0.6);
+        let mut sig = 0.0;
+        for k in 1..200_000 {
+            sig = k as f64 * 1e3;
+            let (m, dev) = principal(0.0, 0.0, -sig);
+            let r = s.return_map(G, m, &dev, 0.0, 60);
+            if r.plastic_increment > 0.0 {
+                break;
+            }
+        }
+        assert!((sig / 166.3e6 - 1.0).abs() < 0.005, "yield at {sig}");
+    }
+
+    /// The intact meridian against the thesis' Table 3-1 σ* column (Zhao 1999
+    /// triaxial data) within 4 % (MODEL.md 5.6).
+    #[test]
+    fn intact_meridian_matches_table_3_1() {
+        let path = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../shared/data/zhao1999_triaxial.csv"
+        );
+        let Ok(text) = std::fs::read_to_string(path) else {
+            panic!("cannot read {path}");
+        };
+        let s = granite(0.6);
+        let mut lines = text
+            .lines()
+            .filter(|l| !l.starts_with('#') && !l.trim().is_empty());
+        let header: Vec<&str> = lines.next().unwrap_or("").split(',').collect();
+        let col = |name: &str| header.iter().position(|h| h.trim() == name);
+        let (Some(ip), Some(is)) = (col("p_star"), col("sigma_star")) else {
+            panic!("columns p_star, sigma_star not in {header:?}");
+        };
+        let mut n = 0;
+        for line in lines {
+            let v: Vec<f64> = line
+                .split(',')
+                .map(|x| x.trim().parse().unwrap_or(f64::NAN))
+                .collect();
+            let (p, sig) = (v[ip], v[is]);
+            if !p.is_finite() || !sig.is_finite() {
+                continue;
+            }
+            let model = s.meridians(p, 0.0).0;
+            if sig == 0.0 {
+                assert!(model.abs() < 1e-12, "p* {p}: model {model} vs 0");
+            } else {
+                assert!(
+                    (model / sig - 1.0).abs() < 0.04,
+                    "p* {p}: model {model} vs {sig}"
+                );
+            }
+            n += 1;
+        }
+        assert!(n >= 3);
+    }
+}
