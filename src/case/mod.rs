@@ -133,7 +133,7 @@ pub enum MaterialModel {
     /// Linear elastic: rate-form linear EOS for the mean stress, Hooke/Jaumann for
     /// the deviator (MODEL.md 4).
     Elastic,
-    /// UTSS elasto-plastic damage model (MODEL.md 5). Not implemented yet.
+    /// UTSS elasto-plastic damage model with the pressure cutoff (MODEL.md 5).
     UtssDamage,
 }
 

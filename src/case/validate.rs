@@ -213,12 +213,6 @@ impl Case {
     }
 
     fn validate_material(&self) -> Result<(), CaseError> {
-        if self.material.model == MaterialModel::UtssDamage {
-            return Err(field(
-                "material.model",
-                "'utss-damage' is not available in this version yet; allowed: elastic",
-            ));
-        }
         let c = self.material.merged();
         let need = |name: &str, v: Option<f64>| -> Result<f64, CaseError> {
             v.ok_or_else(|| {
@@ -246,6 +240,31 @@ impl Case {
         ] {
             if let Some(v) = v {
                 positive(&format!("material.{name}"), v)?;
+            }
+        }
+        if self.material.model == MaterialModel::UtssDamage {
+            // Every constant of the strength model is needed (MODEL.md 5.6).
+            let checks: [(&str, Option<f64>, f64, f64, bool); 10] = [
+                ("tensile_strength", c.tensile_strength, 0.0, 1e12, true),
+                (
+                    "compressive_strength",
+                    c.compressive_strength,
+                    0.0,
+                    1e12,
+                    true,
+                ),
+                ("b", c.twin_shear_b, 0.0, 1.0, false),
+                ("rtc", c.rtc, 0.5, 1.0, false),
+                ("A", c.intact_a, 0.0, 100.0, true),
+                ("N", c.intact_n, 0.0, 10.0, true),
+                ("B", c.fractured_b, 0.0, 100.0, false),
+                ("M", c.fractured_m, 0.0, 10.0, true),
+                ("D1", c.damage_d1, 0.0, 1.0, true),
+                ("D2", c.damage_d2, 0.0, 10.0, false),
+            ];
+            for (name, v, lo, hi, open) in checks {
+                let v = need(name, v)?;
+                check_range(&format!("material.{name}"), v, lo, hi, open)?;
             }
         }
         Ok(())

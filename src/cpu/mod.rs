@@ -108,6 +108,10 @@ impl CpuStepper {
             );
             lap(&mut self.times, "correction");
         }
+        if sc.platens {
+            boundary::boundary_stress(&mut self.state, &nb);
+            lap(&mut self.times, "boundary_stress");
+        }
         momentum::momentum(
             sc,
             &self.state,

@@ -61,10 +61,13 @@ pub fn j3(s: &Sym6) -> f64 {
 /// 0 on the tensile meridian, π/3 on the compressive one. Zero for a zero deviator.
 pub fn lode_angle(s: &Sym6) -> f64 {
     let j2 = j2(s);
-    if j2 <= 0.0 {
+    if !(j2 > 0.0) || !j2.is_finite() {
         return 0.0;
     }
-    let c = 1.5 * 3f64.sqrt() * j3(s) / (j2 * j2.sqrt());
+    // Normalise first: J3/J2^{3/2} of S/sqrt(J2) is the same number without the
+    // underflow of J2^{3/2} for tiny deviators.
+    let k = 1.0 / j2.sqrt();
+    let c = 1.5 * 3f64.sqrt() * j3(&s.map(|x| x * k));
     c.clamp(-1.0, 1.0).acos() / 3.0
 }
 
@@ -143,6 +146,14 @@ impl Strength {
             };
         }
         let sigma_eff = (3.0 * j2(dev)).sqrt();
+        if sigma_eff == 0.0 {
+            return Returned {
+                mean,
+                dev: *dev,
+                damage,
+                plastic_increment: 0.0,
+            };
+        }
         let theta = lode_angle(dev);
         let shape = self.shape(theta);
         let rc_of = |d: f64| self.rc(mean, d.min(1.0));
@@ -306,6 +317,17 @@ mod tests {
         assert_eq!(r.damage, 1.0);
         let radius = (2.0 * j2(&r.dev)).sqrt();
         assert!((radius / s.radius(m, lode_angle(&dev), 1.0) - 1.0).abs() < 1e-9);
+    }
+
+    /// A vanishingly small deviator (a front's foot: 1e-126 Pa seen in a run) is
+    /// elastic, with a finite Lode angle.
+    #[test]
+    fn tiny_deviator_is_elastic() {
+        let s = granite(0.6);
+        let dev = [6.8e-68, -2.0e-67, 1.36e-67, 4.4e-68, 0.0, 0.0];
+        assert!(lode_angle(&dev).is_finite());
+        let r = s.return_map(G, -1.3e-67, &dev, 0.0, 60);
+        assert_eq!((r.damage, r.plastic_increment), (0.0, 0.0));
     }
 
     /// Tensile cutoff: σm > pT (1 - D) fails the particle.
