@@ -1,5 +1,9 @@
 // Platen particles as a wall boundary (solid analogue of Adami, Hu & Adams 2012,
 // eqs. 22-23); CPU twin src/cpu/boundary.rs. Dispatched in PLATENS scenes only.
+// boundary_stress (after correction, before momentum): a platen particle takes
+// the stress extrapolated from its specimen neighbours, σ_w = Σ_f σ_f W_wf / Σ_f W_wf
+// (zero beyond every specimen particle's support); its compensation terms are
+// reset (the stress is set, not accumulated). Reads specimen stresses only.
 // boundary_velocity (after integrate_velocity): a platen particle's velocity in
 // the sums is the ghost velocity v_w = 2 v_platen − ṽ, ṽ = Σ_f v_f W_wf / Σ_f W_wf
 // over its specimen neighbours f, along the load axis and (LATERAL_FIXED)
@@ -57,4 +61,52 @@ fn boundary_velocity(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num
         }
     }
     vel[i] = vec4<f32>(v, 0.0);
+}
+
+@compute @workgroup_size(WG)
+fn boundary_stress(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
+    let i = linear_id(gid, nwg);
+    if i >= P.n {
+        return;
+    }
+    if group_of(i) == GROUP_SPECIMEN {
+        return;
+    }
+    let ui = disp[i].xyz;
+    let ci = cellc[i].xyz;
+    var wsum = 0.0;
+    var sa = vec4<f32>(0.0);
+    var sb = vec4<f32>(0.0);
+    for (var dz = -ZR; dz <= ZR; dz++) {
+        for (var dy = -1; dy <= 1; dy++) {
+            for (var dx = -1; dx <= 1; dx++) {
+                let c = ci + vec3<i32>(dx, dy, dz);
+                let slot = hash_cell(c);
+                let end = cell_start[slot + 1u];
+                for (var k = cell_start[slot]; k < end; k++) {
+                    let j = sorted[k];
+                    if j == i || any(cellc[j].xyz != c) || group_of(j) != GROUP_SPECIMEN {
+                        continue;
+                    }
+                    let xij = pair_vec(i, j, ui, disp[j].xyz);
+                    let r2 = dot(xij, xij);
+                    if r2 >= P.support2 {
+                        continue;
+                    }
+                    let w = kernel_w(sqrt(r2));
+                    wsum += w;
+                    sa += w * stress_a[j];
+                    sb += w * stress_b[j];
+                }
+            }
+        }
+    }
+    if wsum > 0.0 {
+        sa = sa / wsum;
+        sb = sb / wsum;
+    }
+    stress_a[i] = sa;
+    stress_b[i] = vec4<f32>(sb.xyz, 0.0);
+    stress_lo_a[i] = vec4<f32>(0.0);
+    stress_lo_b[i] = vec4<f32>(0.0);
 }

@@ -1,5 +1,6 @@
 // Per-particle elastic update (thesis 3.69-3.71; MODEL.md 4); CPU twins
-// src/cpu/constitutive.rs and src/physics/elastic.rs:
+// src/cpu/constitutive.rs and src/physics/elastic.rs (elastic model; platen
+// particles are skipped in PLATENS scenes):
 //   ε̇ = sym L; plane strain ε̇_zz = 0; plane stress
 //   ε̇_zz = −(λ (ε̇_xx + ε̇_yy) + σ_zz/Δt)/(λ + 2G);
 //   σm += Δt K tr ε̇;  S += Δt (2G (ε̇ − tr ε̇/3 I) + Ω S − S Ω),  Ω = (L − Lᵀ)/2.
@@ -8,6 +9,10 @@
 fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
     let i = linear_id(gid, nwg);
     if i >= P.n {
+        return;
+    }
+    if PLATENS && group_of(i) != GROUP_SPECIMEN {
+        // Platen stress is set by boundary_stress.
         return;
     }
     let l0 = lgrad[3u * i].xyz;
@@ -28,7 +33,6 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) 
         dd.z = -(mat.lambda * (dd.x + dd.y) + sigma_zz / dt) / (mat.lambda + 2.0 * mat.shear);
     }
     let tr = dd.x + dd.y + dd.z;
-    let mean_new = sa.w + dt * mat.bulk * tr;
     let g2 = 2.0 * mat.shear;
     var rd = g2 * (dd - vec3<f32>(tr / 3.0));
     var ro = g2 * doff;
@@ -48,6 +52,12 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) 
         rd += vec3<f32>(os.r0.x - so.r0.x, os.r1.y - so.r1.y, os.r2.z - so.r2.z);
         ro += vec3<f32>(os.r0.y - so.r0.y, os.r1.z - so.r1.z, os.r2.x - so.r2.x);
     }
-    stress_a[i] = vec4<f32>(sa.xyz + dt * rd, mean_new);
-    stress_b[i] = vec4<f32>(sb + dt * ro, 0.0);
+    // Compensated accumulation (MODEL.md 13): at 0.1 /s a step adds ~0.1 Pa,
+    // below half an f32 ulp of any stress above ~2.5 MPa.
+    let ca = compensated_add(sa, stress_lo_a[i], vec4<f32>(dt * rd, dt * mat.bulk * tr));
+    let cb = compensated_add(vec4<f32>(sb, 0.0), stress_lo_b[i], vec4<f32>(dt * ro, 0.0));
+    stress_a[i] = ca.hi;
+    stress_lo_a[i] = ca.lo;
+    stress_b[i] = cb.hi;
+    stress_lo_b[i] = cb.lo;
 }

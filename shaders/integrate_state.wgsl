@@ -1,5 +1,5 @@
 // Leap-frog drift (MODEL.md 7); CPU twin src/cpu/integrate.rs::integrate_state:
-// u^{n+1} = u^n + Δt v^{n+½} (position as x0 + u, MODEL.md 13),
+// u^{n+1} = u^n + Δt v^{n+½} (position as x0 + u, compensated; MODEL.md 13),
 // δρ^{n+1} = δρ^n + Δt ρ̇, e^{n+1} = e^n + Δt ė. Platen particles (PLATENS) move
 // with the prescribed speed along the load axis (their v there is the ghost
 // velocity) and keep their density.
@@ -20,7 +20,9 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) 
     if platen {
         v[LOAD_AXIS] = select(S.boundary_speed, -S.boundary_speed, g == GROUP_TOP);
     }
-    disp[i] = vec4<f32>(u.xyz + S.dt * v, 0.0);
+    let c = compensated_add(u, disp_lo[i], vec4<f32>(S.dt * v, 0.0));
+    disp[i] = c.hi;
+    disp_lo[i] = c.lo;
     if !platen {
         let d = dens[i];
         dens[i] = vec2<f32>(d.x, d.y + S.dt * lgrad[3u * i].w);

@@ -102,6 +102,31 @@ fn twin(json: &str, sets: &[&str], seed: u64) {
             &mat9(&b),
         );
     }
+    let stress = |s: &ParticleState| -> Vec<f64> { (0..n).flat_map(|i| s.stress(i)).collect() };
+    let gpu_stress = |gs: &GpuStepper| -> Vec<f64> {
+        let gsa = gs.debug_read("stress_a").unwrap();
+        let gsb = gs.debug_read("stress_b").unwrap();
+        (0..n)
+            .flat_map(|i| {
+                let (a, c) = (&gsa[4 * i..4 * i + 4], &gsb[4 * i..4 * i + 4]);
+                let m = a[3] as f64;
+                [
+                    a[0] as f64 + m,
+                    a[1] as f64 + m,
+                    a[2] as f64 + m,
+                    c[0] as f64,
+                    c[1] as f64,
+                    c[2] as f64,
+                ]
+            })
+            .collect()
+    };
+    if scene.platens {
+        boundary::boundary_stress(&mut s, &nb);
+        list.push(("boundary", "boundary_stress"));
+        let gs = run_gpu(&list);
+        check("boundary_stress stress", &gpu_stress(&gs), &stress(&s));
+    }
     let mut acc = vec![[0.0; 3]; n];
     let mut de = vec![0.0; n];
     momentum::momentum(&scene, &s, &nb, &b, ctl.confinement, &mut acc);
@@ -155,24 +180,7 @@ fn twin(json: &str, sets: &[&str], seed: u64) {
     constitutive::constitutive(&scene, &mut s, &l, ctl.dt);
     list.push(("constitutive", "main"));
     let gs = run_gpu(&list);
-    let stress = |s: &ParticleState| -> Vec<f64> { (0..n).flat_map(|i| s.stress(i)).collect() };
-    let gsa = gs.debug_read("stress_a").unwrap();
-    let gsb = gs.debug_read("stress_b").unwrap();
-    let gstress: Vec<f64> = (0..n)
-        .flat_map(|i| {
-            let (a, c) = (&gsa[4 * i..4 * i + 4], &gsb[4 * i..4 * i + 4]);
-            let m = a[3] as f64;
-            [
-                a[0] as f64 + m,
-                a[1] as f64 + m,
-                a[2] as f64 + m,
-                c[0] as f64,
-                c[1] as f64,
-                c[2] as f64,
-            ]
-        })
-        .collect();
-    check("constitutive stress", &gstress, &stress(&s));
+    check("constitutive stress", &gpu_stress(&gs), &stress(&s));
     integrate::integrate_state(&scene, &mut s, &drho, &de, &ctl);
     list.push(("integrate_state", "main"));
     let gs = run_gpu(&list);

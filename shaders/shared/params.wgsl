@@ -23,7 +23,8 @@ struct Params {
     min_eigenvalue: f32,
     smoothing: f32,
     w0: f32,
-    _pad1: f32,
+    /// 1.0, read at run time so the compiler cannot fold the compensated sums.
+    one: f32,
 }
 
 /// Per-step values of the driver's `StepControl` (Rust: `StepParams`), one per
@@ -80,6 +81,26 @@ const GROUP_BOTTOM: u32 = 2u;
 @group(0) @binding(20) var<storage, read_write> tmp_vel: array<vec4<f32>>;
 @group(0) @binding(21) var<storage, read_write> tmp_dens: array<f32>;
 @group(0) @binding(22) var<storage, read_write> tmp_energy: array<f32>;
+/// Compensation terms (Kahan) of the accumulated displacement and stresses: the
+/// low-order bits each f32 update rounds away, carried into the next update, so
+/// that increments far below one ulp of the value still add up (MODEL.md 13).
+@group(0) @binding(23) var<storage, read_write> disp_lo: array<vec4<f32>>;
+@group(0) @binding(24) var<storage, read_write> stress_lo_a: array<vec4<f32>>;
+@group(0) @binding(25) var<storage, read_write> stress_lo_b: array<vec4<f32>>;
+
+/// value + increment with Kahan compensation `lo`.
+struct Compensated {
+    hi: vec4<f32>,
+    lo: vec4<f32>,
+}
+
+/// (The `P.one` factor keeps a value-changing optimiser, which may treat
+/// (hi + y) − hi as y, from cancelling the compensation.)
+fn compensated_add(hi: vec4<f32>, lo: vec4<f32>, inc: vec4<f32>) -> Compensated {
+    let y = inc + lo;
+    let t = hi + y;
+    return Compensated(t, y - (t - hi * P.one));
+}
 
 @group(1) @binding(0) var<uniform> S: StepParams;
 

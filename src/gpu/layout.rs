@@ -33,7 +33,8 @@ pub struct Params {
     pub smoothing: f32,
     /// W(0) of the kernel (Shepard's self term).
     pub w0: f32,
-    pub _pad1: f32,
+    /// 1.0 (keeps the compensated sums from being folded by the compiler).
+    pub one: f32,
 }
 
 /// One step's values of the driver's `StepControl` (WGSL `StepParams`).
@@ -94,7 +95,7 @@ pub fn host_layouts() -> Vec<(&'static str, usize, Vec<(&'static str, usize)>)> 
                 ("min_eigenvalue", offset_of!(Params, min_eigenvalue)),
                 ("smoothing", offset_of!(Params, smoothing)),
                 ("w0", offset_of!(Params, w0)),
-                ("_pad1", offset_of!(Params, _pad1)),
+                ("one", offset_of!(Params, one)),
             ],
         ),
         (

@@ -95,7 +95,7 @@ pub const PASSES: &[PassSource] = &[
         particles: true,
         grid: true,
         force: false,
-        entry_points: &["boundary_velocity"],
+        entry_points: &["boundary_stress", "boundary_velocity"],
     },
     PassSource {
         name: "velocity_gradient",

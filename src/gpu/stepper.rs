@@ -51,6 +51,9 @@ mod slot {
     pub const TMP_VEL: u32 = 20;
     pub const TMP_DENS: u32 = 21;
     pub const TMP_ENERGY: u32 = 22;
+    pub const DISP_LO: u32 = 23;
+    pub const STRESS_LO_A: u32 = 24;
+    pub const STRESS_LO_B: u32 = 25;
 }
 
 /// The particle and grid buffers of one uploaded state.
@@ -129,6 +132,12 @@ fn grid(groups: u32, max: u32) -> (u32, u32) {
 impl GpuStepper {
     /// Build the pipelines of `scene` on `ctx` (no particles yet: see `upload`).
     pub fn new(ctx: &GpuContext, scene: &Scene) -> Result<GpuStepper, SolverError> {
+        if scene.case.material.model != crate::case::MaterialModel::Elastic {
+            return Err(SolverError::Gpu(format!(
+                "material model {:?} is not on the GPU path yet (elastic only); use --backend cpu",
+                scene.case.material.model
+            )));
+        }
         let device = &ctx.device;
         let variant = Variant::of(scene);
         let step_bgl = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
@@ -296,6 +305,9 @@ impl GpuStepper {
             ("tmp_vel", v4),
             ("tmp_dens", 4 * n),
             ("tmp_energy", 4 * n),
+            ("disp_lo", v4),
+            ("stress_lo_a", v4),
+            ("stress_lo_b", v4),
         ];
         (table, counts_len, plan)
     }
@@ -350,6 +362,9 @@ impl GpuStepper {
             ("tmp_vel", slot::TMP_VEL),
             ("tmp_dens", slot::TMP_DENS),
             ("tmp_energy", slot::TMP_ENERGY),
+            ("disp_lo", slot::DISP_LO),
+            ("stress_lo_a", slot::STRESS_LO_A),
+            ("stress_lo_b", slot::STRESS_LO_B),
         ]
         .into_iter()
         .collect();
@@ -386,7 +401,7 @@ impl GpuStepper {
             min_eigenvalue: num.correction_min_eigenvalue as f32,
             smoothing: num.smoothing as f32,
             w0: sc.kernel.w(0.0) as f32,
-            _pad1: 0.0,
+            one: 1.0,
         };
         let pbuf = mk(
             "params",
@@ -631,6 +646,9 @@ impl GpuStepper {
         if self.scene.correction {
             d(self, pass, "correction", "main")?;
         }
+        if self.scene.platens {
+            d(self, pass, "boundary", "boundary_stress")?;
+        }
         d(self, pass, "momentum", "main")?;
         d(self, pass, "integrate_velocity", "main")?;
         if self.scene.numerics.energy {
@@ -732,6 +750,9 @@ impl GpuStepper {
             "dens" => (slot::DENS, 8 * n),
             "stress_a" => (slot::STRESS_A, 16 * n),
             "stress_b" => (slot::STRESS_B, 16 * n),
+            "disp_lo" => (slot::DISP_LO, 16 * n),
+            "stress_lo_a" => (slot::STRESS_LO_A, 16 * n),
+            "stress_lo_b" => (slot::STRESS_LO_B, 16 * n),
             _ => return Err(SolverError::Gpu(format!("no debug buffer {name}"))),
         };
         let bytes = self.read_back(&b.by_slot[&s], len)?;
@@ -899,6 +920,7 @@ impl GpuStepper {
             add(p, "main")?;
         }
         if self.scene.platens {
+            add("boundary", "boundary_stress")?;
             add("boundary", "boundary_velocity")?;
         }
         if self.scene.numerics.energy {
@@ -1029,6 +1051,17 @@ impl Stepper for GpuStepper {
             })
             .collect();
         put(slot::DISP, bytemuck::cast_slice(&disp));
+        // Compensation terms start as the f64 → f32 conversion residuals.
+        let residual = |v: [f64; 4], hi: [f32; 4]| -> [f32; 4] {
+            std::array::from_fn(|k| (v[k] - hi[k] as f64) as f32)
+        };
+        let disp_lo: Vec<[f32; 4]> = (0..n)
+            .map(|i| {
+                let (x, x0) = (s.x[i], s.x0[i]);
+                residual([x[0] - x0[0], x[1] - x0[1], x[2] - x0[2], 0.0], disp[i])
+            })
+            .collect();
+        put(slot::DISP_LO, bytemuck::cast_slice(&disp_lo));
         put(slot::DISP_OLD, bytemuck::cast_slice(&disp));
         let vel: Vec<[f32; 4]> = s.v.iter().map(|v| f32x4(*v, 0.0)).collect();
         put(slot::VEL, bytemuck::cast_slice(&vel));
@@ -1056,6 +1089,20 @@ impl Stepper for GpuStepper {
             })
             .collect();
         put(slot::STRESS_B, bytemuck::cast_slice(&sb));
+        let sa_lo: Vec<[f32; 4]> = (0..n)
+            .map(|i| {
+                let d = s.dev_stress[i];
+                residual([d[0], d[1], d[2], s.mean_stress[i]], sa[i])
+            })
+            .collect();
+        put(slot::STRESS_LO_A, bytemuck::cast_slice(&sa_lo));
+        let sb_lo: Vec<[f32; 4]> = (0..n)
+            .map(|i| {
+                let d = s.dev_stress[i];
+                residual([d[3], d[4], d[5], 0.0], sb[i])
+            })
+            .collect();
+        put(slot::STRESS_LO_B, bytemuck::cast_slice(&sb_lo));
         let mut bm = vec![[0f32; 4]; 3 * n];
         for i in 0..n {
             for r in 0..3 {
@@ -1201,21 +1248,34 @@ impl Stepper for GpuStepper {
                 (&b.by_slot[&slot::STRESS_A], 16 * n),
                 (&b.by_slot[&slot::STRESS_B], 16 * n),
                 (&b.by_slot[&slot::ENERGY], 4 * n),
+                (&b.by_slot[&slot::DISP_LO], 16 * n),
+                (&b.by_slot[&slot::STRESS_LO_A], 16 * n),
+                (&b.by_slot[&slot::STRESS_LO_B], 16 * n),
             ],
         )?;
-        let disp: &[[f32; 4]] = bytemuck::cast_slice(&raw[0]);
+        // Value plus its compensation term, in f64.
+        let join = |hi: &[u8], lo: &[u8]| -> Vec<[f64; 4]> {
+            let hi: &[[f32; 4]] = bytemuck::cast_slice(hi);
+            let lo: &[[f32; 4]] = bytemuck::cast_slice(lo);
+            hi.iter()
+                .zip(lo)
+                .map(|(h, l)| std::array::from_fn(|k| h[k] as f64 + l[k] as f64))
+                .collect()
+        };
+        let disp = join(&raw[0], &raw[6]);
+        let sa = join(&raw[3], &raw[7]);
+        let sb = join(&raw[4], &raw[8]);
         let vel: &[[f32; 4]] = bytemuck::cast_slice(&raw[1]);
         let dens: &[[f32; 2]] = bytemuck::cast_slice(&raw[2]);
-        let sa: &[[f32; 4]] = bytemuck::cast_slice(&raw[3]);
-        let sb: &[[f32; 4]] = bytemuck::cast_slice(&raw[4]);
         let en: &[f32] = bytemuck::cast_slice(&raw[5]);
         let n = b.n;
         let v3 = |a: [f32; 4]| [a[0] as f64, a[1] as f64, a[2] as f64];
+        let d3 = |a: [f64; 4]| [a[0], a[1], a[2]];
         Ok(ParticleState {
             x0: host.x0.clone(),
             x: (0..n)
                 .map(|i| {
-                    let u = v3(disp[i]);
+                    let u = d3(disp[i]);
                     let x0 = host.x0[i];
                     [x0[0] + u[0], x0[1] + u[1], x0[2] + u[2]]
                 })
@@ -1226,18 +1286,11 @@ impl Stepper for GpuStepper {
                 .collect(),
             mass: host.mass.clone(),
             energy: en[..n].iter().map(|e| *e as f64).collect(),
-            mean_stress: (0..n).map(|i| sa[i][3] as f64).collect(),
+            mean_stress: (0..n).map(|i| sa[i][3]).collect(),
             dev_stress: (0..n)
                 .map(|i| {
                     let (a, c) = (sa[i], sb[i]);
-                    [
-                        a[0] as f64,
-                        a[1] as f64,
-                        a[2] as f64,
-                        c[0] as f64,
-                        c[1] as f64,
-                        c[2] as f64,
-                    ]
+                    [a[0], a[1], a[2], c[0], c[1], c[2]]
                 })
                 .collect(),
             group: host.group.clone(),
