@@ -279,12 +279,6 @@ fn flung_particles_are_found_and_nothing_is_lost() {
         .flatten()
         .chain(out.v.iter().flatten())
         .all(|x| x.is_finite()));
-    for &i in moved.iter().take(3) {
-        eprintln!(
-            "debug {i}: x {:?} -> {:?}, v {:?} -> {:?}",
-            s.x[i], out.x[i], s.v[i], out.v[i]
-        );
-    }
     for &i in &moved {
         // The flung particles kept flying (60 steps of 2e-8 s at their speed).
         let dx = out.x[i][0] - s.x[i][0];

@@ -1,0 +1,126 @@
+//! Whole runs on the GPU path (lavapipe in CI) against the CPU reference, through
+//! the same driver: the history curve stress_avg(strain) of the GPU run, linearly
+//! interpolated at the CPU run's strains, agrees within 0.5 % RMS of the CPU
+//! curve's peak magnitude (the acceptance figure of issue 3); each run takes its
+//! own Δt from its own diagnostics, as in production.
+//!
+//! The 0.1 /s run is the precision check of MODEL.md 13: there a step moves a
+//! particle ~1e-11 m and adds ~0.1 Pa, far below one f32 ulp of a coordinate
+//! (~4e-9 m) or of a MPa stress; the GPU keeps positions as x0 + u and
+//! accumulates displacement and stress with compensation.
+
+mod gpu_common;
+
+use gpu_common::{case, gpu, BLOCK_2D, DISC_2D};
+use rocksph::case::Case;
+use rocksph::cpu::CpuStepper;
+use rocksph::driver::{run_from, RunOptions, RunResult};
+use rocksph::gpu::{GpuContext, GpuStepper};
+use rocksph::state::Scene;
+
+fn run_both(ctx: &GpuContext, c: &Case) -> (RunResult, RunResult) {
+    let scene = Scene::new(c);
+    let state = rocksph::setup::build(c);
+    let mut cpu = CpuStepper::new(&scene);
+    let rc = run_from(&scene, state.clone(), &mut cpu, &RunOptions::default()).expect("CPU run");
+    let mut g = GpuStepper::new(ctx, &scene).expect("GPU stepper");
+    let rg = run_from(&scene, state, &mut g, &RunOptions::default()).expect("GPU run");
+    (rc, rg)
+}
+
+/// RMS over the CPU samples of (GPU − CPU) stress_avg at equal strain, relative
+/// to the CPU curve's largest |stress_avg|.
+fn curve_rms(cpu: &RunResult, gpu: &RunResult) -> (f64, f64) {
+    let gx: Vec<f64> = gpu.history.iter().map(|r| r.strain).collect();
+    let gy: Vec<f64> = gpu.history.iter().map(|r| r.stress_avg).collect();
+    let interp = |x: f64| -> Option<f64> {
+        let k = gx.windows(2).position(|w| w[0] <= x && x <= w[1])?;
+        let (x0, x1) = (gx[k], gx[k + 1]);
+        let t = if x1 > x0 { (x - x0) / (x1 - x0) } else { 0.0 };
+        Some(gy[k] + t * (gy[k + 1] - gy[k]))
+    };
+    let scale = cpu
+        .history
+        .iter()
+        .map(|r| r.stress_avg.abs())
+        .fold(0.0, f64::max);
+    let mut sum2 = 0.0;
+    let mut count = 0;
+    for r in &cpu.history {
+        if let Some(g) = interp(r.strain) {
+            sum2 += (g - r.stress_avg).powi(2);
+            count += 1;
+        }
+    }
+    assert!(
+        count * 10 >= cpu.history.len() * 9,
+        "GPU curve covers too few CPU samples ({count})"
+    );
+    ((sum2 / count as f64).sqrt() / scale, scale)
+}
+
+fn check(json: &str, sets: &[&str]) {
+    let Some(ctx) = gpu() else { return };
+    let c = case(json, sets);
+    let (rc, rg) = run_both(&ctx, &c);
+    let (rms, scale) = curve_rms(&rc, &rg);
+    let peak_c = rc.summary.peak_stress;
+    let peak_g = rg.summary.peak_stress;
+    eprintln!(
+        "{} ({} particles, {} steps, strain {:.3e}): stress_avg RMS difference {:.3e} of {:.4e} Pa; peak CPU {:.6e} GPU {:.6e} ({:+.2e}); CPU {:.2} s, GPU {:.2} s",
+        c.name,
+        rc.summary.particles,
+        rc.summary.steps,
+        rc.history.last().map(|r| r.strain).unwrap_or(0.0),
+        rms,
+        scale,
+        peak_c,
+        peak_g,
+        (peak_g - peak_c) / peak_c,
+        rc.summary.wall_seconds,
+        rg.summary.wall_seconds
+    );
+    assert_eq!(
+        rc.summary.steps, rg.summary.steps,
+        "both runs reach the same step count"
+    );
+    assert!(scale > 0.0);
+    assert!(
+        rms < 5e-3,
+        "{}: GPU/CPU stress_avg RMS difference {rms:.3e} > 0.5 %",
+        c.name
+    );
+}
+
+#[test]
+fn platen_compression_2d_10_per_s() {
+    // ε̇ = 2 v0 / L = 2 · 0.094 / 0.0188 = 10 /s.
+    check(BLOCK_2D, &["run.max_steps=1600", "run.end_time=1.0"]);
+}
+
+#[test]
+fn platen_compression_2d_0p1_per_s() {
+    // ε̇ = 0.1 /s: v0 = 9.4e-4 m/s.
+    check(
+        BLOCK_2D,
+        &[
+            "loading.v0=0.00094",
+            "run.max_steps=1600",
+            "run.end_time=1.0",
+        ],
+    );
+}
+
+#[test]
+fn brazilian_disc_2d_10_per_s() {
+    // ε̇ = 2 v0 / D = 2 · 0.1 / 0.02 = 10 /s.
+    check(DISC_2D, &["run.max_steps=1600", "run.end_time=1.0"]);
+}
+
+#[test]
+fn brazilian_disc_2d_0p1_per_s() {
+    check(
+        DISC_2D,
+        &["loading.v0=0.001", "run.max_steps=1600", "run.end_time=1.0"],
+    );
+}
