@@ -144,6 +144,27 @@ pub enum Heterogeneity {
     /// Homogeneous.
     #[default]
     None,
+    /// Model I: a Weibull strength factor per particle (MODEL.md 10.1).
+    Weibull {
+        /// Weibull shape m (the "homogeneous index"; thesis: 3, 5, 10, 50).
+        shape: f64,
+        /// Seed of the ChaCha8 stream.
+        #[serde(default)]
+        seed: u64,
+        #[serde(default)]
+        normalisation: WeibullNormalisation,
+    },
+}
+
+/// Scale of the Weibull strength factors.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum WeibullNormalisation {
+    /// Scale 1 (the thesis): mean Γ(1 + 1/m).
+    #[default]
+    UnitScale,
+    /// Mean 1: scale 1/Γ(1 + 1/m).
+    UnitMean,
 }
 
 /// Side of a platen that may move laterally.

@@ -181,6 +181,9 @@ impl Case {
             ));
         }
         self.validate_material()?;
+        if let super::Heterogeneity::Weibull { shape, .. } = self.heterogeneity {
+            check_range("heterogeneity.shape", shape, 0.5, 1000.0, false)?;
+        }
         self.validate_loading()?;
         self.validate_initial()?;
         let n = &self.numerics;

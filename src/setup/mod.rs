@@ -1,6 +1,7 @@
 //! Particles from a case: lattice fill of the shape, platen layers, loaded arcs,
 //! confined side surfaces and the initial velocity field (MODEL.md 8).
 
+pub mod heterogeneity;
 mod lattice;
 
 pub use lattice::fill_shape;
@@ -77,6 +78,14 @@ pub fn build(case: &Case) -> ParticleState {
         }
     }
     set_initial_velocity(case, &mut state);
+    if let crate::case::Heterogeneity::Weibull {
+        shape,
+        seed,
+        normalisation,
+    } = case.heterogeneity
+    {
+        heterogeneity::weibull_strength(&mut state, shape, seed, normalisation);
+    }
     state
 }
 

@@ -1,0 +1,121 @@
+//! Heterogeneity model I: a Weibull strength factor per particle (thesis 3.3;
+//! MODEL.md 10.1). σc and σt (hence pT) of particle i are multiplied by w_i.
+//!
+//! `w = λ (−ln(1 − u))^{1/m}` (inverse CDF of the Weibull distribution with shape
+//! m and scale λ) with `u` uniform on [0, 1) from a ChaCha8 stream seeded with the
+//! case's seed: the same case and seed give the same factors on every machine and
+//! backend (the factors are drawn on the host in f64 and uploaded).
+//! Normalisation: `unit-scale` λ = 1 (the thesis; mean Γ(1 + 1/m)), or `unit-mean`
+//! λ = 1/Γ(1 + 1/m) (mean 1).
+
+use crate::case::WeibullNormalisation;
+use crate::state::ParticleState;
+use rand::{RngExt, SeedableRng};
+
+/// Γ(x) for x > 0 by the Lanczos approximation (g = 7, n = 9; relative error
+/// below 1e-13 on [0.5, 10]).
+pub fn gamma(x: f64) -> f64 {
+    const G: f64 = 7.0;
+    const C: [f64; 9] = [
+        0.999_999_999_999_809_9,
+        676.520_368_121_885_1,
+        -1_259.139_216_722_402_8,
+        771.323_428_777_653_1,
+        -176.615_029_162_140_6,
+        12.507_343_278_686_905,
+        -0.138_571_095_265_720_12,
+        9.984_369_578_019_572e-6,
+        1.505_632_735_149_311_6e-7,
+    ];
+    if x < 0.5 {
+        return std::f64::consts::PI / ((std::f64::consts::PI * x).sin() * gamma(1.0 - x));
+    }
+    let x = x - 1.0;
+    let mut a = C[0];
+    let t = x + G + 0.5;
+    for (k, c) in C.iter().enumerate().skip(1) {
+        a += c / (x + k as f64);
+    }
+    (2.0 * std::f64::consts::PI).sqrt() * t.powf(x + 0.5) * (-t).exp() * a
+}
+
+/// Draw the strength factors of all particles, in index order (platen particles
+/// get one too; it is never used).
+pub fn weibull_strength(
+    state: &mut ParticleState,
+    shape: f64,
+    seed: u64,
+    norm: WeibullNormalisation,
+) {
+    let scale = match norm {
+        WeibullNormalisation::UnitScale => 1.0,
+        WeibullNormalisation::UnitMean => 1.0 / gamma(1.0 + 1.0 / shape),
+    };
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    for w in state.strength_factor.iter_mut() {
+        let u: f64 = rng.random();
+        *w = scale * (-(1.0 - u).ln()).powf(1.0 / shape);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::state::Group;
+
+    /// Γ at known values: Γ(1) = 1, Γ(5) = 24, Γ(1/2) = √π, Γ(1.1) = 0.951350769866873.
+    #[test]
+    fn gamma_known_values() {
+        for (x, g) in [
+            (1.0, 1.0),
+            (5.0, 24.0),
+            (0.5, std::f64::consts::PI.sqrt()),
+            (1.1, 0.951_350_769_866_873),
+        ] {
+            assert!((gamma(x) / g - 1.0).abs() < 1e-12, "Γ({x}) = {}", gamma(x));
+        }
+    }
+
+    /// Sample mean and variance of 200 000 draws against the Weibull moments
+    /// λΓ(1+1/m) and λ²(Γ(1+2/m) − Γ(1+1/m)²): within 5 standard errors.
+    #[test]
+    fn weibull_moments_and_determinism() {
+        let n = 200_000;
+        let mut s = ParticleState {
+            strength_factor: vec![1.0; n],
+            group: vec![Group::Specimen; n],
+            x: vec![[0.0; 3]; n],
+            ..Default::default()
+        };
+        for m in [3.0, 10.0] {
+            for norm in [
+                WeibullNormalisation::UnitScale,
+                WeibullNormalisation::UnitMean,
+            ] {
+                weibull_strength(&mut s, m, 7, norm);
+                let lam = if norm == WeibullNormalisation::UnitMean {
+                    1.0 / gamma(1.0 + 1.0 / m)
+                } else {
+                    1.0
+                };
+                let mean = lam * gamma(1.0 + 1.0 / m);
+                let var = lam * lam * (gamma(1.0 + 2.0 / m) - gamma(1.0 + 1.0 / m).powi(2));
+                let sm = s.strength_factor.iter().sum::<f64>() / n as f64;
+                let sv = s
+                    .strength_factor
+                    .iter()
+                    .map(|w| (w - sm).powi(2))
+                    .sum::<f64>()
+                    / (n - 1) as f64;
+                assert!(
+                    (sm - mean).abs() < 5.0 * (var / n as f64).sqrt(),
+                    "m {m}: mean {sm} vs {mean}"
+                );
+                assert!((sv / var - 1.0).abs() < 0.02, "m {m}: var {sv} vs {var}");
+            }
+        }
+        let first = s.strength_factor.clone();
+        weibull_strength(&mut s, 10.0, 7, WeibullNormalisation::UnitMean);
+        assert_eq!(first, s.strength_factor, "same seed, same factors");
+    }
+}
