@@ -9,7 +9,8 @@
 //!   D = 50 mm, H = 30 mm cylinder in 3-D, at refining spacings);
 //! - [`bench_stepper`] times any [`Benchable`] stepper (a [`Stepper`] that may
 //!   also report work counts and per-pass times) on one scene and returns a
-//!   [`BenchRow`];
+//!   [`BenchRow`]; [`bench_with`] runs it over the ladder for any backend
+//!   (a GPU stepper needs only `impl Benchable for GpuStepper {}`);
 //! - [`scaling`] and [`print_table`] compare rows of one backend and dimension;
 //!   [`BenchReport`] is what `--json` writes.
 //!
@@ -311,23 +312,48 @@ pub fn bench_stepper(
     })
 }
 
-/// Bench the CPU reference stepper on each scene. `steps`: timed steps per
-/// scene (`None`: [`default_steps`]). `on_row` sees each row as it is measured.
-pub fn bench_cpu(
+/// Bench each scene on a fresh stepper from `make` (any backend: the GPU path
+/// passes a closure that builds its stepper on a shared context). `steps`: timed
+/// steps per scene (`None`: [`default_steps`]); one warm-up step comes first.
+/// `on_row` sees each row as it is measured.
+pub fn bench_with<'a>(
     scenes: &[BenchScene],
     steps: Option<u32>,
+    mut make: impl FnMut(&Scene) -> Result<Box<dyn Benchable + 'a>, crate::state::SolverError>,
     mut on_row: impl FnMut(&BenchRow),
 ) -> Result<Vec<BenchRow>, BenchError> {
     let mut rows = Vec::new();
     for s in scenes {
         let sc = Scene::new(&s.case);
         let n = crate::setup::build(&s.case).len();
-        let mut cpu = CpuStepper::new(&sc);
-        let row = bench_stepper(s, &mut cpu, steps.unwrap_or_else(|| default_steps(n)), 1)?;
+        let mut stepper = make(&sc).map_err(|source| BenchError::Solver {
+            scene: s.label.clone(),
+            source,
+        })?;
+        let row = bench_stepper(
+            s,
+            stepper.as_mut(),
+            steps.unwrap_or_else(|| default_steps(n)),
+            1,
+        )?;
         on_row(&row);
         rows.push(row);
     }
     Ok(rows)
+}
+
+/// Bench the CPU reference stepper on each scene (see [`bench_with`]).
+pub fn bench_cpu(
+    scenes: &[BenchScene],
+    steps: Option<u32>,
+    on_row: impl FnMut(&BenchRow),
+) -> Result<Vec<BenchRow>, BenchError> {
+    bench_with(
+        scenes,
+        steps,
+        |sc| Ok(Box::new(CpuStepper::new(sc)) as Box<dyn Benchable>),
+        on_row,
+    )
 }
 
 /// Step-time ratios between consecutive sizes of each (backend, dimension).
