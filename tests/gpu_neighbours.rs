@@ -14,10 +14,10 @@ use rocksph::physics::tensor::IDENTITY;
 use rocksph::state::{Group, ParticleState, Scene, StepControl, Stepper};
 
 /// The host twin of shaders/shared/cells.wgsl::hash_cell.
-fn hash(c: [i32; 3], mask: u32) -> u32 {
-    ((c[0] as u32).wrapping_mul(73856093)
-        ^ (c[1] as u32).wrapping_mul(19349663)
-        ^ (c[2] as u32).wrapping_mul(83492791))
+fn hash(c: [i32; 3], (mask, ky, kz): (u32, u32, u32)) -> u32 {
+    (c[0] as u32)
+        .wrapping_add((c[1] as u32).wrapping_mul(ky))
+        .wrapping_add((c[2] as u32).wrapping_mul(kz))
         & mask
 }
 
@@ -29,6 +29,7 @@ fn pick<T: Clone>(v: &[T], n: usize) -> Vec<T> {
 fn check_binning(g: &mut GpuStepper, s: &ParticleState, cell: f64) {
     let n = s.len();
     let (starts, sorted, cellc) = g.debug_bin().expect("binning");
+    let hp = g.hash_params().expect("hash");
     let (table, counts_len, _) = GpuStepper::buffer_plan(n);
     assert_eq!(starts.len(), counts_len);
     // Every particle exactly once.
@@ -63,7 +64,7 @@ fn check_binning(g: &mut GpuStepper, s: &ParticleState, cell: f64) {
         }
         assert_eq!(
             c[3] as u32,
-            hash([c[0], c[1], c[2]], (table - 1) as u32),
+            hash([c[0], c[1], c[2]], hp),
             "slot of particle {i}"
         );
     }

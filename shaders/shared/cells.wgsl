@@ -5,9 +5,14 @@ fn cell_of(x: vec3<f32>) -> vec3<i32> {
     return vec3<i32>(c);
 }
 
+/// Slot of a cell: a linear index x + ky y + kz z modulo the table size, with the
+/// strides chosen on the host from the initial bounding box so that the cells of
+/// the specimen get distinct, spatially ordered slots (the reordering then puts
+/// neighbouring cells close in memory). Cells far outside wrap around and may
+/// share a slot: the gather loops accept a candidate only when its own cell is the
+/// visited cell, so a collision costs time, never correctness.
 fn hash_cell(c: vec3<i32>) -> u32 {
-    let h = (bitcast<u32>(c.x) * 73856093u) ^ (bitcast<u32>(c.y) * 19349663u)
-        ^ (bitcast<u32>(c.z) * 83492791u);
+    let h = bitcast<u32>(c.x) + bitcast<u32>(c.y) * P.hash_ky + bitcast<u32>(c.z) * P.hash_kz;
     return h & P.table_mask;
 }
 

@@ -25,6 +25,11 @@ struct Params {
     w0: f32,
     /// 1.0, read at run time so the compiler cannot fold the compensated sums.
     one: f32,
+    /// Slot strides of the cell hash along y and z (powers of two).
+    hash_ky: u32,
+    hash_kz: u32,
+    _pad1: u32,
+    _pad2: u32,
 }
 
 /// Per-step values of the driver's `StepControl` (Rust: `StepParams`), one per

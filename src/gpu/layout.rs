@@ -35,6 +35,11 @@ pub struct Params {
     pub w0: f32,
     /// 1.0 (keeps the compensated sums from being folded by the compiler).
     pub one: f32,
+    /// Slot strides of the cell hash along y and z (powers of two).
+    pub hash_ky: u32,
+    pub hash_kz: u32,
+    pub _pad1: u32,
+    pub _pad2: u32,
 }
 
 /// One step's values of the driver's `StepControl` (WGSL `StepParams`).
@@ -96,6 +101,10 @@ pub fn host_layouts() -> Vec<(&'static str, usize, Vec<(&'static str, usize)>)> 
                 ("smoothing", offset_of!(Params, smoothing)),
                 ("w0", offset_of!(Params, w0)),
                 ("one", offset_of!(Params, one)),
+                ("hash_ky", offset_of!(Params, hash_ky)),
+                ("hash_kz", offset_of!(Params, hash_kz)),
+                ("_pad1", offset_of!(Params, _pad1)),
+                ("_pad2", offset_of!(Params, _pad2)),
             ],
         ),
         (

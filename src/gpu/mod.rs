@@ -6,6 +6,7 @@ pub mod context;
 pub mod layout;
 pub mod shaders;
 pub mod stepper;
+pub mod strength_points;
 
 pub use context::GpuContext;
 pub use stepper::GpuStepper;

@@ -138,6 +138,14 @@ pub const PASSES: &[PassSource] = &[
         entry_points: &["main", "apply"],
     },
     PassSource {
+        name: "reorder",
+        source: include_str!("../../shaders/reorder.wgsl"),
+        particles: true,
+        grid: false,
+        force: false,
+        entry_points: &["permute1", "permute2", "permute4"],
+    },
+    PassSource {
         name: "diagnostics",
         source: include_str!("../../shaders/diagnostics.wgsl"),
         particles: true,

@@ -54,10 +54,18 @@ mod slot {
     pub const DISP_LO: u32 = 23;
     pub const STRESS_LO_A: u32 = 24;
     pub const STRESS_LO_B: u32 = 25;
+    /// Original index of the particle at each position (not bound in the physics).
+    pub const PERM: u32 = 26;
+    pub const REORDER_ORDER: u32 = 30;
+    pub const REORDER_SRC: u32 = 31;
+    pub const REORDER_DST: u32 = 32;
 }
 
 /// The particle and grid buffers of one uploaded state.
 struct Buffers {
+    /// (array slot, permute entry point, bind group) of the reordering.
+    reorder_groups: Vec<(u32, &'static str, wgpu::BindGroup)>,
+    hash_strides: (u32, u32),
     n: usize,
     /// Hash-table slots (a power of two).
     table: usize,
@@ -66,7 +74,7 @@ struct Buffers {
     by_slot: HashMap<u32, wgpu::Buffer>,
     /// Scan levels: level 0 is the count array, level k+1 the block sums of level k.
     scan_levels: Vec<wgpu::Buffer>,
-    scan_total: wgpu::Buffer,
+    _scan_total: wgpu::Buffer,
     step_uniform: wgpu::Buffer,
     diag_uniform: wgpu::Buffer,
     bind_groups: HashMap<(&'static str, &'static str), wgpu::BindGroup>,
@@ -112,6 +120,8 @@ pub struct GpuStepper {
     steps_done: u64,
     last_confinement: f64,
     last_speed: f64,
+    /// Reorder the particle arrays into cell order every this many steps (0: never).
+    pub reorder_every: u64,
     pub stats: GpuStats,
 }
 
@@ -127,6 +137,47 @@ fn grid(groups: u32, max: u32) -> (u32, u32) {
     } else {
         (max, groups.div_ceil(max))
     }
+}
+
+/// The arrays the reordering permutes, with their 32-bit words per particle
+/// (everything that carries state from one step to the next; B, L, the grid and
+/// the smoothing temporaries are rebuilt each step).
+const REORDERED: &[(u32, u32)] = &[
+    (slot::X0M, 4),
+    (slot::DISP, 4),
+    (slot::DISP_LO, 4),
+    (slot::VEL, 4),
+    (slot::DENS, 2),
+    (slot::STRESS_A, 4),
+    (slot::STRESS_B, 4),
+    (slot::STRESS_LO_A, 4),
+    (slot::STRESS_LO_B, 4),
+    (slot::ACC, 4),
+    (slot::ENERGY, 1),
+    (slot::INFO, 1),
+    (slot::SURFACE, 4),
+    (slot::PERM, 1),
+];
+
+/// Slot strides (ky, kz) of the linear cell hash: powers of two covering the
+/// initial bounding box (plus a margin) in cells of size `cell`.
+pub fn hash_strides(x: &[[f64; 3]], cell: f64) -> (u32, u32) {
+    let mut lo = [f64::MAX; 3];
+    let mut hi = [f64::MIN; 3];
+    for p in x {
+        for k in 0..3 {
+            lo[k] = lo[k].min(p[k]);
+            hi[k] = hi[k].max(p[k]);
+        }
+    }
+    let cells = |k: usize| -> u32 {
+        if x.is_empty() {
+            return 1;
+        }
+        (((hi[k] - lo[k]) / cell).ceil().clamp(0.0, 65536.0) as u32 + 3).next_power_of_two()
+    };
+    let ky = cells(0);
+    (ky, ky.saturating_mul(cells(1)))
 }
 
 impl GpuStepper {
@@ -273,6 +324,7 @@ impl GpuStepper {
             steps_done: 0,
             last_confinement: 0.0,
             last_speed: 0.0,
+            reorder_every: 100,
             stats: GpuStats::default(),
         })
     }
@@ -308,6 +360,8 @@ impl GpuStepper {
             ("disp_lo", v4),
             ("stress_lo_a", v4),
             ("stress_lo_b", v4),
+            ("perm", 4 * n),
+            ("tmp_words", v4),
         ];
         (table, counts_len, plan)
     }
@@ -328,6 +382,7 @@ impl GpuStepper {
         let device = &self.ctx.device;
         let n = s.len();
         let (table, counts_len, plan) = Self::buffer_plan(n);
+        let (hash_ky, hash_kz) = hash_strides(&s.x, self.scene.kernel.support());
         let sc = &self.scene;
         let storage = wgpu::BufferUsages::STORAGE
             | wgpu::BufferUsages::COPY_DST
@@ -365,6 +420,8 @@ impl GpuStepper {
             ("disp_lo", slot::DISP_LO),
             ("stress_lo_a", slot::STRESS_LO_A),
             ("stress_lo_b", slot::STRESS_LO_B),
+            ("perm", slot::PERM),
+            ("tmp_words", slot::REORDER_DST),
         ]
         .into_iter()
         .collect();
@@ -402,6 +459,10 @@ impl GpuStepper {
             smoothing: num.smoothing as f32,
             w0: sc.kernel.w(0.0) as f32,
             one: 1.0,
+            hash_ky,
+            hash_kz,
+            _pad1: 0,
+            _pad2: 0,
         };
         let pbuf = mk(
             "params",
@@ -490,7 +551,7 @@ impl GpuStepper {
         // Bind groups of the particle passes, from each entry point's reflection.
         let mut bind_groups = HashMap::new();
         for (key, pipe) in &self.pipes {
-            if key.0 == "scan" {
+            if key.0 == "scan" || key.0 == "reorder" {
                 continue;
             }
             let mut entries = Vec::new();
@@ -541,13 +602,46 @@ impl GpuStepper {
                 ],
             }));
         }
+        // Reorder bind groups: one per permuted array (src = the array, dst = tmp).
+        let mut reorder_groups = Vec::new();
+        for (array, words) in REORDERED {
+            let entry = match words {
+                1 => "permute1",
+                2 => "permute2",
+                _ => "permute4",
+            };
+            let pipe = self.pipe("reorder", entry)?;
+            let mut entries = Vec::new();
+            for u in pipe.uses.iter().filter(|u| u.group == 0) {
+                let key = match u.binding {
+                    slot::REORDER_ORDER => slot::SORTED,
+                    slot::REORDER_SRC => *array,
+                    other => other,
+                };
+                entries.push(wgpu::BindGroupEntry {
+                    binding: u.binding,
+                    resource: by_slot[&key].as_entire_binding(),
+                });
+            }
+            reorder_groups.push((
+                *array,
+                entry,
+                device.create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: Some("reorder"),
+                    layout: &pipe.bgl0,
+                    entries: &entries,
+                }),
+            ));
+        }
         Ok(Buffers {
+            reorder_groups,
+            hash_strides: (hash_ky, hash_kz),
             n,
             table,
             counts_len,
             by_slot,
             scan_levels,
-            scan_total,
+            _scan_total: scan_total,
             step_uniform,
             diag_uniform,
             bind_groups,
@@ -623,6 +717,49 @@ impl GpuStepper {
             pass.set_bind_group(0, &b.scan_groups[l], &[]);
             let (x, y) = grid((lens[l] as u32).div_ceil(SCAN_BLOCK), max);
             pass.dispatch_workgroups(x, y, 1);
+        }
+        Ok(())
+    }
+
+    /// Bin, then permute every state array into slot (cell) order: per array a
+    /// compute pass into the temporary and a copy back.
+    fn encode_reorder(
+        &self,
+        enc: &mut wgpu::CommandEncoder,
+        b: &Buffers,
+    ) -> Result<(), SolverError> {
+        {
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("reorder: bin"),
+                timestamp_writes: None,
+            });
+            self.encode_neighbours(&mut pass, b)?;
+        }
+        let max = self.ctx.limits.max_compute_workgroups_per_dimension;
+        let (x, y) = grid((b.n as u32).div_ceil(WORKGROUP), max);
+        for (array, entry, group) in &b.reorder_groups {
+            {
+                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                    label: Some("reorder"),
+                    timestamp_writes: None,
+                });
+                pass.set_pipeline(&self.pipe("reorder", entry)?.pipeline);
+                pass.set_bind_group(0, group, &[]);
+                pass.dispatch_workgroups(x, y, 1);
+            }
+            let words = REORDERED
+                .iter()
+                .find(|r| r.0 == *array)
+                .map(|r| r.1)
+                .unwrap_or(4);
+            let bytes = (4 * words as u64 * b.n as u64).next_multiple_of(4);
+            enc.copy_buffer_to_buffer(
+                &b.by_slot[&slot::REORDER_DST],
+                0,
+                &b.by_slot[array],
+                0,
+                bytes,
+            );
         }
         Ok(())
     }
@@ -878,6 +1015,13 @@ impl GpuStepper {
         ))
     }
 
+    /// The cell hash of the uploaded state: (slot mask, ky, kz) of
+    /// `shaders/shared/cells.wgsl::hash_cell` (for tests).
+    pub fn hash_params(&self) -> Result<(u32, u32, u32), SolverError> {
+        let b = self.bufs()?;
+        Ok(((b.table - 1) as u32, b.hash_strides.0, b.hash_strides.1))
+    }
+
     /// The scene this stepper was built for.
     pub fn scene(&self) -> &Scene {
         &self.scene
@@ -1118,6 +1262,8 @@ impl Stepper for GpuStepper {
         put(slot::INFO, bytemuck::cast_slice(&info));
         let surf: Vec<[f32; 4]> = s.surface.iter().map(|a| f32x4(*a, 0.0)).collect();
         put(slot::SURFACE, bytemuck::cast_slice(&surf));
+        let perm: Vec<u32> = (0..n as u32).collect();
+        put(slot::PERM, bytemuck::cast_slice(&perm));
         // acc, lgrad, tmp_* start at zero (wgpu zero-initialises buffers).
         self.host = Some(HostCopy {
             x0: s.x0.clone(),
@@ -1150,18 +1296,26 @@ impl Stepper for GpuStepper {
                 });
             let mut done = self.steps_done;
             let mut per_step = 0;
-            {
-                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+            let new_pass = |enc: &mut wgpu::CommandEncoder| {
+                enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
                     label: Some("steps"),
                     timestamp_writes: None,
-                });
-                for k in 0..chunk.len() {
-                    done += 1;
-                    let shepard = every > 0 && done % every == 0;
-                    per_step =
-                        self.encode_step(&mut pass, b, (k as u64 * STEP_STRIDE) as u32, shepard)?;
+                })
+                .forget_lifetime()
+            };
+            let mut pass = new_pass(&mut enc);
+            for k in 0..chunk.len() {
+                if self.reorder_every > 0 && done % self.reorder_every == 0 {
+                    drop(pass);
+                    self.encode_reorder(&mut enc, b)?;
+                    pass = new_pass(&mut enc);
                 }
+                done += 1;
+                let shepard = every > 0 && done % every == 0;
+                per_step =
+                    self.encode_step(&mut pass, b, (k as u64 * STEP_STRIDE) as u32, shepard)?;
             }
+            drop(pass);
             self.ctx.queue.submit([enc.finish()]);
             self.steps_done = done;
             self.stats.dispatches_per_step = per_step;
@@ -1251,8 +1405,15 @@ impl Stepper for GpuStepper {
                 (&b.by_slot[&slot::DISP_LO], 16 * n),
                 (&b.by_slot[&slot::STRESS_LO_A], 16 * n),
                 (&b.by_slot[&slot::STRESS_LO_B], 16 * n),
+                (&b.by_slot[&slot::PERM], 4 * n),
             ],
         )?;
+        // Position k on the GPU holds original particle perm[k]: invert.
+        let perm: &[u32] = bytemuck::cast_slice(&raw[9]);
+        let mut at = vec![0usize; b.n];
+        for (k, &p) in perm[..b.n].iter().enumerate() {
+            at[p as usize] = k;
+        }
         // Value plus its compensation term, in f64.
         let join = |hi: &[u8], lo: &[u8]| -> Vec<[f64; 4]> {
             let hi: &[[f32; 4]] = bytemuck::cast_slice(hi);
@@ -1275,21 +1436,21 @@ impl Stepper for GpuStepper {
             x0: host.x0.clone(),
             x: (0..n)
                 .map(|i| {
-                    let u = d3(disp[i]);
+                    let u = d3(disp[at[i]]);
                     let x0 = host.x0[i];
                     [x0[0] + u[0], x0[1] + u[1], x0[2] + u[2]]
                 })
                 .collect(),
-            v: (0..n).map(|i| v3(vel[i])).collect(),
+            v: (0..n).map(|i| v3(vel[at[i]])).collect(),
             rho: (0..n)
-                .map(|i| dens[i][0] as f64 + dens[i][1] as f64)
+                .map(|i| dens[at[i]][0] as f64 + dens[at[i]][1] as f64)
                 .collect(),
             mass: host.mass.clone(),
-            energy: en[..n].iter().map(|e| *e as f64).collect(),
-            mean_stress: (0..n).map(|i| sa[i][3]).collect(),
+            energy: (0..n).map(|i| en[at[i]] as f64).collect(),
+            mean_stress: (0..n).map(|i| sa[at[i]][3]).collect(),
             dev_stress: (0..n)
                 .map(|i| {
-                    let (a, c) = (sa[i], sb[i]);
+                    let (a, c) = (sa[at[i]], sb[at[i]]);
                     [a[0], a[1], a[2], c[0], c[1], c[2]]
                 })
                 .collect(),

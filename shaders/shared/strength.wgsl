@@ -1,0 +1,441 @@
+// The UTSS elasto-plastic damage model in f32 (MODEL.md 5; thesis 3.49-3.80).
+// CPU twin: src/physics/strength.rs (`Strength`, `j2`, `j3`, `lode_angle`, `shape`,
+// `meridians`, `rc`, `radius`, `fracture_strain`, `return_map`) and
+// src/cpu/constitutive.rs (`update_particle`: elastic trial + return, with the
+// plane-stress secant on ε̇_zz). Host twin of `Strength`: `StrengthGpu` in
+// src/gpu/strength_points.rs (layout checked against naga by tests/gpu_strength.rs).
+// GPU/CPU agreement is tested through the entry points of
+// shaders/strength_points.wgsl (tests/gpu_strength.rs).
+//
+// Self-contained: it uses no binding, no header constant and no other shared file,
+// so it composes after the shared files of any pass. Every name starts with
+// `utss_` / `UTSS_` (or is `Strength`, `UtssReturned`), to stay clear of them.
+// Symmetric tensors are (xx, yy, zz) + (xy, yz, zx), as in constitutive.wgsl.
+//
+// f32 accuracy (what differs from a literal transcription of the f64 code, and why;
+// all identical in exact arithmetic):
+// - Lode angle: `acos(c)/3` loses half the digits on the meridians (c = ±1:
+//   δθ ~ sqrt(2 δc)/3 ~ 2e-4 rad in f32, i.e. ~1e-4 in r(θ) for b < 1, uniaxial
+//   compression included). Here 3θ = atan2(sin 3θ, cos 3θ) with
+//   sin 3θ = sqrt(Δ)/2, Δ = ∏(λi − λj)² the discriminant of the J2-normalised
+//   deviator, computed as a sum of squares (Cauchy-Binet on the Gram matrix of
+//   I, S, S²), so θ has an absolute error of a few ulp everywhere.
+// - sin, cos and atan are evaluated by polynomials on reduced ranges (error
+//   < 1e-7), not by the WGSL built-ins, whose required accuracy is only 2^-11
+//   absolute (sin, cos) or 4096 ulp (atan2).
+// - The meridians do not depend on Δεp at a fixed σm: the return evaluates the
+//   two powers once and F(Δ) as F(0) − 3GΔ + σc (r/rc) (σi* − σf*) (D(Δ) − D_old),
+//   so the bisection compares small terms with the one rounding of F(0).
+// - θb = atan((2/rtc − 1)/√3) and rtc·sin 60° come from the host (f64).
+//
+// How constitutive.wgsl calls it for material.model = "utss-damage"
+// ------------------------------------------------------------------
+// 1. Composition: src/gpu/shaders.rs prepends this file after the shared files
+//    (PARAMS, KERNEL, TENSOR, CELLS) of the constitutive pass, and the Variant
+//    header gets `const DAMAGE: bool = <model == utss-damage>;` (a plain const like
+//    the other specialisation constants, so an elastic scene's pipeline folds the
+//    damage branch away and binds none of the buffers below; a pipeline
+//    `override DAMAGE: bool` works as well).
+// 2. Buffers (bound only when DAMAGE; f32 per particle):
+//      damage:          array<f32>       read_write  D ∈ [0, 1]
+//      plastic_strain:  array<f32>       read_write  εp (use a compensated pair,
+//                                                     hi + lo, if εp is summed over
+//                                                     ~1e5 steps: MODEL.md 13)
+//      strength_factor: array<f32>       read        w (MODEL.md 10.1)
+//      strengths:       array<Strength>  read        one per material, built on the
+//                                                     host by `StrengthGpu::from_strength(
+//                                                     &particle_strength(m, 1.0))`
+//    and per particle `let st = utss_scaled(strengths[material_of(i)], w[i]);`
+//    (σc and pT scale with w, as `particle_strength(m, w)` on the CPU; f32 product,
+//    one rounding). A per-particle array<Strength> built from
+//    `particle_strength(m, w_i)` in f64 is the alternative (48 B per particle).
+// 3. In `main`, after the platen early return, for DAMAGE:
+//      let st = utss_scaled(strengths[material_of(i)], strength_factor[i]);
+//      let r = utss_update(PLANE_STRESS, PLANE_STRAIN, ROTATION,
+//                          sa.w, sa.xyz, sb, damage[i], l0, l1, l2,
+//                          mat.bulk, mat.shear, mat.lambda, S.dt, st);
+//      if r.plastic > 0.0 || r.damage != damage[i] || r.failed {
+//          // Plastic or failed: the returned state replaces the stress.
+//          stress_a[i] = vec4<f32>(r.dev_d, r.mean);  stress_lo_a[i] = vec4<f32>(0.0);
+//          stress_b[i] = vec4<f32>(r.dev_o, 0.0);     stress_lo_b[i] = vec4<f32>(0.0);
+//          damage[i] = r.damage;
+//          plastic_strain[i] += r.plastic;
+//          return;
+//      }
+//      // Elastic: fall through to the existing compensated elastic update (the
+//      // same trial, bit for bit the elastic model's path).
+//    `utss_update` is `update_particle` of src/cpu/constitutive.rs: it recomputes
+//    the elastic trial exactly as constitutive.wgsl does (strain rate with the
+//    plane-strain / plane-stress ε̇_zz, σm += Δt K tr ε̇, S += Δt (2G dev ε̇ + ΩS − SΩ))
+//    and, in plane stress with plastic flow, corrects ε̇_zz by secant steps until
+//    |σ_zz| < 1e-6 σc (UTSS_PLANE_STRESS_ITERATIONS, as the CPU's 6).
+// 4. The return alone (an SPH code with its own trial): `utss_return_map(st, G,
+//    mean, dev_d, dev_o, D)`.
+
+const UTSS_SIN60: f32 = 0.8660254037844386;
+const UTSS_SQRT_2_3: f32 = 0.816496580927726;
+const UTSS_SQRT3: f32 = 1.7320508075688772;
+const UTSS_PI: f32 = 3.141592653589793;
+const UTSS_THIRD_PI: f32 = 1.0471975511965976;
+/// Bisection steps of the return: the bracket [0, (1 − D) εpf] shrinks to 2^-30 of
+/// εpf, below f32 resolution (the CPU's f64 uses 50).
+const UTSS_RETURN_ITERATIONS: u32 = 30u;
+/// Secant corrections of ε̇_zz in plane stress (the CPU's PLANE_STRESS_ITERATIONS).
+const UTSS_PLANE_STRESS_ITERATIONS: u32 = 6u;
+/// Floor of the plastic strain to fracture (as `fracture_strain`).
+const UTSS_MIN_FRACTURE_STRAIN: f32 = 1e-12;
+
+/// Strength constants of one particle or material (Rust: `StrengthGpu`), derived on
+/// the host in f64 from `physics::strength::Strength`.
+struct Strength {
+    /// σc, Pa (scales with the strength factor).
+    sigma_c: f32,
+    /// pT = σt / 3, Pa (scales with the strength factor).
+    p_t: f32,
+    /// UTSS weighting b ∈ [0, 1].
+    b: f32,
+    /// rt / rc.
+    rtc: f32,
+    /// rtc · sin 60°.
+    rt_sin60: f32,
+    /// θb = atan((2/rtc − 1)/√3), rad.
+    theta_b: f32,
+    /// Intact meridian A (1 − p*)^N.
+    a: f32,
+    n: f32,
+    /// Fractured meridian B (−p*)^M.
+    bf: f32,
+    m: f32,
+    /// Plastic strain to fracture D1 (1 − p*)^D2.
+    d1: f32,
+    d2: f32,
+}
+
+/// What the return did (Rust: `physics::strength::Returned`).
+struct UtssReturned {
+    mean: f32,
+    dev_d: vec3<f32>,
+    dev_o: vec3<f32>,
+    damage: f32,
+    /// Effective plastic strain increment Δεp.
+    plastic: f32,
+    /// The pressure cutoff failed the particle.
+    failed: bool,
+}
+
+/// σc and pT scaled by a strength factor w (MODEL.md 10.1).
+fn utss_scaled(s: Strength, w: f32) -> Strength {
+    var r = s;
+    r.sigma_c = s.sigma_c * w;
+    r.p_t = s.p_t * w;
+    return r;
+}
+
+/// J2 = S:S / 2.
+fn utss_j2(d: vec3<f32>, o: vec3<f32>) -> f32 {
+    return 0.5 * dot(d, d) + dot(o, o);
+}
+
+/// J3 = det S.
+fn utss_j3(d: vec3<f32>, o: vec3<f32>) -> f32 {
+    return d.x * (d.y * d.z - o.y * o.y) - o.x * (o.x * d.z - o.y * o.z)
+        + o.z * (o.x * o.y - d.y * o.z);
+}
+
+/// ∏(λi − λj)² of a symmetric tensor as a sum of squares: det of the Gram matrix
+/// of (I, S, S²) under A:B, by Cauchy-Binet over the rows (xx, yy, zz, √2 xy,
+/// √2 yz, √2 zx) of the 6×3 matrix [I S S²]. No cancellation beyond the minors'
+/// own (absolute error a few ulp of |S|³).
+fn utss_discriminant(d: vec3<f32>, o: vec3<f32>) -> f32 {
+    // S components and S² components, same order.
+    let s = array<f32, 6>(d.x, d.y, d.z, o.x, o.y, o.z);
+    let q = array<f32, 6>(
+        d.x * d.x + o.x * o.x + o.z * o.z,
+        o.x * o.x + d.y * d.y + o.y * o.y,
+        o.z * o.z + o.y * o.y + d.z * d.z,
+        d.x * o.x + o.x * d.y + o.z * o.y,
+        o.x * o.z + d.y * o.y + o.y * d.z,
+        o.z * d.x + o.y * o.x + d.z * o.z,
+    );
+    // Three diagonal rows: (Sj − Si)(Qk − Qi) − (Sk − Si)(Qj − Qi).
+    let m0 = (s[1] - s[0]) * (q[2] - q[0]) - (s[2] - s[0]) * (q[1] - q[0]);
+    var sum = m0 * m0;
+    // Two diagonal rows i < j and one off-diagonal row k (weight 2):
+    // (Sj − Si) Qk − (Qj − Qi) Sk.
+    var two = 0.0;
+    for (var i = 0u; i < 3u; i++) {
+        for (var j = i + 1u; j < 3u; j++) {
+            for (var k = 3u; k < 6u; k++) {
+                let m = (s[j] - s[i]) * q[k] - (q[j] - q[i]) * s[k];
+                two += m * m;
+            }
+        }
+    }
+    // One diagonal row and two off-diagonal rows k < l (weight 4): Sk Ql − Qk Sl.
+    // The minor does not depend on which diagonal row (the first column is 1).
+    var four = 0.0;
+    for (var k = 3u; k < 6u; k++) {
+        for (var l = k + 1u; l < 6u; l++) {
+            let m = s[k] * q[l] - q[k] * s[l];
+            four += m * m;
+        }
+    }
+    return sum + 2.0 * two + 3.0 * 4.0 * four;
+}
+
+/// sin x for |x| ≤ ~1.1 (Taylor to x^13: error < 2e-12).
+fn utss_sin(x: f32) -> f32 {
+    let x2 = x * x;
+    return x * (1.0 + x2 * (-1.0 / 6.0 + x2 * (1.0 / 120.0 + x2 * (-1.0 / 5040.0
+        + x2 * (1.0 / 362880.0 + x2 * (-1.0 / 39916800.0 + x2 * (1.0 / 6227020800.0)))))));
+}
+
+/// cos x for |x| ≤ ~1.1 (Taylor to x^14: error < 3e-11).
+fn utss_cos(x: f32) -> f32 {
+    let x2 = x * x;
+    return 1.0 + x2 * (-0.5 + x2 * (1.0 / 24.0 + x2 * (-1.0 / 720.0 + x2 * (1.0 / 40320.0
+        + x2 * (-1.0 / 3628800.0 + x2 * (1.0 / 479001600.0 + x2 * (-1.0 / 87178291200.0)))))));
+}
+
+/// atan t for 0 ≤ t ≤ 1: two half-angle reductions (t → t/(1 + sqrt(1 + t²)))
+/// to t ≤ tan(π/16), then Taylor to t^11 (error < 1e-10).
+fn utss_atan01(t: f32) -> f32 {
+    var u = t / (1.0 + sqrt(1.0 + t * t));
+    u = u / (1.0 + sqrt(1.0 + u * u));
+    let u2 = u * u;
+    let a = u * (1.0 + u2 * (-1.0 / 3.0 + u2 * (1.0 / 5.0 + u2 * (-1.0 / 7.0 + u2 * (1.0 / 9.0
+        + u2 * (-1.0 / 11.0 + u2 * (1.0 / 13.0)))))));
+    return 4.0 * a;
+}
+
+/// atan2(y, x) ∈ [0, π] for y ≥ 0.
+fn utss_atan2_upper(y: f32, x: f32) -> f32 {
+    let ax = abs(x);
+    var a = 0.0;
+    if y <= ax {
+        if ax > 0.0 {
+            a = utss_atan01(y / ax);
+        }
+    } else {
+        a = 0.5 * UTSS_PI - utss_atan01(ax / y);
+    }
+    if x < 0.0 {
+        a = UTSS_PI - a;
+    }
+    return a;
+}
+
+/// Lode angle θ ∈ [0, π/3] (0 on the tensile meridian, π/3 on the compressive);
+/// 0 for a zero (or non-finite) deviator. The CPU: acos((3√3/2) J3/J2^{3/2})/3 of
+/// S/sqrt(J2); here S is scaled by its largest component first (no underflow or
+/// overflow in f32), then by 1/sqrt(J2), and 3θ = atan2(sqrt(Δ)/2, cos 3θ).
+fn utss_lode_angle(d: vec3<f32>, o: vec3<f32>) -> f32 {
+    let big = max(max(max(abs(d.x), abs(d.y)), max(abs(d.z), abs(o.x))), max(abs(o.y), abs(o.z)));
+    if !(big > 0.0) || big > 3.0e38 {
+        return 0.0;
+    }
+    var u = d / big;
+    var v = o / big;
+    let k = inverseSqrt(utss_j2(u, v));
+    u *= k;
+    v *= k;
+    let c = clamp(1.5 * UTSS_SQRT3 * utss_j3(u, v), -1.0, 1.0);
+    // J2(u, v) = 1: 1 − c² = Δ / (4 J2³).
+    let s = 0.5 * sqrt(max(utss_discriminant(u, v), 0.0));
+    return utss_atan2_upper(s, c) / 3.0;
+}
+
+/// r(θ)/rc of the UTSS shape (3.49-3.52) with rt = rtc rc.
+fn utss_shape(st: Strength, theta: f32) -> f32 {
+    let rest = UTSS_THIRD_PI - theta;
+    let inner = st.rt_sin60 / (st.rtc * utss_sin(theta) + utss_sin(rest));
+    var outer = 0.0;
+    if theta <= st.theta_b {
+        outer = st.rtc / utss_cos(theta);
+    } else {
+        outer = 1.0 / utss_cos(rest);
+    }
+    return (1.0 - st.b) * inner + st.b * outer;
+}
+
+/// x^y for x > 0 (0 for x ≤ 0).
+fn utss_pow(x: f32, y: f32) -> f32 {
+    if x <= 0.0 {
+        return 0.0;
+    }
+    return pow(x, y);
+}
+
+/// Normalised intact and fractured strengths σi*, σf* at p* (3.55-3.56).
+fn utss_meridians(st: Strength, p_star: f32) -> vec2<f32> {
+    var intact = 0.0;
+    if p_star < 1.0 {
+        intact = st.a * utss_pow(1.0 - p_star, st.n);
+    }
+    var fractured = 0.0;
+    if p_star < 0.0 {
+        fractured = st.bf * utss_pow(-p_star, st.m);
+    }
+    return vec2<f32>(intact, fractured);
+}
+
+/// Compressive-meridian radius rc = sqrt(2/3) σc σD*(σm, D), Pa.
+fn utss_rc(st: Strength, mean: f32, damage: f32) -> f32 {
+    let f = utss_meridians(st, mean / st.p_t);
+    return UTSS_SQRT_2_3 * st.sigma_c * (f.x - damage * (f.x - f.y));
+}
+
+/// Deviatoric radius of the surface r(σm, θ, D), Pa.
+fn utss_radius(st: Strength, mean: f32, theta: f32, damage: f32) -> f32 {
+    return utss_rc(st, mean, damage) * utss_shape(st, theta);
+}
+
+/// Plastic strain to fracture εpf = D1 (1 − p*)^D2, floored at 1e-12.
+fn utss_fracture_strain(st: Strength, mean: f32) -> f32 {
+    let p = mean / st.p_t;
+    return max(st.d1 * utss_pow(max(1.0 - p, 0.0), st.d2), UTSS_MIN_FRACTURE_STRAIN);
+}
+
+/// Pressure cutoff and radial return of an elastic trial state (MODEL.md 5.3-5.5),
+/// `Strength::return_map` of the CPU with its bisection.
+fn utss_return_map(st: Strength, shear: f32, mean: f32, dev_d: vec3<f32>, dev_o: vec3<f32>, damage: f32) -> UtssReturned {
+    var r = UtssReturned(mean, dev_d, dev_o, damage, 0.0, false);
+    if mean > st.p_t * (1.0 - damage) {
+        // Tensile failure: D = 1, σm = 0, S = 0.
+        return UtssReturned(0.0, vec3<f32>(0.0), vec3<f32>(0.0), 1.0, 0.0, true);
+    }
+    // σeff = sqrt(3 J2), scaled so that J2 neither underflows nor overflows.
+    let big = max(max(max(abs(dev_d.x), abs(dev_d.y)), max(abs(dev_d.z), abs(dev_o.x))), max(abs(dev_o.y), abs(dev_o.z)));
+    if !(big > 0.0) {
+        return r;
+    }
+    let sigma_eff = big * sqrt(3.0 * utss_j2(dev_d / big, dev_o / big));
+    let theta = utss_lode_angle(dev_d, dev_o);
+    let shape = utss_shape(st, theta);
+    let merid = utss_meridians(st, mean / st.p_t);
+    // sqrt(3/2) rc(D) r/rc = σc (r/rc) σD*: the radius in σeff units.
+    let k = st.sigma_c * shape;
+    let d_old = min(damage, 1.0);
+    let radius_old = k * (merid.x - d_old * (merid.x - merid.y));
+    if sigma_eff <= radius_old {
+        // sqrt(2/3) σeff ≤ rc(D) r/rc: inside or on the surface.
+        return r;
+    }
+    let eps_f = utss_fracture_strain(st, mean);
+    let g3 = 3.0 * shear;
+    // F(Δ) = σeff − 3GΔ − σc (r/rc) σD*(D_old + Δ/εpf)
+    //      = F(0) − 3GΔ + σc (r/rc) (σi* − σf*) (min(D_old + Δ/εpf, 1) − D_old).
+    let f0 = sigma_eff - radius_old;
+    let soft = k * (merid.x - merid.y);
+    let d_full = (1.0 - damage) * eps_f;
+    let f_full = f0 - g3 * d_full + soft * (min(damage + d_full / eps_f, 1.0) - d_old);
+    var delta = 0.0;
+    var scale = 0.0;
+    if f_full > 0.0 {
+        // Still outside at D = 1: onto the fractured surface, linear in Δ.
+        let radius_full = k * merid.y;
+        delta = (sigma_eff - radius_full) / g3;
+        // = (σeff − 3GΔ)/σeff without the cancellation.
+        scale = max(radius_full / sigma_eff, 0.0);
+    } else {
+        var lo = 0.0;
+        var hi = d_full;
+        for (var it = 0u; it < UTSS_RETURN_ITERATIONS; it++) {
+            let mid = 0.5 * (lo + hi);
+            let f = f0 - g3 * mid + soft * (min(damage + mid / eps_f, 1.0) - d_old);
+            if f > 0.0 {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        delta = 0.5 * (lo + hi);
+        scale = max((sigma_eff - g3 * delta) / sigma_eff, 0.0);
+    }
+    r.dev_d = dev_d * scale;
+    r.dev_o = dev_o * scale;
+    r.damage = min(damage + delta / eps_f, 1.0);
+    r.plastic = delta;
+    return r;
+}
+
+/// Elastic trial of one step (`elastic_step` with `strain_rate`'s ε̇ given; the
+/// formulas of constitutive.wgsl): returns (σm, S) after Δt.
+struct UtssTrial {
+    mean: f32,
+    dev_d: vec3<f32>,
+    dev_o: vec3<f32>,
+}
+
+fn utss_elastic_trial(mean: f32, dev_d: vec3<f32>, dev_o: vec3<f32>, dd: vec3<f32>, doff: vec3<f32>,
+    l0: vec3<f32>, l1: vec3<f32>, l2: vec3<f32>, bulk: f32, shear: f32, dt: f32, rotation: bool) -> UtssTrial {
+    let tr = dd.x + dd.y + dd.z;
+    let g2 = 2.0 * shear;
+    var rd = g2 * (dd - vec3<f32>(tr / 3.0));
+    var ro = g2 * doff;
+    if rotation {
+        // Ω S − S Ω with Ω = (L − Lᵀ)/2, written out for the symmetric S.
+        let wxy = 0.5 * (l0.y - l1.x);
+        let wyz = 0.5 * (l1.z - l2.y);
+        let wzx = 0.5 * (l2.x - l0.z);
+        // Rows of Ω and S.
+        let o0 = vec3<f32>(0.0, wxy, -wzx);
+        let o1 = vec3<f32>(-wxy, 0.0, wyz);
+        let o2 = vec3<f32>(wzx, -wyz, 0.0);
+        let s0 = vec3<f32>(dev_d.x, dev_o.x, dev_o.z);
+        let s1 = vec3<f32>(dev_o.x, dev_d.y, dev_o.y);
+        let s2 = vec3<f32>(dev_o.z, dev_o.y, dev_d.z);
+        // (Ω S)_ab = Ω_a · S col b = Ω_a · S_b (S symmetric); (S Ω)_ab = S_a · Ω col b.
+        let oc0 = vec3<f32>(o0.x, o1.x, o2.x);
+        let oc1 = vec3<f32>(o0.y, o1.y, o2.y);
+        let oc2 = vec3<f32>(o0.z, o1.z, o2.z);
+        rd += vec3<f32>(dot(o0, s0) - dot(s0, oc0), dot(o1, s1) - dot(s1, oc1), dot(o2, s2) - dot(s2, oc2));
+        ro += vec3<f32>(dot(o0, s1) - dot(s0, oc1), dot(o1, s2) - dot(s1, oc2), dot(o2, s0) - dot(s2, oc0));
+    }
+    return UtssTrial(mean + dt * bulk * tr, dev_d + dt * rd, dev_o + dt * ro);
+}
+
+/// One particle's update (`update_particle` of src/cpu/constitutive.rs): strain
+/// rate from L (plane strain ε̇_zz = 0; plane stress ε̇_zz that keeps σ_zz = 0
+/// elastically), elastic trial, cutoff and return; in plane stress with plastic
+/// flow, secant corrections of ε̇_zz on σ_zz(ε̇_zz) until |σ_zz| < 1e-6 σc.
+fn utss_update(plane_stress: bool, plane_strain: bool, rotation: bool,
+    mean: f32, dev_d: vec3<f32>, dev_o: vec3<f32>, damage: f32,
+    l0: vec3<f32>, l1: vec3<f32>, l2: vec3<f32>,
+    bulk: f32, shear: f32, lambda: f32, dt: f32, st: Strength) -> UtssReturned {
+    var dd = vec3<f32>(l0.x, l1.y, l2.z);
+    let doff = vec3<f32>(0.5 * (l0.y + l1.x), 0.5 * (l1.z + l2.y), 0.5 * (l2.x + l0.z));
+    if plane_strain {
+        dd.z = 0.0;
+    }
+    if plane_stress {
+        let sigma_zz = mean + dev_d.z;
+        dd.z = -(lambda * (dd.x + dd.y) + sigma_zz / dt) / (lambda + 2.0 * shear);
+    }
+    var t = utss_elastic_trial(mean, dev_d, dev_o, dd, doff, l0, l1, l2, bulk, shear, dt, rotation);
+    var r = utss_return_map(st, shear, t.mean, t.dev_d, t.dev_o, damage);
+    if plane_stress && r.plastic > 0.0 {
+        let tol = 1e-6 * st.sigma_c;
+        var x0 = dd.z;
+        var g0 = r.mean + r.dev_d.z;
+        var x1 = x0 - g0 / ((lambda + 2.0 * shear) * dt);
+        for (var it = 0u; it < UTSS_PLANE_STRESS_ITERATIONS; it++) {
+            if abs(g0) < tol {
+                break;
+            }
+            var d1 = dd;
+            d1.z = x1;
+            t = utss_elastic_trial(mean, dev_d, dev_o, d1, doff, l0, l1, l2, bulk, shear, dt, rotation);
+            r = utss_return_map(st, shear, t.mean, t.dev_d, t.dev_o, damage);
+            let g1 = r.mean + r.dev_d.z;
+            if abs(g1) < tol || g1 == g0 {
+                break;
+            }
+            let x2 = x1 - g1 * (x1 - x0) / (g1 - g0);
+            x0 = x1;
+            g0 = g1;
+            x1 = x2;
+        }
+    }
+    return r;
+}
