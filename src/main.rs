@@ -65,6 +65,18 @@ enum Command {
         #[arg(long, default_value = "0")]
         every: u64,
     },
+    /// Draw the pictures of a run's output folder into OUT_DIR/plots/: the
+    /// stress-strain (Brazilian: force-displacement) curves with the damaged and
+    /// failed counts, and damage maps of the snapshots (3-D: a mid-plane slice).
+    Plot {
+        out_dir: PathBuf,
+        /// Snapshots to map: all, last, or STEP,STEP,...
+        #[arg(long, default_value = "all")]
+        snapshots: rocksph::output::plot::Snapshots,
+        /// png, svg or both.
+        #[arg(long, default_value = "png")]
+        format: rocksph::output::plot::Format,
+    },
     /// Particle-steps per second, work counts and time per pass for a ladder of
     /// scene sizes in 2-D and 3-D, and how the cost scales with the particle count.
     Bench {
@@ -174,6 +186,20 @@ fn dispatch(cli: Cli) -> Result<()> {
         Command::Check { case, sets } => {
             let case = load_case(&case, &sets)?;
             rocksph::report::print_check(&case);
+            Ok(())
+        }
+        Command::Plot {
+            out_dir,
+            snapshots,
+            format,
+        } => {
+            let files = rocksph::output::plot::plot(
+                &out_dir,
+                &rocksph::output::plot::PlotOptions { snapshots, format },
+            )?;
+            for f in &files {
+                println!("wrote {}", f.display());
+            }
             Ok(())
         }
         Command::Bench {

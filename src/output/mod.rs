@@ -1,7 +1,8 @@
 //! Outputs (DESIGN.md "Output folder"): `history.csv`, `summary.json`, and VTK
-//! snapshots with a `.pvd` series.
+//! snapshots with a `.pvd` series; `plot` draws the pictures from them.
 
 pub mod history;
+pub mod plot;
 pub mod summary;
 pub mod vtk;
 

@@ -1,0 +1,1087 @@
+//! `rocksph plot OUT_DIR`: the pictures of a finished run, drawn with plotters
+//! from the files the run wrote (DESIGN.md "Output folder"), into `OUT_DIR/plots/`.
+//!
+//! - `curves.png` (and/or `.svg`): from `history.csv`, the axial stress of the top
+//!   and bottom boundaries and their average against the nominal strain (MPa
+//!   against %), or for Brazilian scenes (`summary.json` has `tensile_strength`)
+//!   the boundary forces against the approach of the loading arcs (kN against mm),
+//!   with the damaged and failed particle counts on a second y axis.
+//! - `damage_<step>.png` (and/or `.svg`): for chosen snapshots in `vtk/` (their
+//!   times from the `.pvd` series), every particle as a filled square of the
+//!   lattice spacing at its current position, coloured by damage D (light grey =
+//!   intact, through orange, to dark red = failed), platen particles blue-grey,
+//!   equal aspect ratio, so cracks show as in the thesis' damage figures (and open
+//!   cracks as white gaps). 3-D scenes: the particles within one spacing of the
+//!   mid-plane x = x_c, drawn in the y-z plane.
+//!
+//! Text is drawn with the DejaVu Sans font embedded in the binary (plotters'
+//! `ab_glyph` path), so the pictures need no fonts on the machine.
+
+use crate::output::history::{self, HistoryRow};
+use anyhow::{anyhow, bail, Context, Result};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use std::path::{Path, PathBuf};
+use std::str::FromStr;
+
+/// Which files to write.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Format {
+    Png,
+    Svg,
+    Both,
+}
+
+impl FromStr for Format {
+    type Err = String;
+    fn from_str(s: &str) -> std::result::Result<Self, String> {
+        match s.trim().to_ascii_lowercase().as_str() {
+            "png" => Ok(Format::Png),
+            "svg" => Ok(Format::Svg),
+            "both" => Ok(Format::Both),
+            other => Err(format!("unknown format '{other}': use png, svg or both")),
+        }
+    }
+}
+
+impl Format {
+    fn extensions(self) -> &'static [&'static str] {
+        match self {
+            Format::Png => &["png"],
+            Format::Svg => &["svg"],
+            Format::Both => &["png", "svg"],
+        }
+    }
+}
+
+/// Which snapshots get a damage map.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Snapshots {
+    All,
+    Last,
+    /// These steps (each must have a snapshot).
+    Steps(Vec<u64>),
+}
+
+impl FromStr for Snapshots {
+    type Err = String;
+    fn from_str(s: &str) -> std::result::Result<Self, String> {
+        match s.trim().to_ascii_lowercase().as_str() {
+            "all" => Ok(Snapshots::All),
+            "last" => Ok(Snapshots::Last),
+            list => {
+                let steps = list
+                    .split(',')
+                    .filter(|t| !t.trim().is_empty())
+                    .map(|t| {
+                        t.trim().parse::<u64>().map_err(|_| {
+                            format!(
+                                "'{}' is not a step number (use all, last or STEP,STEP,...)",
+                                t.trim()
+                            )
+                        })
+                    })
+                    .collect::<std::result::Result<Vec<u64>, String>>()?;
+                if steps.is_empty() {
+                    return Err("no snapshot steps given (use all, last or STEP,STEP,...)".into());
+                }
+                Ok(Snapshots::Steps(steps))
+            }
+        }
+    }
+}
+
+/// Options of [`plot`].
+#[derive(Debug, Clone)]
+pub struct PlotOptions {
+    pub snapshots: Snapshots,
+    pub format: Format,
+}
+
+impl Default for PlotOptions {
+    fn default() -> Self {
+        PlotOptions {
+            snapshots: Snapshots::All,
+            format: Format::Png,
+        }
+    }
+}
+
+/// One snapshot of the series: its step, time (s) and file.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SnapshotEntry {
+    pub step: u64,
+    pub time: f64,
+    pub path: PathBuf,
+}
+
+/// The particle fields a damage map needs, read from one `.vtu`.
+#[derive(Debug, Clone, Default)]
+pub struct SnapshotParticles {
+    /// current positions, m
+    pub x: Vec<[f64; 3]>,
+    /// D in [0, 1]
+    pub damage: Vec<f64>,
+    /// 0 specimen, 1 top boundary, 2 bottom boundary
+    pub group: Vec<u32>,
+}
+
+/// The headline numbers of `summary.json` the pictures use (all optional: a run
+/// that was killed has none).
+#[derive(Debug, Clone, Default)]
+struct RunInfo {
+    case: String,
+    backend: String,
+    peak_stress: Option<f64>,
+    strain_at_peak: Option<f64>,
+    peak_force: Option<f64>,
+    tensile_strength: Option<f64>,
+    spacing: Option<f64>,
+}
+
+fn read_info(out_dir: &Path) -> Result<RunInfo> {
+    let fallback = out_dir
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "run".into());
+    let path = out_dir.join("summary.json");
+    if !path.exists() {
+        eprintln!(
+            "warning: {} not found; titles show the folder name only",
+            path.display()
+        );
+        return Ok(RunInfo {
+            case: fallback,
+            ..RunInfo::default()
+        });
+    }
+    let text =
+        std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
+    let v: serde_json::Value = serde_json::from_str(&text)
+        .with_context(|| format!("{} is not valid JSON", path.display()))?;
+    let num = |k: &str| v.get(k).and_then(|x| x.as_f64()).filter(|x| x.is_finite());
+    let s = |k: &str| v.get(k).and_then(|x| x.as_str()).map(str::to_string);
+    Ok(RunInfo {
+        case: s("case").unwrap_or(fallback),
+        backend: s("backend").unwrap_or_default(),
+        peak_stress: num("peak_stress"),
+        strain_at_peak: num("strain_at_peak"),
+        peak_force: num("peak_force"),
+        tensile_strength: num("tensile_strength"),
+        spacing: num("spacing").filter(|h| *h > 0.0),
+    })
+}
+
+/// Draw every picture of the run in `out_dir` into `out_dir/plots/`; returns the
+/// files written.
+pub fn plot(out_dir: &Path, opts: &PlotOptions) -> Result<Vec<PathBuf>> {
+    if !out_dir.is_dir() {
+        bail!(
+            "output folder {} does not exist (run a case with --out {} first)",
+            out_dir.display(),
+            out_dir.display()
+        );
+    }
+    register_fonts()?;
+    let info = read_info(out_dir)?;
+    let hist_path = out_dir.join("history.csv");
+    if !hist_path.exists() {
+        bail!(
+            "{} not found: is {} a run's output folder?",
+            hist_path.display(),
+            out_dir.display()
+        );
+    }
+    let rows =
+        history::read(&hist_path).with_context(|| format!("reading {}", hist_path.display()))?;
+    if rows.is_empty() {
+        bail!("{} has a header but no rows", hist_path.display());
+    }
+    let plots = out_dir.join("plots");
+    std::fs::create_dir_all(&plots).with_context(|| format!("creating {}", plots.display()))?;
+    let mut written = Vec::new();
+
+    let curves = curves_of(&info, &rows);
+    for ext in opts.format.extensions() {
+        let path = plots.join(format!("curves.{ext}"));
+        render(&path, CURVES_SIZE, &curves)
+            .with_context(|| format!("drawing {}", path.display()))?;
+        written.push(path);
+    }
+
+    let vtk_dir = out_dir.join("vtk");
+    let all = list_snapshots(&vtk_dir, &info.case, &rows)?;
+    let chosen: Vec<&SnapshotEntry> = match &opts.snapshots {
+        Snapshots::All => all.iter().collect(),
+        Snapshots::Last => all.last().into_iter().collect(),
+        Snapshots::Steps(steps) => {
+            let mut v = Vec::new();
+            for s in steps {
+                let e = all.iter().find(|e| e.step == *s).ok_or_else(|| {
+                    anyhow!(
+                        "no snapshot at step {s} in {}; the snapshots are at steps {}",
+                        vtk_dir.display(),
+                        all.iter()
+                            .map(|e| e.step.to_string())
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    )
+                })?;
+                v.push(e);
+            }
+            v
+        }
+    };
+    for snap in chosen {
+        let particles = read_snapshot(&snap.path)?;
+        let map = damage_map_of(&info, &rows, snap, &particles)
+            .with_context(|| format!("damage map of {}", snap.path.display()))?;
+        for ext in opts.format.extensions() {
+            let path = plots.join(format!("damage_{:08}.{ext}", snap.step));
+            render(&path, map.size, &map).with_context(|| format!("drawing {}", path.display()))?;
+            written.push(path);
+        }
+    }
+    Ok(written)
+}
+
+// ---------------------------------------------------------------------------
+// fonts, backends
+
+/// Register the embedded DejaVu Sans as plotters' "sans-serif" (once).
+fn register_fonts() -> Result<()> {
+    static ONCE: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+    let ok = *ONCE.get_or_init(|| {
+        plotters::style::register_font("sans-serif", FontStyle::Normal, dejavu::sans::regular())
+            .is_ok()
+            && plotters::style::register_font("sans-serif", FontStyle::Bold, dejavu::sans::bold())
+                .is_ok()
+    });
+    if ok {
+        Ok(())
+    } else {
+        bail!("the embedded DejaVu Sans font did not load")
+    }
+}
+
+fn de<E: std::fmt::Display>(e: E) -> anyhow::Error {
+    anyhow!("{e}")
+}
+
+/// Something drawn onto any plotters backend.
+trait Picture {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<()>
+    where
+        DB::ErrorType: 'static;
+}
+
+/// Draw `pic` onto a PNG or SVG file chosen by the path's extension.
+fn render<P: Picture>(path: &Path, size: (u32, u32), pic: &P) -> Result<()> {
+    match path.extension().and_then(|e| e.to_str()) {
+        Some("svg") => {
+            let root = SVGBackend::new(path, size).into_drawing_area();
+            pic.draw(&root)?;
+            root.present().map_err(de)?;
+        }
+        _ => {
+            let root = BitMapBackend::new(path, size).into_drawing_area();
+            pic.draw(&root)?;
+            root.present().map_err(de)?;
+        }
+    }
+    Ok(())
+}
+
+impl Picture for Curves {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<()>
+    where
+        DB::ErrorType: 'static,
+    {
+        draw_curves(root, self)
+    }
+}
+
+impl Picture for DamageMap {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<()>
+    where
+        DB::ErrorType: 'static,
+    {
+        draw_damage_map(root, self)
+    }
+}
+
+// ---------------------------------------------------------------------------
+// curves
+
+const CURVES_SIZE: (u32, u32) = (1000, 640);
+
+struct Series {
+    name: String,
+    color: RGBColor,
+    width: u32,
+    dashed: bool,
+    points: Vec<(f64, f64)>,
+}
+
+struct Curves {
+    title: String,
+    x_desc: String,
+    y_desc: String,
+    series: Vec<Series>,
+    peak: Option<(f64, f64)>,
+    counts: Vec<Series>,
+}
+
+const TOP: RGBColor = RGBColor(31, 119, 180);
+const BOTTOM: RGBColor = RGBColor(44, 160, 44);
+const AVG: RGBColor = RGBColor(20, 20, 20);
+const DAMAGED: RGBColor = RGBColor(230, 120, 20);
+const FAILED: RGBColor = RGBColor(180, 20, 20);
+
+fn finite(points: Vec<(f64, f64)>) -> Vec<(f64, f64)> {
+    points
+        .into_iter()
+        .filter(|(x, y)| x.is_finite() && y.is_finite())
+        .collect()
+}
+
+fn curves_of(info: &RunInfo, rows: &[HistoryRow]) -> Curves {
+    let brazilian = info.tensile_strength.is_some();
+    let backend = if info.backend.is_empty() {
+        String::new()
+    } else {
+        format!(" ({})", info.backend)
+    };
+    let line = |name: &str, color: RGBColor, width, f: &dyn Fn(&HistoryRow) -> (f64, f64)| Series {
+        name: name.into(),
+        color,
+        width,
+        // The bottom curve and the counts dashed, so that coinciding curves show.
+        dashed: color != AVG && color != TOP,
+        points: finite(rows.iter().map(f).collect()),
+    };
+    let (title, x_desc, y_desc, series, peak) = if brazilian {
+        // Approach of the two loading boundaries (top moves −, bottom +), mm; kN.
+        let x = |r: &HistoryRow| (r.disp_bottom - r.disp_top) * 1e3;
+        let series = vec![
+            line("average", AVG, 4, &|r| {
+                (x(r), 0.5 * (r.force_top + r.force_bottom) * 1e-3)
+            }),
+            line("top", TOP, 2, &|r| (x(r), r.force_top * 1e-3)),
+            line("bottom", BOTTOM, 2, &|r| (x(r), r.force_bottom * 1e-3)),
+        ];
+        let peak = series[0]
+            .points
+            .iter()
+            .copied()
+            .max_by(|a, b| a.1.total_cmp(&b.1));
+        let sigma_t = info
+            .tensile_strength
+            .map(|t| format!(", σt = 2P/(πDt) = {:.2} MPa", t * 1e-6))
+            .unwrap_or_default();
+        let p = info
+            .peak_force
+            .or(peak.map(|p| p.1 * 1e3))
+            .map(|f| format!(": peak force {:.1} kN", f * 1e-3))
+            .unwrap_or_default();
+        (
+            format!("{}{backend}{p}{sigma_t}", info.case),
+            "approach of the loading arcs (mm)".to_string(),
+            "force (kN, for the model thickness)".to_string(),
+            series,
+            peak,
+        )
+    } else {
+        let x = |r: &HistoryRow| r.strain * 100.0;
+        let series = vec![
+            line("average", AVG, 4, &|r| (x(r), r.stress_avg * 1e-6)),
+            line("top", TOP, 2, &|r| (x(r), r.stress_top * 1e-6)),
+            line("bottom", BOTTOM, 2, &|r| (x(r), r.stress_bottom * 1e-6)),
+        ];
+        let peak = match (info.peak_stress, info.strain_at_peak) {
+            (Some(s), Some(e)) => Some((e * 100.0, s * 1e-6)),
+            _ => series[0]
+                .points
+                .iter()
+                .copied()
+                .max_by(|a, b| a.1.total_cmp(&b.1)),
+        };
+        let p = peak
+            .map(|(e, s)| format!(": peak {s:.1} MPa at strain {e:.3} %"))
+            .unwrap_or_default();
+        (
+            format!("{}{backend}{p}", info.case),
+            "nominal axial strain (%)".to_string(),
+            "axial stress (MPa, compression positive)".to_string(),
+            series,
+            peak,
+        )
+    };
+    let xf = |r: &HistoryRow| {
+        if brazilian {
+            (r.disp_bottom - r.disp_top) * 1e3
+        } else {
+            r.strain * 100.0
+        }
+    };
+    let counts = vec![
+        line("damaged particles (right axis)", DAMAGED, 2, &|r| {
+            (xf(r), r.damaged as f64)
+        }),
+        line("failed particles (right axis)", FAILED, 2, &|r| {
+            (xf(r), r.failed as f64)
+        }),
+    ];
+    Curves {
+        title,
+        x_desc,
+        y_desc,
+        series,
+        peak,
+        counts,
+    }
+}
+
+/// A tick label of `v` on an axis spanning `span`: enough decimals to tell the
+/// ticks (about ten per axis) apart, no more.
+fn tick(v: f64, span: f64) -> String {
+    let step = span / 10.0;
+    let decimals = if step > 0.0 && step.is_finite() {
+        (-step.log10().floor()).clamp(0.0, 6.0) as usize
+    } else {
+        2
+    };
+    format!("{v:.decimals$}")
+}
+
+/// A range that covers `values` and 0, padded on top; never empty.
+fn range_with_zero(values: impl Iterator<Item = f64>, pad: f64) -> (f64, f64) {
+    let (mut lo, mut hi) = (0.0f64, 0.0f64);
+    for v in values.filter(|v| v.is_finite()) {
+        lo = lo.min(v);
+        hi = hi.max(v);
+    }
+    let span = hi - lo;
+    if span <= 0.0 || !span.is_finite() {
+        return (lo, lo + 1.0);
+    }
+    (if lo < 0.0 { lo - pad * span } else { lo }, hi + pad * span)
+}
+
+fn draw_curves<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, c: &Curves) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE).map_err(de)?;
+    let (x0, x1) = range_with_zero(
+        c.series.iter().flat_map(|s| s.points.iter().map(|p| p.0)),
+        0.02,
+    );
+    let (y0, y1) = range_with_zero(
+        c.series.iter().flat_map(|s| s.points.iter().map(|p| p.1)),
+        0.08,
+    );
+    let n1 = c
+        .counts
+        .iter()
+        .flat_map(|s| s.points.iter().map(|p| p.1))
+        .fold(0.0f64, f64::max);
+    let n1 = if n1 > 0.0 { n1 * 1.08 } else { 10.0 };
+    let mut chart = ChartBuilder::on(root)
+        .caption(&c.title, ("sans-serif", 21))
+        .margin(16)
+        .x_label_area_size(52)
+        .y_label_area_size(78)
+        .right_y_label_area_size(78)
+        .build_cartesian_2d(x0..x1, y0..y1)
+        .map_err(de)?
+        .set_secondary_coord(x0..x1, 0.0..n1);
+    let (xs, ys) = (x1 - x0, y1 - y0);
+    let xf = move |v: &f64| tick(*v, xs);
+    let yf = move |v: &f64| tick(*v, ys);
+    chart
+        .configure_mesh()
+        .x_label_formatter(&xf)
+        .y_label_formatter(&yf)
+        .x_desc(c.x_desc.as_str())
+        .y_desc(c.y_desc.as_str())
+        .label_style(("sans-serif", 15))
+        .axis_desc_style(("sans-serif", 17))
+        .light_line_style(RGBColor(235, 235, 235))
+        .bold_line_style(RGBColor(210, 210, 210))
+        .draw()
+        .map_err(de)?;
+    chart
+        .configure_secondary_axes()
+        .y_desc("particles (damaged D > 0, failed D = 1)")
+        .label_style(("sans-serif", 15))
+        .axis_desc_style(("sans-serif", 17))
+        .y_label_formatter(&|v: &f64| format!("{v:.0}"))
+        .draw()
+        .map_err(de)?;
+    for s in &c.series {
+        let (color, width) = (s.color, s.width);
+        let anno = if s.dashed {
+            chart.draw_series(DashedLineSeries::new(
+                s.points.iter().copied(),
+                9,
+                5,
+                color.stroke_width(width),
+            ))
+        } else {
+            chart.draw_series(LineSeries::new(
+                s.points.iter().copied(),
+                color.stroke_width(width),
+            ))
+        }
+        .map_err(de)?;
+        anno.label(s.name.as_str()).legend(move |(x, y)| {
+            PathElement::new(vec![(x, y), (x + 22, y)], color.stroke_width(width))
+        });
+    }
+    for s in &c.counts {
+        let (color, width) = (s.color, s.width);
+        chart
+            .draw_secondary_series(DashedLineSeries::new(
+                s.points.iter().copied(),
+                6,
+                4,
+                color.stroke_width(width),
+            ))
+            .map_err(de)?
+            .label(s.name.as_str())
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 22, y)], color.stroke_width(width))
+            });
+    }
+    if let Some((px, py)) = c.peak {
+        chart
+            .draw_series(std::iter::once(Circle::new(
+                (px, py),
+                6,
+                RED.stroke_width(2),
+            )))
+            .map_err(de)?
+            .label("peak")
+            .legend(|(x, y)| Circle::new((x + 11, y), 5, RED.stroke_width(2)));
+    }
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperLeft)
+        .label_font(("sans-serif", 15))
+        .background_style(WHITE.mix(0.85))
+        .border_style(RGBColor(150, 150, 150))
+        .draw()
+        .map_err(de)?;
+    Ok(())
+}
+
+// ---------------------------------------------------------------------------
+// snapshots
+
+/// Step number of `snapshot_<step>.vtu`.
+fn step_of_name(name: &str) -> Option<u64> {
+    name.strip_prefix("snapshot_")?
+        .strip_suffix(".vtu")?
+        .parse()
+        .ok()
+}
+
+fn xml_unescape(s: &str) -> String {
+    s.replace("&lt;", "<")
+        .replace("&gt;", ">")
+        .replace("&quot;", "\"")
+        .replace("&apos;", "'")
+        .replace("&amp;", "&")
+}
+
+/// The value of `attr="..."` in one XML tag.
+fn attr<'a>(tag: &'a str, name: &str) -> Option<&'a str> {
+    let key = format!(" {name}=\"");
+    let start = tag.find(&key)? + key.len();
+    let len = tag[start..].find('"')?;
+    Some(&tag[start..start + len])
+}
+
+/// Parse the `<DataSet timestep=".." file=".."/>` entries of a `.pvd`.
+fn parse_pvd(text: &str) -> Result<Vec<(f64, String)>> {
+    let mut out = Vec::new();
+    for (k, chunk) in text.split("<DataSet").skip(1).enumerate() {
+        let tag = chunk.split('>').next().unwrap_or("");
+        let tag = format!(" {}", tag.trim_start());
+        let t = attr(&tag, "timestep").ok_or_else(|| anyhow!("entry {} has no timestep", k + 1))?;
+        let time: f64 = t
+            .trim()
+            .parse()
+            .map_err(|_| anyhow!("entry {}: timestep '{t}' is not a number", k + 1))?;
+        let file = attr(&tag, "file").ok_or_else(|| anyhow!("entry {} has no file", k + 1))?;
+        out.push((time, xml_unescape(file)));
+    }
+    Ok(out)
+}
+
+/// The snapshots in `vtk_dir`, sorted by step: from the `.pvd` series when there
+/// is one (`<case>.pvd` first), else every `snapshot_<step>.vtu` with its time
+/// from the history.
+pub fn list_snapshots(
+    vtk_dir: &Path,
+    case: &str,
+    rows: &[HistoryRow],
+) -> Result<Vec<SnapshotEntry>> {
+    if !vtk_dir.is_dir() {
+        bail!(
+            "no snapshots: {} does not exist (set output.vtk_every > 0 in the case)",
+            vtk_dir.display()
+        );
+    }
+    let mut pvds = Vec::new();
+    let mut vtus = Vec::new();
+    for e in std::fs::read_dir(vtk_dir).with_context(|| format!("listing {}", vtk_dir.display()))? {
+        let e = e.with_context(|| format!("listing {}", vtk_dir.display()))?;
+        let name = e.file_name().to_string_lossy().into_owned();
+        if name.ends_with(".pvd") {
+            pvds.push(e.path());
+        } else if let Some(step) = step_of_name(&name) {
+            vtus.push((step, e.path()));
+        }
+    }
+    pvds.sort();
+    let preferred = vtk_dir.join(format!("{case}.pvd"));
+    let pvd = if pvds.contains(&preferred) {
+        Some(preferred)
+    } else {
+        pvds.first().cloned()
+    };
+    let mut entries = Vec::new();
+    if let Some(pvd) = pvd {
+        let text =
+            std::fs::read_to_string(&pvd).with_context(|| format!("reading {}", pvd.display()))?;
+        let list = parse_pvd(&text).with_context(|| format!("parsing {}", pvd.display()))?;
+        for (k, (time, file)) in list.into_iter().enumerate() {
+            let path = vtk_dir.join(&file);
+            if !path.exists() {
+                eprintln!(
+                    "warning: {} names {file}, which does not exist; skipped",
+                    pvd.display()
+                );
+                continue;
+            }
+            let name = Path::new(&file)
+                .file_name()
+                .map(|n| n.to_string_lossy().into_owned())
+                .unwrap_or_default();
+            let step = step_of_name(&name).unwrap_or(k as u64);
+            entries.push(SnapshotEntry { step, time, path });
+        }
+    } else {
+        for (step, path) in vtus {
+            let time = rows
+                .iter()
+                .min_by_key(|r| r.step.abs_diff(step))
+                .map(|r| r.time)
+                .unwrap_or(f64::NAN);
+            entries.push(SnapshotEntry { step, time, path });
+        }
+    }
+    entries.sort_by_key(|e| e.step);
+    entries.dedup_by_key(|e| e.step);
+    if entries.is_empty() {
+        bail!(
+            "no snapshots in {} (no .vtu files; set output.vtk_every > 0 in the case)",
+            vtk_dir.display()
+        );
+    }
+    Ok(entries)
+}
+
+/// Read the positions, damage and group of every particle from a `.vtu`.
+pub fn read_snapshot(path: &Path) -> Result<SnapshotParticles> {
+    use vtkio::model::{Attribute, DataSet};
+    let vtk = vtkio::Vtk::import(path).map_err(|e| anyhow!("reading {}: {e}", path.display()))?;
+    let piece = match vtk.data {
+        DataSet::UnstructuredGrid { pieces, .. } => pieces
+            .into_iter()
+            .next()
+            .ok_or_else(|| anyhow!("{} has no piece", path.display()))?
+            .into_loaded_piece_data(Some(path))
+            .map_err(|e| anyhow!("reading {}: {e}", path.display()))?,
+        _ => bail!(
+            "{} is not an unstructured grid (.vtu) of particles",
+            path.display()
+        ),
+    };
+    let pts: Vec<f64> = piece
+        .points
+        .cast_into::<f64>()
+        .ok_or_else(|| anyhow!("{}: points are not numbers", path.display()))?;
+    if pts.len() % 3 != 0 {
+        bail!(
+            "{}: {} point coordinates is not a multiple of 3",
+            path.display(),
+            pts.len()
+        );
+    }
+    let n = pts.len() / 3;
+    let x: Vec<[f64; 3]> = pts.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
+    let field = |name: &str| -> Option<Vec<f64>> {
+        piece.data.point.iter().find_map(|a| match a {
+            Attribute::DataArray(d) if d.name == name => d.data.cast_into::<f64>(),
+            _ => None,
+        })
+    };
+    let damage =
+        field("damage").ok_or_else(|| anyhow!("{} has no 'damage' point field", path.display()))?;
+    if damage.len() != n {
+        bail!(
+            "{}: {} damage values for {n} particles",
+            path.display(),
+            damage.len()
+        );
+    }
+    let group = match field("group") {
+        Some(g) if g.len() == n => g.iter().map(|v| *v as u32).collect(),
+        _ => vec![0; n],
+    };
+    Ok(SnapshotParticles { x, damage, group })
+}
+
+// ---------------------------------------------------------------------------
+// damage map
+
+/// Pixels of the longer side of the map's plotting area.
+const MAP_PIXELS: f64 = 820.0;
+const MAP_MARGIN: u32 = 12;
+const MAP_XLABEL: u32 = 48;
+const MAP_YLABEL: u32 = 64;
+const MAP_TITLE: u32 = 58;
+const BAR_WIDTH: u32 = 150;
+
+struct DamageMap {
+    title: String,
+    subtitle: String,
+    size: (u32, u32),
+    x_desc: String,
+    y_desc: String,
+    /// mm
+    xr: (f64, f64),
+    yr: (f64, f64),
+    /// side of a particle's square, mm
+    side: f64,
+    /// (u, v) mm, damage (< 0: platen), sorted so the damaged are drawn last
+    points: Vec<(f64, f64, f64)>,
+    platens: bool,
+}
+
+/// The colour of damage `d`: light grey (intact) → orange → dark red (failed).
+pub fn damage_color(d: f64) -> RGBColor {
+    let d = if d.is_finite() {
+        d.clamp(0.0, 1.0)
+    } else {
+        1.0
+    };
+    let stops: [(f64, [f64; 3]); 4] = [
+        (0.0, [212.0, 212.0, 212.0]),
+        (0.25, [250.0, 200.0, 80.0]),
+        (0.6, [230.0, 90.0, 20.0]),
+        (1.0, [110.0, 0.0, 10.0]),
+    ];
+    let k = stops
+        .iter()
+        .rposition(|s| s.0 <= d)
+        .unwrap_or(0)
+        .min(stops.len() - 2);
+    let (t0, c0) = stops[k];
+    let (t1, c1) = stops[k + 1];
+    let a = ((d - t0) / (t1 - t0)).clamp(0.0, 1.0);
+    let mix = |i: usize| (c0[i] + a * (c1[i] - c0[i])).round() as u8;
+    RGBColor(mix(0), mix(1), mix(2))
+}
+
+const PLATEN: RGBColor = RGBColor(120, 140, 170);
+
+fn damage_map_of(
+    info: &RunInfo,
+    rows: &[HistoryRow],
+    snap: &SnapshotEntry,
+    p: &SnapshotParticles,
+) -> Result<DamageMap> {
+    let n = p.x.len();
+    if n == 0 {
+        bail!("the snapshot has no particles");
+    }
+    let planar = p.x.iter().all(|x| x[2].abs() <= 1e-12);
+    let (xmin, xmax) =
+        p.x.iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+                (a.min(x[0]), b.max(x[0]))
+            });
+    // Lattice spacing: from the summary, else the mean spacing of the bounding box.
+    let spacing = info.spacing.unwrap_or_else(|| {
+        let ext = |k: usize| {
+            let (a, b) =
+                p.x.iter()
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+                        (a.min(x[k]), b.max(x[k]))
+                    });
+            (b - a).max(0.0)
+        };
+        if planar {
+            (ext(0) * ext(1) / n as f64).sqrt()
+        } else {
+            (ext(0) * ext(1) * ext(2) / n as f64).cbrt()
+        }
+    });
+    let spacing = if spacing.is_finite() && spacing > 0.0 {
+        spacing
+    } else {
+        1e-3
+    };
+    let xc = 0.5 * (xmin + xmax);
+    let mut points: Vec<(f64, f64, f64)> = Vec::with_capacity(n);
+    for i in 0..n {
+        let x = p.x[i];
+        if !(x[0].is_finite() && x[1].is_finite() && x[2].is_finite()) {
+            continue;
+        }
+        let (u, v) = if planar {
+            (x[0], x[1])
+        } else if (x[0] - xc).abs() < spacing {
+            (x[1], x[2])
+        } else {
+            continue;
+        };
+        let d = if p.group[i] != 0 { -1.0 } else { p.damage[i] };
+        points.push((u * 1e3, v * 1e3, d));
+    }
+    if points.is_empty() {
+        bail!("no particles to draw (all positions non-finite, or none near the mid-plane)");
+    }
+    let platens = points.iter().any(|q| q.2 < 0.0);
+    points.sort_by(|a, b| a.2.total_cmp(&b.2));
+    let side = spacing * 1e3;
+    let bounds = |f: &dyn Fn(&(f64, f64, f64)) -> f64| {
+        let (a, b) = points
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), q| {
+                (a.min(f(q)), b.max(f(q)))
+            });
+        (a - side, b + side)
+    };
+    let xr = bounds(&|q| q.0);
+    let yr = bounds(&|q| q.1);
+    let (w, h) = (xr.1 - xr.0, yr.1 - yr.0);
+    // Equal aspect: one pixel scale for both axes.
+    let scale = MAP_PIXELS / w.max(h);
+    let (pw, ph) = (
+        ((w * scale).round() as u32).max(200),
+        ((h * scale).round() as u32).max(200),
+    );
+    // Widen the data range to fill any minimum-size padding, keeping the scale.
+    let widen = |r: (f64, f64), px: u32| {
+        let c = 0.5 * (r.0 + r.1);
+        let half = 0.5 * px as f64 / scale;
+        (c - half, c + half)
+    };
+    let xr = widen(xr, pw);
+    let yr = widen(yr, ph);
+    let size = (
+        pw + 2 * MAP_MARGIN + MAP_YLABEL + BAR_WIDTH,
+        ph + 2 * MAP_MARGIN + MAP_XLABEL + MAP_TITLE,
+    );
+
+    let row = rows.iter().min_by(|a, b| {
+        (a.time - snap.time)
+            .abs()
+            .total_cmp(&(b.time - snap.time).abs())
+    });
+    let strain = row
+        .map(|r| format!(", strain {:.3} %", r.strain * 100.0))
+        .unwrap_or_default();
+    let specimen: Vec<f64> = (0..n)
+        .filter(|i| p.group[*i] == 0)
+        .map(|i| p.damage[i])
+        .collect();
+    let damaged = specimen.iter().filter(|d| **d > 0.0).count();
+    let failed = specimen.iter().filter(|d| **d >= 1.0).count();
+    let backend = if info.backend.is_empty() {
+        String::new()
+    } else {
+        format!(" ({})", info.backend)
+    };
+    let title = format!("{}{backend}: damage at step {}", info.case, snap.step);
+    let mut subtitle = format!(
+        "t = {:.2} µs{strain}; {damaged} of {} particles damaged, {failed} failed",
+        snap.time * 1e6,
+        specimen.len()
+    );
+    let (x_desc, y_desc) = if planar {
+        ("x (mm)".to_string(), "y (mm), load axis".to_string())
+    } else {
+        subtitle.push_str(&format!(
+            "; 3-D: mid-plane slice |x − {:.1} mm| < {:.2} mm",
+            xc * 1e3,
+            spacing * 1e3
+        ));
+        ("y (mm)".to_string(), "z (mm), load axis".to_string())
+    };
+    Ok(DamageMap {
+        title,
+        subtitle,
+        size,
+        x_desc,
+        y_desc,
+        xr,
+        yr,
+        side,
+        points,
+        platens,
+    })
+}
+
+fn draw_damage_map<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, m: &DamageMap) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE).map_err(de)?;
+    let (w, _) = root.dim_in_pixel();
+    let title_font = ("sans-serif", 20).into_font();
+    let sub_font = ("sans-serif", 15).into_font();
+    root.draw(&Text::new(
+        m.title.clone(),
+        (MAP_MARGIN as i32 + 4, 8),
+        title_font,
+    ))
+    .map_err(de)?;
+    root.draw(&Text::new(
+        m.subtitle.clone(),
+        (MAP_MARGIN as i32 + 4, 34),
+        sub_font,
+    ))
+    .map_err(de)?;
+    let body = root.margin(MAP_TITLE, 0, 0, 0);
+    let (map_area, bar_area) = body.split_horizontally(w - BAR_WIDTH);
+    let mut chart = ChartBuilder::on(&map_area)
+        .margin(MAP_MARGIN)
+        .x_label_area_size(MAP_XLABEL)
+        .y_label_area_size(MAP_YLABEL)
+        .build_cartesian_2d(m.xr.0..m.xr.1, m.yr.0..m.yr.1)
+        .map_err(de)?;
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_desc(m.x_desc.as_str())
+        .y_desc(m.y_desc.as_str())
+        .label_style(("sans-serif", 14))
+        .axis_desc_style(("sans-serif", 15))
+        .draw()
+        .map_err(de)?;
+    let half = 0.5 * m.side;
+    chart
+        .draw_series(m.points.iter().map(|&(u, v, d)| {
+            let color = if d < 0.0 { PLATEN } else { damage_color(d) };
+            Rectangle::new([(u - half, v - half), (u + half, v + half)], color.filled())
+        }))
+        .map_err(de)?;
+
+    // Colour bar with its labels, drawn in pixels.
+    let (bw, bh) = bar_area.dim_in_pixel();
+    let (x0, x1) = (14i32, 40i32);
+    let (y0, y1) = (
+        (MAP_MARGIN + 26) as i32,
+        (bh as i32 - (MAP_MARGIN + MAP_XLABEL) as i32 - if m.platens { 40 } else { 0 }).max(80),
+    );
+    let label = ("sans-serif", 14).into_font();
+    bar_area
+        .draw(&Text::new("damage D", (x0 - 4, y0 - 22), label.clone()))
+        .map_err(de)?;
+    let steps = (y1 - y0).max(1);
+    for k in 0..steps {
+        let d = 1.0 - k as f64 / steps as f64;
+        bar_area
+            .draw(&Rectangle::new(
+                [(x0, y0 + k), (x1, y0 + k + 1)],
+                damage_color(d).filled(),
+            ))
+            .map_err(de)?;
+    }
+    bar_area
+        .draw(&Rectangle::new([(x0, y0), (x1, y1)], BLACK.stroke_width(1)))
+        .map_err(de)?;
+    for (d, text) in [
+        (1.0, "1 failed"),
+        (0.75, "0.75"),
+        (0.5, "0.5"),
+        (0.25, "0.25"),
+        (0.0, "0 intact"),
+    ] {
+        let y = y1 - ((y1 - y0) as f64 * d).round() as i32;
+        bar_area
+            .draw(&PathElement::new(
+                vec![(x1, y), (x1 + 5, y)],
+                BLACK.stroke_width(1),
+            ))
+            .map_err(de)?;
+        bar_area
+            .draw(&Text::new(text, (x1 + 8, y - 8), label.clone()))
+            .map_err(de)?;
+    }
+    if m.platens && bw > 0 {
+        let y = y1 + 18;
+        bar_area
+            .draw(&Rectangle::new([(x0, y), (x1, y + 16)], PLATEN.filled()))
+            .map_err(de)?;
+        bar_area
+            .draw(&Text::new("platen", (x1 + 8, y), label))
+            .map_err(de)?;
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn options_parse() {
+        assert_eq!("all".parse::<Snapshots>(), Ok(Snapshots::All));
+        assert_eq!("Last".parse::<Snapshots>(), Ok(Snapshots::Last));
+        assert_eq!(
+            "0, 1000,2000".parse::<Snapshots>(),
+            Ok(Snapshots::Steps(vec![0, 1000, 2000]))
+        );
+        assert!("10,x".parse::<Snapshots>().is_err());
+        assert!(",".parse::<Snapshots>().is_err());
+        assert_eq!("both".parse::<Format>(), Ok(Format::Both));
+        assert!("jpg".parse::<Format>().is_err());
+    }
+
+    #[test]
+    fn pvd_entries() {
+        let text = r#"<?xml version="1.0"?>
+<VTKFile type="Collection" version="1.0" byte_order="LittleEndian">
+  <Collection>
+    <DataSet timestep="0e0" group="" part="0" file="snapshot_00000000.vtu"/>
+    <DataSet timestep="4.290163821246617e-5" group="" part="0" file="a&amp;b.vtu"/>
+  </Collection>
+</VTKFile>"#;
+        let e = parse_pvd(text).expect("parses");
+        assert_eq!(e.len(), 2);
+        assert_eq!(e[0], (0.0, "snapshot_00000000.vtu".to_string()));
+        assert_eq!(e[1], (4.290163821246617e-5, "a&b.vtu".to_string()));
+        assert!(parse_pvd(r#"<DataSet timestep="x" file="a.vtu"/>"#).is_err());
+        assert_eq!(step_of_name("snapshot_00001000.vtu"), Some(1000));
+        assert_eq!(step_of_name("other.vtu"), None);
+    }
+
+    #[test]
+    fn colour_scale_ends() {
+        assert_eq!(damage_color(0.0), RGBColor(212, 212, 212));
+        assert_eq!(damage_color(1.0), RGBColor(110, 0, 10));
+        assert_eq!(damage_color(2.0), damage_color(1.0));
+        assert_eq!(damage_color(f64::NAN), damage_color(1.0));
+        // Darker (smaller sum of channels) as damage grows, past the first stop.
+        let lum = |c: RGBColor| c.0 as u32 + c.1 as u32 + c.2 as u32;
+        assert!(lum(damage_color(0.3)) > lum(damage_color(0.6)));
+        assert!(lum(damage_color(0.6)) > lum(damage_color(0.95)));
+    }
+}
