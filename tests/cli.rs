@@ -333,3 +333,52 @@ fn run_default_case_on_cpu_writes_outputs() {
         assert!(pvd.contains(&format!("file=\"{v}\"")), "{v} not in .pvd");
     }
 }
+
+/// `rocksph bench --backend cpu` runs the 2-D ladder (one timed step each, to
+/// keep the suite fast) and writes JSON with one row per size, work counts, pass
+/// times and the scaling between sizes. No timing is asserted.
+#[test]
+fn bench_writes_json_rows() {
+    let dir = scratch("bench");
+    let json = dir.join("bench.json");
+    let out = rocksph(&[
+        "bench",
+        "--backend",
+        "cpu",
+        "--dims",
+        "2",
+        "--steps",
+        "1",
+        "--json",
+        &json.to_string_lossy(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        stdout.contains("particles") && stdout.contains("exponent"),
+        "{stdout}"
+    );
+    let report: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(&json).expect("bench.json")).expect("JSON");
+    let rows = report["rows"].as_array().expect("rows");
+    assert_eq!(rows.len(), 3, "three 2-D sizes");
+    let mut last = 0;
+    for r in rows {
+        let n = r["particles"].as_u64().expect("particles");
+        assert!(n > last, "sizes grow");
+        last = n;
+        assert_eq!(r["backend"], "cpu");
+        assert!(r["particle_steps_per_second"]
+            .as_f64()
+            .is_some_and(|v| v > 0.0));
+        assert!(r["mean_neighbours"].as_f64().is_some_and(|v| v > 1.0));
+        assert!(r["candidates_per_particle"].as_f64().is_some());
+        assert!(r["passes"].as_array().is_some_and(|p| !p.is_empty()));
+    }
+    assert_eq!(report["scaling"].as_array().map(|s| s.len()), Some(2));
+    assert!(report["machine"].is_string() && report["date"].is_string());
+}
