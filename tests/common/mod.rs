@@ -1,6 +1,8 @@
 //! Helpers shared by the integration tests.
 #![allow(dead_code)]
 
+pub mod elastic;
+
 use rocksph::case::Case;
 use rocksph::cpu::CpuStepper;
 use rocksph::driver::{run, RunOptions, RunResult};
