@@ -360,9 +360,21 @@ fn curves_of(info: &RunInfo, rows: &[HistoryRow]) -> Curves {
         dashed: color != AVG && color != TOP,
         points: finite(rows.iter().map(f).collect()),
     };
+    // Approach of the two loading boundaries (top moves −, bottom +): in mm,
+    // or µm when it stays under 0.1 mm.
+    let approach = |r: &HistoryRow| r.disp_bottom - r.disp_top;
+    let max_approach = rows
+        .iter()
+        .map(approach)
+        .filter(|a| a.is_finite())
+        .fold(0.0f64, |a, b| a.max(b.abs()));
+    let (ascale, aunit) = if max_approach < 1e-4 {
+        (1e6, "µm")
+    } else {
+        (1e3, "mm")
+    };
     let (title, x_desc, y_desc, series, peak) = if brazilian {
-        // Approach of the two loading boundaries (top moves −, bottom +), mm; kN.
-        let x = |r: &HistoryRow| (r.disp_bottom - r.disp_top) * 1e3;
+        let x = |r: &HistoryRow| approach(r) * ascale;
         let series = vec![
             line("average", AVG, 4, &|r| {
                 (x(r), 0.5 * (r.force_top + r.force_bottom) * 1e-3)
@@ -386,7 +398,7 @@ fn curves_of(info: &RunInfo, rows: &[HistoryRow]) -> Curves {
             .unwrap_or_default();
         (
             format!("{}{backend}{p}{sigma_t}", info.case),
-            "approach of the loading arcs (mm)".to_string(),
+            format!("approach of the loading arcs ({aunit})"),
             "force (kN, for the model thickness)".to_string(),
             series,
             peak,
@@ -419,7 +431,7 @@ fn curves_of(info: &RunInfo, rows: &[HistoryRow]) -> Curves {
     };
     let xf = |r: &HistoryRow| {
         if brazilian {
-            (r.disp_bottom - r.disp_top) * 1e3
+            approach(r) * ascale
         } else {
             r.strain * 100.0
         }
@@ -770,6 +782,8 @@ struct DamageMap {
     /// (u, v) mm, damage (< 0: platen), sorted so the damaged are drawn last
     points: Vec<(f64, f64, f64)>,
     platens: bool,
+    /// what the prescribed particles are called in the legend
+    platen_name: &'static str,
 }
 
 /// The colour of damage `d`: light grey (intact) → orange → dark red (failed).
@@ -797,6 +811,36 @@ pub fn damage_color(d: f64) -> RGBColor {
     RGBColor(mix(0), mix(1), mix(2))
 }
 
+/// The median distance to the nearest other particle over up to 256 particles
+/// spread through the list: the lattice spacing when `summary.json` is missing.
+fn nearest_spacing(x: &[[f64; 3]]) -> f64 {
+    let n = x.len();
+    if n < 2 {
+        return f64::NAN;
+    }
+    let stride = n.div_ceil(256).max(1);
+    let mut d: Vec<f64> = (0..n)
+        .step_by(stride)
+        .map(|i| {
+            x.iter()
+                .enumerate()
+                .filter(|(j, _)| *j != i)
+                .map(|(_, y)| {
+                    let r = [y[0] - x[i][0], y[1] - x[i][1], y[2] - x[i][2]];
+                    (r[0] * r[0] + r[1] * r[1] + r[2] * r[2]).sqrt()
+                })
+                .filter(|r| *r > 0.0 && r.is_finite())
+                .fold(f64::INFINITY, f64::min)
+        })
+        .filter(|r| r.is_finite())
+        .collect();
+    if d.is_empty() {
+        return f64::NAN;
+    }
+    d.sort_by(f64::total_cmp);
+    d[d.len() / 2]
+}
+
 const PLATEN: RGBColor = RGBColor(120, 140, 170);
 
 fn damage_map_of(
@@ -816,21 +860,7 @@ fn damage_map_of(
                 (a.min(x[0]), b.max(x[0]))
             });
     // Lattice spacing: from the summary, else the mean spacing of the bounding box.
-    let spacing = info.spacing.unwrap_or_else(|| {
-        let ext = |k: usize| {
-            let (a, b) =
-                p.x.iter()
-                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
-                        (a.min(x[k]), b.max(x[k]))
-                    });
-            (b - a).max(0.0)
-        };
-        if planar {
-            (ext(0) * ext(1) / n as f64).sqrt()
-        } else {
-            (ext(0) * ext(1) * ext(2) / n as f64).cbrt()
-        }
-    });
+    let spacing = info.spacing.unwrap_or_else(|| nearest_spacing(&p.x));
     let spacing = if spacing.is_finite() && spacing > 0.0 {
         spacing
     } else {
@@ -935,6 +965,11 @@ fn damage_map_of(
         side,
         points,
         platens,
+        platen_name: if info.tensile_strength.is_some() {
+            "loaded arc"
+        } else {
+            "platen"
+        },
     })
 }
 
@@ -1031,7 +1066,7 @@ where
             .draw(&Rectangle::new([(x0, y), (x1, y + 16)], PLATEN.filled()))
             .map_err(de)?;
         bar_area
-            .draw(&Text::new("platen", (x1 + 8, y), label))
+            .draw(&Text::new(m.platen_name, (x1 + 8, y), label))
             .map_err(de)?;
     }
     Ok(())
