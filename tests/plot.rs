@@ -284,7 +284,7 @@ fn brazilian_run_gets_force_displacement() {
     let svg = std::fs::read_to_string(dir.join("plots/curves.svg")).expect("curves.svg");
     assert!(svg.contains("force (kN"), "force axis");
     assert!(
-        svg.contains("approach of the loading arcs (mm)"),
+        svg.contains("approach of the loading arcs (µm)"),
         "displacement axis"
     );
     assert!(
