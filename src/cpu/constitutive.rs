@@ -5,6 +5,11 @@
 //! `|σ_zz| < 1e-6 σc` (MODEL.md 4).
 //!
 //! Platen particles' stress is not evolved here: `boundary_stress` sets it.
+//! Loaded-arc particles of a diametral (Brazilian) scene stay elastic: they act as
+//! the loading jaws. **[choice]** Measured on the 50 mm disc at dx = 0.8 mm and
+//! 10 /s: with damage in the arc particles, the arcs' edges failed in tension
+//! first and the force dropped at 2P/(πDt) = 5.7 MPa with no damage inside 0.8 R;
+//! with elastic arcs the disc splits along the loaded diameter at 8.9 MPa.
 
 use crate::case::{Dimension, MaterialModel, MaterialProperties};
 use crate::physics::elastic::{elastic_step, strain_rate, Elastic};
@@ -112,7 +117,8 @@ pub fn constitutive(scene: &Scene, s: &mut ParticleState, l: &[Mat3], dt: f64) {
                 return;
             }
             let k = material[i] as usize;
-            let strength = damage_model.then(|| particle_strength(&scene.materials[k], w[i]));
+            let strength = (damage_model && !group[i].is_prescribed())
+                .then(|| particle_strength(&scene.materials[k], w[i]));
             let r = update_particle(
                 dim,
                 mats[k],
