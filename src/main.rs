@@ -38,6 +38,9 @@ enum Command {
         /// Output folder (default out/<case name>).
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Overwrite the results of an earlier run in the output folder.
+        #[arg(long)]
+        force: bool,
         /// Override a case field by its JSON path, e.g. --set loading.v0=0.15.
         #[arg(long = "set", value_name = "PATH=VALUE")]
         sets: Vec<String>,
@@ -119,10 +122,12 @@ fn dispatch(cli: Cli) -> Result<()> {
             case,
             backend,
             out,
+            force,
             sets,
         } => {
             let case = load_case(&case, &sets)?;
             let out = out.unwrap_or_else(|| PathBuf::from("out").join(&case.name));
+            rocksph::driver::check_output_dir(&out, force)?;
             let scene = rocksph::state::Scene::new(&case);
             let state = rocksph::setup::build(&case);
             let mut stepper = make_stepper(backend, &scene, state.len())?;

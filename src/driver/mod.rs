@@ -45,6 +45,23 @@ struct Tracker {
     peak_force: f64,
 }
 
+/// Refuse to write into a folder that already holds a run's results
+/// (`history.csv` or `summary.json`) unless `force` (issue 7: safe outputs).
+pub fn check_output_dir(dir: &std::path::Path, force: bool) -> Result<()> {
+    let existing: Vec<&str> = ["history.csv", "summary.json"]
+        .into_iter()
+        .filter(|f| dir.join(f).exists())
+        .collect();
+    if !existing.is_empty() && !force {
+        anyhow::bail!(
+            "output folder {} already holds a run's results ({}); choose another --out or pass --force to overwrite",
+            dir.display(),
+            existing.join(", ")
+        );
+    }
+    Ok(())
+}
+
 /// Run a case to its stop criterion on `stepper`, writing outputs per `opts`.
 pub fn run(case: &Case, stepper: &mut dyn Stepper, opts: &RunOptions) -> Result<RunResult> {
     let scene = Scene::new(case);

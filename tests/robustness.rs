@@ -1,0 +1,165 @@
+//! Input hardening and safe outputs (issue 7 items 3 and 5, in part): malformed
+//! and random case files never panic and never ask for unbounded memory; a run
+//! does not overwrite an earlier run's results without --force.
+
+use rand::{RngExt, SeedableRng};
+use rocksph::case::Case;
+use serde_json::{json, Value};
+use std::panic::{catch_unwind, AssertUnwindSafe};
+
+const GOOD: &str = include_str!("../cases/default-brazilian-2d.json");
+
+/// Junk values of every JSON type, including magnitudes in the wrong unit.
+fn junk(rng: &mut rand_chacha::ChaCha8Rng, depth: u32) -> Value {
+    match rng.random_range(0..14u32) {
+        0 => Value::Null,
+        1 => json!(true),
+        2 => json!(-1.0),
+        3 => json!(0.0),
+        4 => json!(1e308),
+        5 => json!(1e-308),
+        6 => json!(5.0),
+        7 => json!("nan"),
+        8 => json!("inf"),
+        9 => json!(u64::MAX),
+        10 => json!([]),
+        11 => json!({}),
+        12 if depth < 40 => json!([junk(rng, depth + 1), junk(rng, depth + 1)]),
+        _ if depth < 40 => json!({ "kind": "x", "a": junk(rng, depth + 1) }),
+        _ => json!("deep"),
+    }
+}
+
+/// Replace one randomly chosen leaf or object member of `v` by junk.
+fn mutate(v: &mut Value, rng: &mut rand_chacha::ChaCha8Rng) {
+    match v {
+        Value::Object(map) if !map.is_empty() => {
+            let keys: Vec<String> = map.keys().cloned().collect();
+            let k = &keys[rng.random_range(0..keys.len())];
+            match rng.random_range(0..4u32) {
+                0 => {
+                    map.remove(k);
+                }
+                1 => {
+                    map.insert(format!("{k}_unknown"), junk(rng, 0));
+                }
+                2 => mutate(map.get_mut(k).expect("key"), rng),
+                _ => {
+                    map.insert(k.clone(), junk(rng, 0));
+                }
+            }
+        }
+        Value::Array(items) if !items.is_empty() => {
+            let i = rng.random_range(0..items.len());
+            mutate(&mut items[i], rng);
+        }
+        other => *other = junk(rng, 0),
+    }
+}
+
+/// 3000 mutated cases (1-3 mutations each, deterministic seed) and 200 random byte
+/// strings: parsing + validation + particle setup of every accepted case never
+/// panics, and no accepted case asks for more than the particle limit.
+#[test]
+fn malformed_cases_never_panic() {
+    let base: Value = serde_json::from_str(GOOD).expect("default case");
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(2026);
+    let (mut accepted, mut rejected) = (0, 0);
+    for _ in 0..3000 {
+        let mut v = base.clone();
+        for _ in 0..rng.random_range(1..4u32) {
+            mutate(&mut v, &mut rng);
+        }
+        let text = v.to_string();
+        let outcome = catch_unwind(AssertUnwindSafe(|| match Case::from_json(&text, &[]) {
+            Ok(c) => {
+                let est = rocksph::setup::build(&c).len();
+                assert!(
+                    est as f64 <= 1.2 * 50.0e6,
+                    "accepted case with {est} particles"
+                );
+                true
+            }
+            Err(e) => {
+                let msg = e.to_string();
+                assert!(
+                    !msg.is_empty() && !msg.contains('\n'),
+                    "multi-line error: {msg}"
+                );
+                false
+            }
+        }));
+        match outcome {
+            Ok(true) => accepted += 1,
+            Ok(false) => rejected += 1,
+            Err(_) => panic!("panic on case: {text}"),
+        }
+    }
+    for _ in 0..200 {
+        let len = rng.random_range(0..200usize);
+        let bytes: Vec<u8> = (0..len).map(|_| rng.random::<u8>()).collect();
+        let text = String::from_utf8_lossy(&bytes).into_owned();
+        assert!(
+            catch_unwind(|| Case::from_json(&text, &[])).is_ok(),
+            "panic on bytes {bytes:?}"
+        );
+    }
+    // Deeply nested junk is refused by the JSON parser's depth limit, not a stack overflow.
+    let deep = "[".repeat(100_000) + &"]".repeat(100_000);
+    assert!(Case::from_json(&deep, &[]).is_err());
+    println!("mutated cases: {accepted} accepted, {rejected} rejected with a one-line error");
+    assert!(
+        rejected > accepted,
+        "the mutations should mostly produce bad cases"
+    );
+}
+
+/// A spacing in the wrong unit (dx = 5 for a 0.03 m disc, or 1e-7 m) is refused
+/// before any allocation, naming the field and the limit.
+#[test]
+fn wrong_magnitudes_are_refused() {
+    for (dx, needle) in [
+        ("5", "fewer than 4 particles"),
+        ("1e-7", "more than the limit"),
+    ] {
+        let e = Case::from_json(GOOD, &[format!("particles.spacing={dx}")])
+            .expect_err("must be refused");
+        let msg = e.to_string();
+        assert!(
+            msg.contains("particles.spacing") && msg.contains(needle),
+            "{msg}"
+        );
+    }
+}
+
+/// `rocksph run` refuses to overwrite an earlier run's results unless --force.
+#[test]
+fn run_does_not_overwrite_results_without_force() {
+    let dir = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("robustness-overwrite");
+    let _ = std::fs::remove_dir_all(&dir);
+    let bin = env!("CARGO_BIN_EXE_rocksph");
+    let args = [
+        "run",
+        "--backend",
+        "cpu",
+        "--set",
+        "run.end_time=2e-6",
+        "--out",
+    ];
+    let run = |extra: &[&str]| {
+        std::process::Command::new(bin)
+            .args(args)
+            .arg(&dir)
+            .args(extra)
+            .output()
+            .expect("run rocksph")
+    };
+    assert!(run(&[]).status.success());
+    let again = run(&[]);
+    let stderr = String::from_utf8_lossy(&again.stderr);
+    assert!(
+        !again.status.success() && stderr.contains("--force"),
+        "{stderr}"
+    );
+    assert!(run(&["--force"]).status.success());
+}
