@@ -60,11 +60,33 @@ pub trait Benchable: Stepper {
     fn pass_seconds(&self) -> Vec<(String, f64)> {
         Vec::new()
     }
+    /// Compute passes (GPU: dispatches) per step, where known.
+    fn passes_per_step(&self) -> Option<u32> {
+        None
+    }
+    /// Estimated bytes moved per particle-step, where known (GPU: the sizes of
+    /// the buffers each dispatch binds).
+    fn bytes_per_particle_step(&self) -> Option<f64> {
+        None
+    }
+    /// For a backend without host pass timers: seconds per step of each pass
+    /// from a separate, profiled run of `controls` (GPU timestamp queries); the
+    /// state advances by those steps.
+    fn profile(&mut self, _controls: &[StepControl]) -> Option<Vec<(String, f64)>> {
+        None
+    }
+    /// How the pass times were taken.
+    fn pass_timer(&self) -> &'static str {
+        "host timers"
+    }
 }
 
 impl Benchable for CpuStepper {
     fn pair_counts(&self) -> Option<(u64, u64)> {
         Some(self.last_counts)
+    }
+    fn passes_per_step(&self) -> Option<u32> {
+        Some(self.times.entries.len() as u32)
     }
     fn pass_seconds(&self) -> Vec<(String, f64)> {
         self.times
@@ -181,6 +203,12 @@ pub struct BenchRow {
     /// Mean candidate pairs tested per particle by the cell search.
     pub candidates_per_particle: Option<f64>,
     pub passes: Vec<PassTime>,
+    /// How the pass times were taken ("host timers", "gpu timestamps").
+    pub pass_timer: String,
+    /// Compute passes (dispatches) per step, where known.
+    pub passes_per_step: Option<u32>,
+    /// Estimated bytes moved per particle-step, where known.
+    pub bytes_per_particle_step: Option<f64>,
 }
 
 /// Throughput of consecutive sizes of one backend and dimension.
@@ -268,6 +296,11 @@ pub fn bench_stepper(
     let after = stepper.pass_seconds();
 
     let steps_f = steps.max(1) as f64;
+    let profiled = if after.is_empty() {
+        stepper.profile(&controls(warmup + steps, steps.clamp(1, 10)))
+    } else {
+        None
+    };
     let mut passes: Vec<PassTime> = after
         .iter()
         .map(|(name, t)| {
@@ -282,6 +315,16 @@ pub fn bench_stepper(
             }
         })
         .collect();
+    if let Some(p) = &profiled {
+        passes = p
+            .iter()
+            .map(|(name, t)| PassTime {
+                name: name.clone(),
+                seconds_per_step: *t,
+                fraction: 0.0,
+            })
+            .collect();
+    }
     let total: f64 = passes.iter().map(|p| p.seconds_per_step).sum();
     for p in &mut passes {
         p.fraction = if total > 0.0 {
@@ -309,6 +352,9 @@ pub fn bench_stepper(
         mean_neighbours: counts.map(|(_, kept)| kept as f64 / n.max(1) as f64),
         candidates_per_particle: counts.map(|(cand, _)| cand as f64 / n.max(1) as f64),
         passes,
+        pass_timer: stepper.pass_timer().to_string(),
+        passes_per_step: stepper.passes_per_step(),
+        bytes_per_particle_step: stepper.bytes_per_particle_step(),
     })
 }
 
@@ -609,6 +655,9 @@ mod tests {
             mean_neighbours: None,
             candidates_per_particle: None,
             passes: vec![],
+            pass_timer: "host timers".into(),
+            passes_per_step: None,
+            bytes_per_particle_step: None,
         };
         let s = scaling(&[row(100, 1.0), row(400, 4.0), row(1600, 64.0)]);
         assert_eq!(s.len(), 2);

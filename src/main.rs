@@ -83,8 +83,10 @@ enum Command {
     /// Particle-steps per second, work counts and time per pass for a ladder of
     /// scene sizes in 2-D and 3-D, and how the cost scales with the particle count.
     Bench {
-        #[arg(long, value_enum, default_value = "cpu")]
-        backend: Backend,
+        /// cpu, gpu, or (default) both paths on the same scenes in one run, with
+        /// the GPU/CPU ratio; auto: the GPU if there is one, else the CPU.
+        #[arg(long, value_enum)]
+        backend: Option<Backend>,
         /// Write the table as JSON to this file.
         #[arg(long)]
         json: Option<PathBuf>,
@@ -136,8 +138,16 @@ fn dispatch(cli: Cli) -> Result<()> {
                 "backend {}: {}{}{}",
                 info.backend,
                 info.adapter,
-                if info.driver.is_empty() { String::new() } else { format!(", driver {}", info.driver) },
-                if info.api.is_empty() { String::new() } else { format!(", {}", info.api) }
+                if info.driver.is_empty() {
+                    String::new()
+                } else {
+                    format!(", driver {}", info.driver)
+                },
+                if info.api.is_empty() {
+                    String::new()
+                } else {
+                    format!(", {}", info.api)
+                }
             );
             let r = rocksph::driver::run_from(
                 &scene,
@@ -178,14 +188,19 @@ fn dispatch(cli: Cli) -> Result<()> {
             let ctx = rocksph::gpu::GpuContext::new()?
                 .ok_or_else(|| anyhow::anyhow!("compare: no GPU adapter found (install a Vulkan driver, e.g. mesa-vulkan-drivers)"))?;
             let info = ctx.backend_info();
-            println!("{}: CPU reference (f64) against {} ({})", case.name, info.adapter, info.driver);
+            println!(
+                "{}: CPU reference (f64) against {} ({})",
+                case.name, info.adapter, info.driver
+            );
             let c = rocksph::compare::compare(&case, &ctx, steps, every)?;
             print!("{}", rocksph::compare::format(&c));
             let worst = c.worst_rms();
             if worst > tolerance {
                 anyhow::bail!("largest RMS relative difference {worst:.3e} exceeds the tolerance {tolerance:.3e}");
             }
-            println!("largest RMS relative difference {worst:.3e} within the tolerance {tolerance:.3e}");
+            println!(
+                "largest RMS relative difference {worst:.3e} within the tolerance {tolerance:.3e}"
+            );
             Ok(())
         }
         Command::Check { case, sets } => {
@@ -257,30 +272,68 @@ fn make_stepper(
 /// `rocksph bench`: run the scene ladder on the chosen backend, print the table,
 /// optionally write it as JSON.
 fn bench(
-    backend: Backend,
+    backend: Option<Backend>,
     json: Option<PathBuf>,
     steps: Option<u32>,
     dims: Option<u8>,
 ) -> Result<()> {
     use rocksph::bench;
-    if backend != Backend::Cpu {
-        anyhow::bail!("bench --backend {backend:?}: only the CPU path is built into this version; use --backend cpu");
-    }
+    use rocksph::gpu::{GpuContext, GpuStepper};
     let scenes = bench::scenes(dims.map(usize::from))?;
+    let want_cpu = matches!(backend, None | Some(Backend::Cpu));
+    let want_gpu = matches!(backend, None | Some(Backend::Gpu) | Some(Backend::Auto));
+    let ctx = if want_gpu {
+        match GpuContext::new()? {
+            Some(c) => Some(c),
+            None if backend == Some(Backend::Gpu) => anyhow::bail!(
+                "bench --backend gpu: no GPU adapter found (neither hardware nor software such as lavapipe)"
+            ),
+            None => {
+                eprintln!("warning: no GPU adapter found; benchmarking the CPU path only");
+                None
+            }
+        }
+    } else {
+        None
+    };
+    let run_cpu = want_cpu || (backend == Some(Backend::Auto) && ctx.is_none());
     println!(
-        "rocksph bench on {} ({} threads), {}",
+        "rocksph bench on {} ({} threads), {}{}",
         bench::machine_name(),
         rayon::current_num_threads(),
-        bench::utc_date()
+        bench::utc_date(),
+        ctx.as_ref()
+            .map(|c| {
+                let i = c.backend_info();
+                format!("; GPU adapter {} ({}, {})", i.adapter, i.driver, i.api)
+            })
+            .unwrap_or_default()
     );
-    let rows = bench::bench_cpu(&scenes, steps, |r| {
+    let progress = |r: &bench::BenchRow| {
         eprintln!(
             "measured {} {} ({} particles, {} steps, {:.1} s)",
             r.backend, r.scene, r.particles, r.steps, r.wall_seconds
         )
-    })?;
+    };
+    let mut rows = Vec::new();
+    // Scene by scene, both backends in turn, so a long ladder reports early.
+    for s in &scenes {
+        let one = std::slice::from_ref(s);
+        if run_cpu {
+            rows.extend(bench::bench_cpu(one, steps, progress)?);
+        }
+        if let Some(ctx) = &ctx {
+            rows.extend(bench::bench_with(
+                one,
+                steps,
+                |sc| Ok(Box::new(GpuStepper::new(ctx, sc)?) as Box<dyn bench::Benchable>),
+                progress,
+            )?);
+        }
+    }
     let report = bench::report(rows);
     bench::print_table(&report.rows, &report.scaling);
+    rocksph::gpu::bench::print_work(&report.rows);
     if let Some(path) = json {
         let text = serde_json::to_vec_pretty(&report)?;
         rocksph::output::write_atomic(&path, &text)

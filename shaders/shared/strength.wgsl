@@ -236,6 +236,9 @@ fn utss_lode_angle(d: vec3<f32>, o: vec3<f32>) -> f32 {
     }
     var u = d / big;
     var v = o / big;
+    // The deviatoric part: an f32 deviator is traceless only to an ulp, and cos 3θ
+    // of a trace error ε moves by ~ε, which near the meridians is θ ~ sqrt(ε).
+    u -= vec3<f32>((u.x + u.y + u.z) / 3.0);
     let k = inverseSqrt(utss_j2(u, v));
     u *= k;
     v *= k;
@@ -333,7 +336,8 @@ fn utss_return_map(st: Strength, shear: f32, mean: f32, dev_d: vec3<f32>, dev_o:
     var scale = 0.0;
     if f_full > 0.0 {
         // Still outside at D = 1: onto the fractured surface, linear in Δ.
-        let radius_full = k * merid.y;
+        // σD*(1) as the CPU forms it: σi* − 1 (σi* − σf*).
+        let radius_full = k * (merid.x - (merid.x - merid.y));
         delta = (sigma_eff - radius_full) / g3;
         // = (σeff − 3GΔ)/σeff without the cancellation.
         scale = max(radius_full / sigma_eff, 0.0);

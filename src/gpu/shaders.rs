@@ -138,6 +138,14 @@ pub const PASSES: &[PassSource] = &[
         entry_points: &["main", "apply"],
     },
     PassSource {
+        name: "pair_counts",
+        source: include_str!("../../shaders/pair_counts.wgsl"),
+        particles: true,
+        grid: true,
+        force: false,
+        entry_points: &["main"],
+    },
+    PassSource {
         name: "reorder",
         source: include_str!("../../shaders/reorder.wgsl"),
         particles: true,

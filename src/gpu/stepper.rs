@@ -56,6 +56,7 @@ mod slot {
     pub const STRESS_LO_B: u32 = 25;
     /// Original index of the particle at each position (not bound in the physics).
     pub const PERM: u32 = 26;
+    pub const COUNTERS: u32 = 27;
     pub const REORDER_ORDER: u32 = 30;
     pub const REORDER_SRC: u32 = 31;
     pub const REORDER_DST: u32 = 32;
@@ -362,6 +363,7 @@ impl GpuStepper {
             ("stress_lo_b", v4),
             ("perm", 4 * n),
             ("tmp_words", v4),
+            ("counters", 16),
         ];
         (table, counts_len, plan)
     }
@@ -422,6 +424,7 @@ impl GpuStepper {
             ("stress_lo_b", slot::STRESS_LO_B),
             ("perm", slot::PERM),
             ("tmp_words", slot::REORDER_DST),
+            ("counters", slot::COUNTERS),
         ]
         .into_iter()
         .collect();
@@ -765,6 +768,40 @@ impl GpuStepper {
     }
 
     /// One step's passes, in the order of `src/cpu/mod.rs`.
+    /// The physics dispatches of one step after the binning, in the order of
+    /// `src/cpu/mod.rs`: (shader file, entry point).
+    pub fn step_passes(&self, shepard: bool) -> Vec<(&'static str, &'static str)> {
+        let sc = &self.scene;
+        let mut l = Vec::new();
+        if sc.correction {
+            l.push(("correction", "main"));
+        }
+        if sc.platens {
+            l.push(("boundary", "boundary_stress"));
+        }
+        l.push(("momentum", "main"));
+        l.push(("integrate_velocity", "main"));
+        if sc.numerics.energy {
+            l.push(("energy", "main"));
+        }
+        if sc.platens {
+            l.push(("boundary", "boundary_velocity"));
+        }
+        l.push(("velocity_gradient", "main"));
+        l.push(("constitutive", "main"));
+        l.push(("integrate_state", "main"));
+        if sc.numerics.smoothing > 0.0 {
+            l.push(("smoothing", "main"));
+            l.push(("smoothing", "apply"));
+        }
+        if shepard {
+            l.push(("shepard", "main"));
+            l.push(("shepard", "apply"));
+        }
+        l
+    }
+
+    /// One step: binning, then [`Self::step_passes`]. Returns the dispatch count.
     fn encode_step(
         &self,
         pass: &mut wgpu::ComputePass<'_>,
@@ -772,40 +809,12 @@ impl GpuStepper {
         offset: u32,
         shepard: bool,
     ) -> Result<u32, SolverError> {
-        let n = b.n;
-        let sg = &b.step_group;
-        let mut count = 0;
-        let mut d = |s: &Self, pass: &mut wgpu::ComputePass<'_>, name, entry| {
-            count += 1;
-            s.dispatch(pass, b, name, entry, n, offset, sg)
-        };
         self.encode_neighbours(pass, b)?;
-        if self.scene.correction {
-            d(self, pass, "correction", "main")?;
+        let list = self.step_passes(shepard);
+        for (name, entry) in &list {
+            self.dispatch(pass, b, name, entry, b.n, offset, &b.step_group)?;
         }
-        if self.scene.platens {
-            d(self, pass, "boundary", "boundary_stress")?;
-        }
-        d(self, pass, "momentum", "main")?;
-        d(self, pass, "integrate_velocity", "main")?;
-        if self.scene.numerics.energy {
-            d(self, pass, "energy", "main")?;
-        }
-        if self.scene.platens {
-            d(self, pass, "boundary", "boundary_velocity")?;
-        }
-        d(self, pass, "velocity_gradient", "main")?;
-        d(self, pass, "constitutive", "main")?;
-        d(self, pass, "integrate_state", "main")?;
-        if self.scene.numerics.smoothing > 0.0 {
-            d(self, pass, "smoothing", "main")?;
-            d(self, pass, "smoothing", "apply")?;
-        }
-        if shepard {
-            d(self, pass, "shepard", "main")?;
-            d(self, pass, "shepard", "apply")?;
-        }
-        Ok(count + 3 + 2 * b.scan_groups.len() as u32)
+        Ok(list.len() as u32 + 3 + 2 * b.scan_groups.len() as u32)
     }
 
     fn bufs(&self) -> Result<&Buffers, SolverError> {
@@ -874,6 +883,28 @@ impl GpuStepper {
         Ok(())
     }
 
+    /// Candidate pairs tested and pairs kept by the neighbour search at the
+    /// current positions (counted on the GPU; for `rocksph bench`).
+    pub fn count_pairs(&self) -> Result<(u64, u64), SolverError> {
+        let b = self.bufs()?;
+        let mut enc = self
+            .ctx
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("pair counts"),
+            });
+        enc.clear_buffer(&b.by_slot[&slot::COUNTERS], 0, None);
+        {
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor::default());
+            self.encode_neighbours(&mut pass, b)?;
+            self.dispatch(&mut pass, b, "pair_counts", "main", b.n, 0, &b.step_group)?;
+        }
+        self.ctx.queue.submit([enc.finish()]);
+        let raw = self.read_back(&b.by_slot[&slot::COUNTERS], 8)?;
+        let c: &[u32] = bytemuck::cast_slice(&raw);
+        Ok((c[0] as u64, c[1] as u64))
+    }
+
     /// Raw f32 contents of a particle buffer (tests): "acc", "bmat", "lgrad", ...
     pub fn debug_read(&self, name: &str) -> Result<Vec<f32>, SolverError> {
         let b = self.bufs()?;
@@ -932,22 +963,7 @@ impl GpuStepper {
             ("scan", "all levels"),
             ("neighbours", "scatter"),
         ];
-        if self.scene.correction {
-            list.push(("correction", "main"));
-        }
-        list.extend([("momentum", "main"), ("integrate_velocity", "main")]);
-        if self.scene.platens {
-            list.push(("boundary", "boundary_velocity"));
-        }
-        list.extend([
-            ("velocity_gradient", "main"),
-            ("constitutive", "main"),
-            ("integrate_state", "main"),
-        ]);
-        if self.scene.numerics.smoothing > 0.0 {
-            list.push(("smoothing", "main"));
-            list.push(("smoothing", "apply"));
-        }
+        list.extend(self.step_passes(false));
         let q = list.len() as u32 * 2;
         let qs = self.ctx.device.create_query_set(&wgpu::QuerySetDescriptor {
             label: Some("pass times"),
@@ -1004,10 +1020,11 @@ impl GpuStepper {
             list.iter()
                 .zip(totals)
                 .map(|((n, e), t)| {
-                    let name = if *e == "main" || *n == "scan" {
-                        n.to_string()
-                    } else {
-                        format!("{n}::{e}")
+                    // Named as the CPU passes where there is a twin.
+                    let name = match (*n, *e) {
+                        (_, "main") | ("scan", _) => n.to_string(),
+                        ("boundary", e) => e.to_string(),
+                        (n, e) => format!("{n}::{e}"),
                     };
                     (name, t / steps.max(1) as f64)
                 })
@@ -1020,6 +1037,11 @@ impl GpuStepper {
     pub fn hash_params(&self) -> Result<(u32, u32, u32), SolverError> {
         let b = self.bufs()?;
         Ok(((b.table - 1) as u32, b.hash_strides.0, b.hash_strides.1))
+    }
+
+    /// Whether the adapter has timestamp queries (per-pass GPU times).
+    pub fn has_timestamps(&self) -> bool {
+        self.ctx.features.contains(wgpu::Features::TIMESTAMP_QUERY)
     }
 
     /// The scene this stepper was built for.
@@ -1051,28 +1073,8 @@ impl GpuStepper {
         };
         add("neighbours", "bin")?;
         add("neighbours", "scatter")?;
-        if self.scene.correction {
-            add("correction", "main")?;
-        }
-        for p in [
-            "momentum",
-            "integrate_velocity",
-            "velocity_gradient",
-            "constitutive",
-            "integrate_state",
-        ] {
-            add(p, "main")?;
-        }
-        if self.scene.platens {
-            add("boundary", "boundary_stress")?;
-            add("boundary", "boundary_velocity")?;
-        }
-        if self.scene.numerics.energy {
-            add("energy", "main")?;
-        }
-        if self.scene.numerics.smoothing > 0.0 {
-            add("smoothing", "main")?;
-            add("smoothing", "apply")?;
+        for (name, entry) in self.step_passes(false) {
+            add(name, entry)?;
         }
         let scan_bytes: u64 = 4 * b.counts_len as u64 * 3;
         Ok((total + scan_bytes) as f64 / b.n.max(1) as f64)

@@ -234,7 +234,14 @@ fn unpack(o: &PointOut) -> GpuReturned {
     GpuReturned {
         returned: Returned {
             mean: d(o.a[3]),
-            dev: [d(o.a[0]), d(o.a[1]), d(o.a[2]), d(o.b[0]), d(o.b[1]), d(o.b[2])],
+            dev: [
+                d(o.a[0]),
+                d(o.a[1]),
+                d(o.a[2]),
+                d(o.b[0]),
+                d(o.b[1]),
+                d(o.b[2]),
+            ],
             damage: d(o.b[3]),
             plastic_increment: d(o.c[0]),
         },
