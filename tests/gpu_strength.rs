@@ -1,0 +1,530 @@
+//! The UTSS strength model on the GPU (shaders/shared/strength.wgsl, f32) against
+//! the CPU reference (src/physics/strength.rs, src/cpu/constitutive.rs, f64), on
+//! homogeneous stress points (no SPH), through the test entry points of
+//! shaders/strength_points.wgsl (issue 4: "the same stress-point paths on the GPU
+//! agree with the CPU within 1e-5 relative").
+//!
+//! (a) no GPU: the shaders validate with naga, strength.wgsl composes into the
+//!     constitutive pass of every variant, and the host structs match naga's layout.
+//! (b) the cutoff + return of many trial states against `Strength::return_map`.
+//! (c) uniaxial strain paths (elastic trial + return, plane-stress secant) against
+//!     `update_particle` stepped on the CPU; the intact surface is reached at the
+//!     same stress (166.3 MPa, MODEL.md 5.6).
+//!
+//! Why 1e-5 (relative to the point's stress magnitude; absolute on D): the inputs
+//! are rounded to f32 (6e-8), the return's one cancellation F(0) = σeff − r costs
+//! a few ulp of σeff, the powers of the meridians and the Lode angle a few 1e-7.
+//! Damage D = Δεp/εpf magnifies the stress error by 3G/(σeff (1 − p*)... ) ≈ 10-30:
+//! a few 1e-6 absolute. 1e-5 leaves room for that but not for a wrong branch, a
+//! wrong Lode angle on the meridians (acos in f32: 1e-4), a missing strength factor
+//! or a wrong shape (1e-3 and more).
+
+mod gpu_common;
+
+use gpu_common::{gpu, Lcg};
+use rocksph::case::{Dimension, MaterialPreset, MaterialProperties};
+use rocksph::cpu::constitutive::{particle_strength, update_particle, RETURN_ITERATIONS};
+use rocksph::gpu::shaders::{pass, validate, Variant};
+use rocksph::gpu::strength_points::{
+    host_layouts, points_source, rounded, run_paths, run_return_map, StrainPath, StressPoint,
+    POINTS_WG, STRENGTH_WGSL,
+};
+use rocksph::physics::elastic::Elastic;
+use rocksph::physics::strength::{j2, lode_angle, Returned, Strength};
+use rocksph::physics::tensor::Mat3;
+use rocksph::state::Sym6;
+
+const TOL: f64 = 1e-5;
+
+fn granite() -> MaterialProperties {
+    MaterialProperties::from_constants(&MaterialPreset::Granite.constants())
+}
+
+/// Granite strength with weighting b and strength factor w (as `particle_strength`).
+fn strength(b: f64, w: f64) -> Strength {
+    let mut m = granite();
+    m.twin_shear_b = b;
+    particle_strength(&m, w)
+}
+
+fn elastic() -> Elastic {
+    let m = granite();
+    Elastic {
+        bulk: m.bulk_modulus,
+        shear: m.shear_modulus,
+    }
+}
+
+/// Deviator with Lode angle θ and radius ρ = sqrt(2 J2), principal axes x, y, z.
+fn lode_dev(rho: f64, theta: f64) -> Sym6 {
+    let k = rho * (2.0f64 / 3.0).sqrt();
+    let t = 2.0 * std::f64::consts::FRAC_PI_3;
+    [
+        k * theta.cos(),
+        k * (theta - t).cos(),
+        k * (theta + t).cos(),
+        0.0,
+        0.0,
+        0.0,
+    ]
+}
+
+fn principal(s1: f64, s2: f64, s3: f64) -> (f64, Sym6) {
+    let m = (s1 + s2 + s3) / 3.0;
+    (m, [s1 - m, s2 - m, s3 - m, 0.0, 0.0, 0.0])
+}
+
+/// R S Rᵀ for a rotation R (rows), S symmetric.
+fn rotate(s: &Sym6, r: &Mat3) -> Sym6 {
+    let m = [[s[0], s[3], s[5]], [s[3], s[1], s[4]], [s[5], s[4], s[2]]];
+    let mut o = [[0.0; 3]; 3];
+    for a in 0..3 {
+        for b in 0..3 {
+            for c in 0..3 {
+                for d in 0..3 {
+                    o[a][b] += r[a][c] * m[c][d] * r[b][d];
+                }
+            }
+        }
+    }
+    [o[0][0], o[1][1], o[2][2], o[0][1], o[1][2], o[2][0]]
+}
+
+/// A rotation from three angles (z-x-z Euler).
+fn rotation(a: f64, b: f64, c: f64) -> Mat3 {
+    let rz = |t: f64| {
+        [
+            [t.cos(), -t.sin(), 0.0],
+            [t.sin(), t.cos(), 0.0],
+            [0.0, 0.0, 1.0],
+        ]
+    };
+    let rx = |t: f64| {
+        [
+            [1.0, 0.0, 0.0],
+            [0.0, t.cos(), -t.sin()],
+            [0.0, t.sin(), t.cos()],
+        ]
+    };
+    let mul = |p: Mat3, q: Mat3| {
+        let mut o = [[0.0; 3]; 3];
+        for i in 0..3 {
+            for j in 0..3 {
+                for k in 0..3 {
+                    o[i][j] += p[i][k] * q[k][j];
+                }
+            }
+        }
+        o
+    };
+    mul(mul(rz(a), rx(b)), rz(c))
+}
+
+/// The deviatoric part of a symmetric tensor.
+fn deviatoric(s: &Sym6) -> Sym6 {
+    let t = (s[0] + s[1] + s[2]) / 3.0;
+    [s[0] - t, s[1] - t, s[2] - t, s[3], s[4], s[5]]
+}
+
+/// Stress magnitude of a point: max(|σm|, σeff), Pa.
+fn magnitude(mean: f64, dev: &Sym6) -> f64 {
+    mean.abs().max((3.0 * j2(dev)).sqrt())
+}
+
+/// The test set: uniaxial compression, triaxial compression and extension, pure
+/// shear, tension beyond (and just inside) the cutoff, states 1e-4..1e-2 rad from
+/// the meridians, random 3-D states in rotated axes, plane (xy-only) states, tiny
+/// deviators; D ∈ {0, 0.25, 0.6, 0.999, 1}; b ∈ {0, 0.6, 1}; strength factors.
+fn test_points() -> Vec<StressPoint> {
+    let g = elastic().shear;
+    let mut pts = Vec::new();
+    let mut rng = Lcg(7);
+    let pi3 = std::f64::consts::FRAC_PI_3;
+    for b in [0.0, 0.6, 1.0] {
+        for w in [1.0, 0.75, 1.3] {
+            let st = strength(b, w);
+            let pt = st.p_t();
+            let mut push = |mean: f64, dev: Sym6, damage: f64| {
+                pts.push(StressPoint {
+                    mean,
+                    dev,
+                    damage,
+                    shear: g,
+                    strength: st,
+                })
+            };
+            for d in [0.0, 0.25, 0.6, 0.999, 1.0] {
+                // Uniaxial compression 50..400 MPa.
+                for k in 0..8 {
+                    let (m, s) = principal(0.0, 0.0, -(50e6 + 50e6 * k as f64) * w);
+                    push(m, s, d);
+                }
+                // Triaxial compression (θ = 60°) and extension (θ = 0°).
+                for conf in [5e6, 20e6, 50e6, 100e6, 200e6] {
+                    for extra in [100e6, 250e6, 600e6] {
+                        let (m, s) = principal(-conf, -conf, -conf - extra * w);
+                        push(m, s, d);
+                        let (m, s) = principal(-conf - extra * w, -conf - extra * w, -conf);
+                        push(m, s, d);
+                    }
+                }
+                // Pure shear (θ = 30°) on a mean stress.
+                for mean in [-5e6, -50e6, -300e6] {
+                    for tau in [20e6, 80e6, 200e6] {
+                        let (_, s) = principal(tau, 0.0, -tau);
+                        push(mean, s, d);
+                    }
+                }
+                // Tension: beyond the cutoff pT (1 − D) by 1 %..100 %, and 1 % inside.
+                for f in [1.01, 1.3, 2.0] {
+                    push(f * pt * (1.0 - d) + 1e3, lode_dev(1e6, 0.3), d);
+                }
+                push(0.99 * pt * (1.0 - d), lode_dev(30e6, 0.5), d);
+                push(0.5 * pt * (1.0 - d), lode_dev(5e6, 0.1), d);
+                // Near the meridians: θ = 1e-4, 1e-3, 1e-2 rad from 0 and π/3, in
+                // principal and in rotated axes.
+                for eps in [1e-4, 1e-3, 1e-2] {
+                    for theta in [eps, pi3 - eps] {
+                        for (mean, rho) in [(-40e6, 150e6), (-200e6, 500e6)] {
+                            let s = lode_dev(rho * w, theta);
+                            push(mean * w, s, d);
+                            let r = rotation(0.3 + eps, 1.1, -0.7);
+                            push(mean * w, rotate(&s, &r), d);
+                        }
+                    }
+                }
+                // Random 3-D states in rotated axes; mean −600..+10 MPa.
+                for _ in 0..24 {
+                    let mean = (-295e6 + 305e6 * rng.next()) * w;
+                    let rho = (160e6 + 150e6 * rng.next()) * w;
+                    let theta = pi3 * 0.5 * (1.0 + rng.next());
+                    let r = rotation(3.0 * rng.next(), 3.0 * rng.next(), 3.0 * rng.next());
+                    let s = rotate(&lode_dev(rho, theta), &r);
+                    let mean = if mean > 0.95 * pt * (1.0 - d) && mean < 1.05 * pt * (1.0 - d) {
+                        mean - 0.2 * pt
+                    } else {
+                        mean
+                    };
+                    push(mean, s, d);
+                }
+                // Plane states (xy rotation only, as in 2-D scenes).
+                for k in 0..6 {
+                    let theta = pi3 * k as f64 / 5.0;
+                    let r = rotation(0.4 * k as f64, 0.0, 0.0);
+                    push(-60e6 * w, rotate(&lode_dev(200e6 * w, theta), &r), d);
+                }
+                // Tiny deviators (elastic; finite Lode angle).
+                push(-1e3, lode_dev(1e-3, 0.7), d);
+                push(-1e-30, lode_dev(1e-30, 0.2), d);
+            }
+        }
+    }
+    // Not a multiple of the workgroup size.
+    if pts.len() % POINTS_WG as usize == 0 {
+        pts.pop();
+    }
+    pts
+}
+
+/// (a) The test shader validates; strength.wgsl composes after the shared files of
+/// the constitutive pass in every variant (no name clashes: the owner can prepend
+/// it as it is).
+#[test]
+fn shaders_validate_with_naga() {
+    validate(&points_source()).unwrap_or_else(|e| panic!("strength_points:\n{e}"));
+    let p = pass("constitutive").expect("constitutive pass");
+    for v in Variant::all() {
+        let composed = v.compose(p);
+        let at = composed.len() - p.source.len();
+        let src = format!("{}{STRENGTH_WGSL}\n{}", &composed[..at], &composed[at..]);
+        validate(&src).unwrap_or_else(|e| panic!("constitutive + strength ({v:?}):\n{e}"));
+    }
+}
+
+/// (a) Host twins (src/gpu/strength_points.rs) match naga's layout of the WGSL
+/// structs exactly (sizes, member names, order and offsets).
+#[test]
+fn host_structs_match_wgsl_layout() {
+    let (module, _) = validate(&points_source()).expect("valid WGSL");
+    let mut layouter = naga::proc::Layouter::default();
+    layouter.update(module.to_ctx()).expect("layout");
+    for (name, size, fields) in host_layouts() {
+        let (handle, ty) = module
+            .types
+            .iter()
+            .find(|(_, t)| t.name.as_deref() == Some(name))
+            .unwrap_or_else(|| panic!("WGSL struct {name} not found"));
+        let naga::TypeInner::Struct { members, span } = &ty.inner else {
+            panic!("{name} is not a struct");
+        };
+        assert_eq!(layouter[handle].size, *span);
+        assert_eq!(
+            *span as usize, size,
+            "{name}: WGSL size {span} vs Rust {size}"
+        );
+        assert_eq!(members.len(), fields.len(), "{name}: member count");
+        for (m, (fname, off)) in members.iter().zip(&fields) {
+            assert_eq!(m.name.as_deref(), Some(*fname), "{name}: member order");
+            assert_eq!(m.offset as usize, *off, "{name}.{fname}: offset");
+        }
+    }
+}
+
+/// (b) Cutoff + return of every test point: the GPU (f32) against
+/// `Strength::return_map` (f64, 50 bisection steps) evaluated on the same
+/// f32-rounded trial state. Stress and 3G·Δεp within 1e-5 of the point's stress
+/// magnitude, D within 1e-5 absolute, the same points failed in tension, and the
+/// GPU's Lode angle within 1e-6 rad of the CPU's.
+#[test]
+fn return_map_matches_cpu() {
+    let Some(ctx) = gpu() else { return };
+    let pts = test_points();
+    assert_ne!(pts.len() % POINTS_WG as usize, 0);
+    let out = run_return_map(&ctx, &pts).expect("GPU return");
+    let (mut worst_s, mut worst_d, mut worst_p, mut worst_t) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+    let (mut plastic, mut failed, mut damaged) = (0, 0, 0);
+    let mut bad = Vec::new();
+    for (k, (p, o)) in pts.iter().zip(&out).enumerate() {
+        // The CPU sees the GPU's f32 numbers, re-projected onto deviators (their
+        // f32 trace, an ulp, would move the CPU's acos Lode angle near the
+        // meridians by ~sqrt(ulp) ~ 1e-4 rad: the f64 path keeps S traceless).
+        let mut q = rounded(p);
+        q.dev = deviatoric(&q.dev);
+        let c = q
+            .strength
+            .return_map(q.shear, q.mean, &q.dev, q.damage, RETURN_ITERATIONS);
+        let g = &o.returned;
+        // Floor 1 Pa: the tiny-deviator points (1e-30 Pa) are there for robustness.
+        let scale = magnitude(q.mean, &q.dev).max(1.0);
+        let mut es = (g.mean - c.mean).abs();
+        for i in 0..6 {
+            es = es.max((g.dev[i] - c.dev[i]).abs());
+        }
+        let es = es / scale;
+        let ed = (g.damage - c.damage).abs();
+        let ep = 3.0 * q.shear * (g.plastic_increment - c.plastic_increment).abs() / scale;
+        let et = (o.theta - lode_angle(&q.dev)).abs();
+        let cpu_failed = q.mean > q.strength.p_t() * (1.0 - q.damage);
+        if c.plastic_increment > 0.0 {
+            plastic += 1;
+        }
+        if cpu_failed {
+            failed += 1;
+        }
+        if c.damage > q.damage && !cpu_failed {
+            damaged += 1;
+        }
+        worst_s = worst_s.max(es);
+        worst_d = worst_d.max(ed);
+        worst_p = worst_p.max(ep);
+        if magnitude(q.mean, &q.dev) > 1.0 {
+            worst_t = worst_t.max(et);
+        }
+        if es > TOL || ed > TOL || ep > TOL || o.failed != cpu_failed {
+            bad.push(format!(
+                "point {k}: {p:?}\n  cpu {c:?}\n  gpu {g:?} failed {}\n  stress {es:.2e} D {ed:.2e} 3GΔεp {ep:.2e}",
+                o.failed
+            ));
+        }
+    }
+    eprintln!(
+        "{} points ({plastic} plastic, {damaged} damage grew, {failed} failed in tension): \
+         max stress diff {worst_s:.2e} of |σ|, D {worst_d:.2e}, 3GΔεp {worst_p:.2e} of |σ|, θ {worst_t:.2e} rad",
+        pts.len()
+    );
+    assert!(
+        plastic > 300 && failed > 50,
+        "the set must exercise the return"
+    );
+    assert!(
+        bad.is_empty(),
+        "{} points off:\n{}",
+        bad.len(),
+        bad[..bad.len().min(8)].join("\n")
+    );
+    assert!(worst_t < 1e-6, "Lode angle off by {worst_t:.2e} rad");
+}
+
+/// Uniaxial-stress velocity gradients (compression along the load axis, lateral
+/// free): 3-D diag(ν, ν, −1) ε̇; plane stress diag(ν, −1, 0) ε̇ (ε̇_zz set by the
+/// model); plane strain diag(ν/(1 − ν), −1, 0) ε̇ (σ_xx = 0 elastically).
+fn uniaxial_l(dim: Dimension, rate: f64) -> Mat3 {
+    let nu = granite().poisson_ratio;
+    match dim {
+        Dimension::Three => [
+            [nu * rate, 0.0, 0.0],
+            [0.0, nu * rate, 0.0],
+            [0.0, 0.0, -rate],
+        ],
+        Dimension::PlaneStress => [[nu * rate, 0.0, 0.0], [0.0, -rate, 0.0], [0.0, 0.0, 0.0]],
+        Dimension::PlaneStrain => [
+            [nu / (1.0 - nu) * rate, 0.0, 0.0],
+            [0.0, -rate, 0.0],
+            [0.0, 0.0, 0.0],
+        ],
+    }
+}
+
+/// The CPU path: `update_particle` stepped from the path's start.
+fn cpu_path(p: &StrainPath, steps: u32) -> Vec<Returned> {
+    let (mut mean, mut dev, mut damage) = (p.mean, p.dev, p.damage);
+    (0..steps)
+        .map(|_| {
+            let r = update_particle(
+                p.dimension,
+                p.elastic,
+                Some(&p.strength),
+                mean,
+                &dev,
+                damage,
+                &p.l,
+                p.dt,
+                p.rotation,
+            );
+            (mean, dev, damage) = (r.mean, r.dev, r.damage);
+            r
+        })
+        .collect()
+}
+
+/// (c) Uniaxial compression paths of a homogeneous stress point, 3-D, plane stress
+/// and plane strain, b ∈ {0, 0.6, 1}: from rest in 2 MPa steps, and from an elastic
+/// uniaxial 160 MPa in 0.1 MPa steps, 240 steps. The GPU state after every step
+/// against the CPU's (`update_particle` stepped in f64): stress within 1e-5 of the
+/// path's peak stress magnitude (f32 accumulation over ~100 steps: a few 1e-6), D
+/// within 1e-5; the same yield step, and there the axial stress within 1e-5
+/// relative. MODEL.md 5.6: the intact surface is reached at 166.3 MPa (CPU, b =
+/// 0.6, uniaxial 3-D and plane stress) within 0.5 % plus one load step.
+///
+/// Plane stress is compared up to its yield step only: with ε̇_xx imposed, σ_zz of
+/// the returned state as a function of ε̇_zz peaks below zero at the elastic-
+/// plastic kink (no root), so the CPU's secant stops on a non-converged iterate
+/// (|σ_zz| above its 1e-6 σc tolerance, often elastic with Δεp = 0) whose value is
+/// chaotic in the last bits; that CPU behaviour is reported, not mirrored here.
+#[test]
+fn uniaxial_paths_match_cpu() {
+    let Some(ctx) = gpu() else { return };
+    let el = elastic();
+    let e = granite().youngs_modulus;
+    let dt = 1e-7;
+    let mut paths = Vec::new();
+    let mut load_steps = Vec::new();
+    for dim in [
+        Dimension::Three,
+        Dimension::PlaneStress,
+        Dimension::PlaneStrain,
+    ] {
+        let axis = dim.load_axis();
+        for b in [0.0, 0.6, 1.0] {
+            for (start, step) in [(0.0, 2e6), (160e6, 0.1e6)] {
+                // Plane strain from rest only (its elastic uniaxial state has σ_zz).
+                if dim == Dimension::PlaneStrain && start > 0.0 {
+                    continue;
+                }
+                let rate = step / (e * dt);
+                let (mean, dev) = match axis {
+                    2 => principal(0.0, 0.0, -start),
+                    _ => principal(0.0, -start, 0.0),
+                };
+                paths.push(StrainPath {
+                    dimension: dim,
+                    rotation: true,
+                    elastic: el,
+                    strength: strength(b, 1.0),
+                    mean,
+                    dev,
+                    damage: 0.0,
+                    l: uniaxial_l(dim, rate),
+                    dt,
+                });
+                load_steps.push(step);
+            }
+        }
+    }
+    assert_ne!(paths.len() % POINTS_WG as usize, 0);
+    let steps = 240;
+    let gpu_paths = run_paths(&ctx, &paths, steps).expect("GPU paths");
+    let mut worst = (0.0f64, 0.0f64, 0.0f64);
+    let mut bad = Vec::new();
+    for ((p, g), step) in paths.iter().zip(&gpu_paths).zip(&load_steps) {
+        let c = cpu_path(p, steps);
+        let axis = p.dimension.load_axis();
+        let axial = |r: &Returned| -(r.mean + r.dev[axis]);
+        let tol_zz = 1e-6 * p.strength.sigma_c;
+        let plane_stress = p.dimension == Dimension::PlaneStress;
+        let szz = |r: &Returned| (r.mean + r.dev[2]).abs();
+        // Yield step: the first with plastic flow (or, in plane stress, with σ_zz
+        // left by the secant).
+        let yielded = |r: &Returned| r.plastic_increment > 0.0 || (plane_stress && szz(r) > tol_zz);
+        let label = format!(
+            "{:?} b {} from {:.0} MPa by {:.1} MPa",
+            p.dimension,
+            p.strength.b,
+            -(p.mean + p.dev[axis]) / 1e6,
+            step / 1e6
+        );
+        let (Some(kc), Some(kg)) = (
+            c.iter().position(yielded),
+            g.iter().position(|r| yielded(&r.returned)),
+        ) else {
+            bad.push(format!("{label}: no yield"));
+            continue;
+        };
+        let compared = if plane_stress { kc } else { c.len() };
+        let peak = c
+            .iter()
+            .map(|r| magnitude(r.mean, &r.dev))
+            .fold(0.0, f64::max);
+        let (mut es, mut ed) = (0.0f64, 0.0f64);
+        for (gk, ck) in g.iter().zip(&c).take(compared) {
+            let gr = &gk.returned;
+            let mut d = (gr.mean - ck.mean).abs();
+            for i in 0..6 {
+                d = d.max((gr.dev[i] - ck.dev[i]).abs());
+            }
+            es = es.max(d / peak);
+            ed = ed.max((gr.damage - ck.damage).abs());
+        }
+        let before = if kc > 0 { axial(&c[kc - 1]) } else { 0.0 };
+        let (yc, yg) = (axial(&c[kc]), axial(&g[kg].returned));
+        let ey = if plane_stress {
+            0.0
+        } else {
+            (yg / yc - 1.0).abs()
+        };
+        eprintln!(
+            "{label}: yield step {kc} (gpu {kg}), elastic to {:.4} MPa, then cpu {:.4} / gpu \
+             {:.4} MPa ({ey:.1e}); {compared} steps compared: max stress diff {es:.2e} of \
+             peak, D {ed:.2e}; final D cpu {:.4} gpu {:.4}",
+            before / 1e6,
+            yc / 1e6,
+            yg / 1e6,
+            c[c.len() - 1].damage,
+            g[g.len() - 1].returned.damage
+        );
+        worst = (worst.0.max(es), worst.1.max(ed), worst.2.max(ey));
+        if kc != kg || ey > TOL || es > TOL || ed > TOL {
+            bad.push(format!("{label}: off"));
+        }
+        if p.strength.b == 0.6 && p.dimension != Dimension::PlaneStrain {
+            // MODEL.md 5.6: the intact surface at 166.3 MPa, between the last
+            // elastic stress and one load step above it.
+            let (lo, hi) = (before, before + step);
+            assert!(
+                lo < 166.3e6 * 1.005 + step && hi > 166.3e6 * 0.995 - step,
+                "{label}: yield between {lo} and {hi}"
+            );
+            if !plane_stress {
+                assert!(
+                    (yc / 166.3e6 - 1.0).abs() < 0.005 + step / 166.3e6,
+                    "{label}: {yc}"
+                );
+            }
+        }
+    }
+    eprintln!(
+        "paths: max stress diff {:.2e} of peak, D {:.2e}, yield stress {:.2e}",
+        worst.0, worst.1, worst.2
+    );
+    assert!(bad.is_empty(), "{}", bad.join("\n"));
+}
