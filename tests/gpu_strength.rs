@@ -24,7 +24,7 @@ mod gpu_common;
 use gpu_common::{gpu, Lcg};
 use rocksph::case::{Dimension, MaterialPreset, MaterialProperties};
 use rocksph::cpu::constitutive::{particle_strength, update_particle, RETURN_ITERATIONS};
-use rocksph::gpu::shaders::{pass, validate, Variant};
+use rocksph::gpu::shaders::{pass, reflect, validate, Variant};
 use rocksph::gpu::strength_points::{
     host_layouts, points_source, rounded, run_paths, run_return_map, StrainPath, StressPoint,
     POINTS_WG, STRENGTH_WGSL,
@@ -228,7 +228,7 @@ fn test_points() -> Vec<StressPoint> {
 
 /// (a) The test shader validates; strength.wgsl composes after the shared files of
 /// the constitutive pass in every variant (no name clashes: the owner can prepend
-/// it as it is).
+/// it as it is), and the integration snippet of its doc comment validates there.
 #[test]
 fn shaders_validate_with_naga() {
     validate(&points_source()).unwrap_or_else(|e| panic!("strength_points:\n{e}"));
@@ -236,10 +236,56 @@ fn shaders_validate_with_naga() {
     for v in Variant::all() {
         let composed = v.compose(p);
         let at = composed.len() - p.source.len();
-        let src = format!("{}{STRENGTH_WGSL}\n{}", &composed[..at], &composed[at..]);
-        validate(&src).unwrap_or_else(|e| panic!("constitutive + strength ({v:?}):\n{e}"));
+        let src = format!(
+            "{}{STRENGTH_WGSL}\n{}\n{SKETCH}",
+            &composed[..at],
+            &composed[at..]
+        );
+        let (m, info) = validate(&src)
+            .unwrap_or_else(|e| panic!("constitutive + strength + sketch ({v:?}):\n{e}"));
+        reflect(&m, &info, "utss_sketch").expect("sketch entry point");
     }
 }
+
+/// The integration snippet of strength.wgsl's doc comment, inside the real
+/// constitutive pass (with a DAMAGE constant and the four damage buffers at free
+/// binding numbers): it must validate in every variant.
+const SKETCH: &str = r#"
+const DAMAGE: bool = true;
+@group(0) @binding(40) var<storage, read_write> damage: array<f32>;
+@group(0) @binding(41) var<storage, read_write> plastic_strain: array<f32>;
+@group(0) @binding(42) var<storage, read> strength_factor: array<f32>;
+@group(0) @binding(43) var<storage, read> strengths: array<Strength>;
+
+@compute @workgroup_size(WG)
+fn utss_sketch(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
+    let i = linear_id(gid, nwg);
+    if i >= P.n {
+        return;
+    }
+    let l0 = lgrad[3u * i].xyz;
+    let l1 = lgrad[3u * i + 1u].xyz;
+    let l2 = lgrad[3u * i + 2u].xyz;
+    let mat = materials[material_of(i)];
+    let sa = stress_a[i];
+    let sb = stress_b[i].xyz;
+    if DAMAGE {
+        let st = utss_scaled(strengths[material_of(i)], strength_factor[i]);
+        let r = utss_update(PLANE_STRESS, PLANE_STRAIN, ROTATION,
+                            sa.w, sa.xyz, sb, damage[i], l0, l1, l2,
+                            mat.bulk, mat.shear, mat.lambda, S.dt, st);
+        if r.inelastic {
+            stress_a[i] = vec4<f32>(r.dev_d, r.mean);
+            stress_b[i] = vec4<f32>(r.dev_o, 0.0);
+            stress_lo_a[i] = vec4<f32>(0.0);
+            stress_lo_b[i] = vec4<f32>(0.0);
+            damage[i] = r.damage;
+            plastic_strain[i] += r.plastic;
+            return;
+        }
+    }
+}
+"#;
 
 /// (a) Host twins (src/gpu/strength_points.rs) match naga's layout of the WGSL
 /// structs exactly (sizes, member names, order and offsets).

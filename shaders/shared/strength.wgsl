@@ -49,21 +49,26 @@
 //    (σc and pT scale with w, as `particle_strength(m, w)` on the CPU; f32 product,
 //    one rounding). A per-particle array<Strength> built from
 //    `particle_strength(m, w_i)` in f64 is the alternative (48 B per particle).
-// 3. In `main`, after the platen early return, for DAMAGE:
-//      let st = utss_scaled(strengths[material_of(i)], strength_factor[i]);
-//      let r = utss_update(PLANE_STRESS, PLANE_STRAIN, ROTATION,
-//                          sa.w, sa.xyz, sb, damage[i], l0, l1, l2,
-//                          mat.bulk, mat.shear, mat.lambda, S.dt, st);
-//      if r.plastic > 0.0 || r.damage != damage[i] || r.failed {
-//          // Plastic or failed: the returned state replaces the stress.
-//          stress_a[i] = vec4<f32>(r.dev_d, r.mean);  stress_lo_a[i] = vec4<f32>(0.0);
-//          stress_b[i] = vec4<f32>(r.dev_o, 0.0);     stress_lo_b[i] = vec4<f32>(0.0);
-//          damage[i] = r.damage;
-//          plastic_strain[i] += r.plastic;
-//          return;
+// 3. In `main`, after the platen early return and the loads of l0..l2, mat, sa, sb
+//    (tests/gpu_strength.rs validates exactly this snippet inside the pass):
+//      if DAMAGE {
+//          let st = utss_scaled(strengths[material_of(i)], strength_factor[i]);
+//          let r = utss_update(PLANE_STRESS, PLANE_STRAIN, ROTATION,
+//                              sa.w, sa.xyz, sb, damage[i], l0, l1, l2,
+//                              mat.bulk, mat.shear, mat.lambda, S.dt, st);
+//          if r.inelastic {
+//              // Cutoff, return or plane-stress secant: the CPU keeps this state.
+//              stress_a[i] = vec4<f32>(r.dev_d, r.mean);
+//              stress_b[i] = vec4<f32>(r.dev_o, 0.0);
+//              stress_lo_a[i] = vec4<f32>(0.0);
+//              stress_lo_b[i] = vec4<f32>(0.0);
+//              damage[i] = r.damage;
+//              plastic_strain[i] += r.plastic;
+//              return;
+//          }
 //      }
-//      // Elastic: fall through to the existing compensated elastic update (the
-//      // same trial, bit for bit the elastic model's path).
+//      // Elastic: the existing compensated elastic update follows unchanged (its
+//      // trial is utss_update's, to rounding), so elastic particles keep MODEL.md 13.
 //    `utss_update` is `update_particle` of src/cpu/constitutive.rs: it recomputes
 //    the elastic trial exactly as constitutive.wgsl does (strain rate with the
 //    plane-strain / plane-stress ε̇_zz, σm += Δt K tr ε̇, S += Δt (2G dev ε̇ + ΩS − SΩ))
@@ -121,6 +126,9 @@ struct UtssReturned {
     plastic: f32,
     /// The pressure cutoff failed the particle.
     failed: bool,
+    /// The state is not the plain elastic trial: cutoff, return, or (utss_update)
+    /// the plane-stress secant changed it.
+    inelastic: bool,
 }
 
 /// σc and pT scaled by a strength factor w (MODEL.md 10.1).
@@ -302,10 +310,10 @@ fn utss_fracture_strain(st: Strength, mean: f32) -> f32 {
 /// Pressure cutoff and radial return of an elastic trial state (MODEL.md 5.3-5.5),
 /// `Strength::return_map` of the CPU with its bisection.
 fn utss_return_map(st: Strength, shear: f32, mean: f32, dev_d: vec3<f32>, dev_o: vec3<f32>, damage: f32) -> UtssReturned {
-    var r = UtssReturned(mean, dev_d, dev_o, damage, 0.0, false);
+    var r = UtssReturned(mean, dev_d, dev_o, damage, 0.0, false, false);
     if mean > st.p_t * (1.0 - damage) {
         // Tensile failure: D = 1, σm = 0, S = 0.
-        return UtssReturned(0.0, vec3<f32>(0.0), vec3<f32>(0.0), 1.0, 0.0, true);
+        return UtssReturned(0.0, vec3<f32>(0.0), vec3<f32>(0.0), 1.0, 0.0, true, true);
     }
     // σeff = sqrt(3 J2), scaled so that J2 neither underflows nor overflows.
     let big = max(max(max(abs(dev_d.x), abs(dev_d.y)), max(abs(dev_d.z), abs(dev_o.x))), max(abs(dev_o.y), abs(dev_o.z)));
@@ -360,6 +368,7 @@ fn utss_return_map(st: Strength, shear: f32, mean: f32, dev_d: vec3<f32>, dev_o:
     r.dev_o = dev_o * scale;
     r.damage = min(damage + delta / eps_f, 1.0);
     r.plastic = delta;
+    r.inelastic = true;
     return r;
 }
 
@@ -440,6 +449,8 @@ fn utss_update(plane_stress: bool, plane_strain: bool, rotation: bool,
             g0 = g1;
             x1 = x2;
         }
+        // Even when the last iterate is elastic (the CPU keeps it too).
+        r.inelastic = true;
     }
     return r;
 }
