@@ -1,10 +1,11 @@
 //! `rocksph plot OUT_DIR` (issue 4, item 5): on the output of a real small run it
-//! writes `plots/curves.png` and one `plots/damage_<step>.png` per snapshot (and
-//! SVGs with `--format both`), valid PNGs that are not blank; a snapshot with a
-//! damaged band shows the band in the failed colour, on the specimen's intact
-//! grey, beside the platens; a Brazilian run gets its force-displacement curves;
-//! and a missing folder, a malformed `history.csv`, a run without snapshots and
-//! an unknown step each fail with a message that names the problem.
+//! writes `plots/curves.png`, one `plots/damage_<step>.png` per snapshot and
+//! `plots/overview.png` (and SVGs with `--format both`), valid PNGs that are not
+//! blank; a snapshot with a damaged band shows the band in the failed colour, on
+//! the specimen's intact grey, beside the platens; a 3-D scene gets a mid-plane
+//! slice; a Brazilian run gets its force-displacement curves; and a missing
+//! folder, a malformed `history.csv`, a run without snapshots and an unknown step
+//! each fail with a message that names the problem.
 
 use rocksph::case::Case;
 use rocksph::cpu::CpuStepper;
@@ -190,7 +191,8 @@ fn plots_of_a_real_run() {
         .collect();
     let last = format!("damage_{:08}.png", steps.last().unwrap());
     assert!(names.contains(&last), "{names:?}");
-    assert_eq!(names.len(), 2, "curves and one map: {names:?}");
+    assert!(names.contains(&"overview.png".to_string()), "{names:?}");
+    assert_eq!(names.len(), 3, "curves, one map, the overview: {names:?}");
 
     // A step list with a step that has no snapshot: a clear error.
     let o = rocksph(&["plot", &d, "--snapshots", &format!("{},7", steps[0])]);
@@ -333,4 +335,44 @@ fn clear_errors() {
     let o = rocksph(&["plot", &novtk.to_string_lossy(), "--format", "gif"]);
     assert!(!o.status.success());
     assert!(stderr(&o).contains("unknown format"), "{}", stderr(&o));
+}
+
+/// A 3-D scene gets a mid-plane slice drawn in y-z, and its title says so.
+#[test]
+fn three_d_scene_gets_a_mid_plane_slice() {
+    let dir = scratch("plot_3d_slice");
+    let json = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/cases/ucs-3d-cylinder.json"
+    ))
+    .expect("the 3-D cylinder case");
+    let case = Case::from_json(&json, &["particles.spacing=2.5e-3".to_string()])
+        .expect("a coarse cylinder");
+    let scene = Scene::new(&case);
+    let mut state = rocksph::setup::build(&case);
+    // A failed layer through the middle height, to see in the slice.
+    for i in 0..state.len() {
+        if state.group[i] == Group::Specimen && state.x[i][2].abs() < 2.0e-3 {
+            state.damage[i] = 1.0;
+        }
+    }
+    let mut series = VtkSeries::new(&dir.join("vtk")).expect("vtk folder");
+    series.write(&scene, &state, 0, 0.0).expect("write .vtu");
+    series.finish(&case.name).expect("write .pvd");
+    let mut hw = HistoryWriter::create(&dir.join("history.csv")).expect("history");
+    hw.write(&HistoryRow::default()).expect("row");
+    hw.flush().expect("flush");
+    let o = rocksph(&["plot", &dir.to_string_lossy(), "--format", "both"]);
+    assert!(o.status.success(), "plot failed: {}", stderr(&o));
+    let svg = std::fs::read_to_string(dir.join("plots/damage_00000000.svg")).expect("svg");
+    assert!(svg.contains("mid-plane slice"), "the title names the slice");
+    assert!(svg.contains("z (mm), load axis"), "drawn in y-z");
+    let (w, h, px) = decode_png(&dir.join("plots/damage_00000000.png"));
+    // D = 50 mm wide, H = 30 mm tall (plus platens): wider than tall.
+    assert!(w > h, "slice {w}x{h}");
+    assert!(count(&px, rgb(damage_color(0.0))) > 5000, "intact grey");
+    assert!(
+        count(&px, rgb(damage_color(1.0))) > 1000,
+        "the failed layer"
+    );
 }

@@ -232,6 +232,7 @@ pub fn plot(out_dir: &Path, opts: &PlotOptions) -> Result<Vec<PathBuf>> {
             v
         }
     };
+    let mut last_map = None;
     for snap in chosen {
         let particles = read_snapshot(&snap.path)?;
         let map = damage_map_of(&info, &rows, snap, &particles)
@@ -239,6 +240,17 @@ pub fn plot(out_dir: &Path, opts: &PlotOptions) -> Result<Vec<PathBuf>> {
         for ext in opts.format.extensions() {
             let path = plots.join(format!("damage_{:08}.{ext}", snap.step));
             render(&path, map.size, &map).with_context(|| format!("drawing {}", path.display()))?;
+            written.push(path);
+        }
+        last_map = Some(map);
+    }
+    // The curves beside the last map drawn, in one picture.
+    if let Some(map) = last_map {
+        let overview = Overview { curves, map };
+        for ext in opts.format.extensions() {
+            let path = plots.join(format!("overview.{ext}"));
+            render(&path, overview.size(), &overview)
+                .with_context(|| format!("drawing {}", path.display()))?;
             written.push(path);
         }
     }
@@ -307,6 +319,40 @@ impl Picture for DamageMap {
         DB::ErrorType: 'static,
     {
         draw_damage_map(root, self)
+    }
+}
+
+/// `overview.png`: the curves (left) beside a damage map (right).
+struct Overview {
+    curves: Curves,
+    map: DamageMap,
+}
+
+impl Overview {
+    fn size(&self) -> (u32, u32) {
+        (
+            CURVES_SIZE.0 + self.map.size.0,
+            CURVES_SIZE.1.max(self.map.size.1),
+        )
+    }
+}
+
+impl Picture for Overview {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<()>
+    where
+        DB::ErrorType: 'static,
+    {
+        root.fill(&WHITE).map_err(de)?;
+        let (_, h) = root.dim_in_pixel();
+        let (left, right) = root.split_horizontally(CURVES_SIZE.0);
+        // Both panels keep their own sizes (the map its equal aspect), centred
+        // vertically.
+        let (_, left) = left.split_vertically((h - CURVES_SIZE.1) / 2);
+        let (left, _) = left.split_vertically(CURVES_SIZE.1);
+        let (_, right) = right.split_vertically((h - self.map.size.1) / 2);
+        let (right, _) = right.split_vertically(self.map.size.1);
+        draw_curves(&left, &self.curves)?;
+        draw_damage_map(&right, &self.map)
     }
 }
 
@@ -948,7 +994,7 @@ fn damage_map_of(
         ("x (mm)".to_string(), "y (mm), load axis".to_string())
     } else {
         subtitle.push_str(&format!(
-            "; 3-D: mid-plane slice |x − {:.1} mm| < {:.2} mm",
+            " (whole specimen); 3-D: mid-plane slice |x − {:.1} mm| < {:.2} mm drawn",
             xc * 1e3,
             spacing * 1e3
         ));
