@@ -56,6 +56,8 @@ pub struct CpuStepper {
     l: Vec<Mat3>,
     last_confinement: f64,
     last_speed: f64,
+    /// Neighbour lists, rebuilt every step into the same buffers.
+    nb: neighbours::Neighbours,
     steps_done: u64,
     /// Per-pass wall time accumulated over all steps.
     pub times: PassTimes,
@@ -75,6 +77,7 @@ impl CpuStepper {
             l: Vec::new(),
             last_confinement: 0.0,
             last_speed: 0.0,
+            nb: neighbours::Neighbours::default(),
             steps_done: 0,
             times: PassTimes::default(),
             last_counts: (0, 0),
@@ -95,7 +98,8 @@ impl CpuStepper {
             times.add(name, now - t);
             t = now;
         };
-        let nb = neighbours::find(&self.state.x, dims, &sc.kernel);
+        let mut nb = std::mem::take(&mut self.nb);
+        neighbours::find_into(&self.state.x, dims, &sc.kernel, &mut nb);
         self.last_counts = (nb.candidates, nb.pairs.len() as u64);
         lap(&mut self.times, "neighbours");
         if sc.correction {
@@ -169,6 +173,7 @@ impl CpuStepper {
         }
         self.last_confinement = ctl.confinement;
         self.last_speed = ctl.boundary_speed;
+        self.nb = nb;
     }
 }
 
