@@ -1,6 +1,23 @@
 //! The GPU path (wgpu/WGSL): context, shader composition, buffers, pipelines and
 //! the [`GpuStepper`], which computes in f32 what the CPU reference (`src/cpu`)
 //! computes in f64, pass for pass (DESIGN.md, MODEL.md 13).
+//!
+//! One step is the dispatch sequence of [`GpuStepper::step_passes`] after the
+//! binning (`shaders/neighbours.wgsl` + `scan.wgsl`: per-slot atomic counts of a
+//! hashed cell grid, an exclusive prefix sum, a scatter into slot order), each
+//! pass a gather loop over the 9 (2-D) or 27 (3-D) neighbour cells with no
+//! atomics in the physics. `advance` encodes up to 256 steps into one compute
+//! pass and one submission; per-step values (Δt, boundary speed, confinement)
+//! sit in 256-byte slots of a uniform buffer bound with a dynamic offset. Every
+//! 100 steps the state arrays are permuted into cell order (`reorder.wgsl`), with
+//! the permutation kept so that `download` returns the original order.
+//!
+//! Precision (MODEL.md 13): positions are x0 + u (pair vectors
+//! (x0_i − x0_j) + (u_i − u_j)), density is ρ_ref + δρ, and the accumulated
+//! displacement and stresses carry Kahan compensation terms, so that increments
+//! far below an f32 ulp of the value (slow strain rates, fragments far away)
+//! still add up. The diagnostics are reduced per workgroup on the GPU and the
+//! partials added in f64 on the host.
 
 pub mod bench;
 pub mod context;
