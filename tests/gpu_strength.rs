@@ -483,17 +483,60 @@ fn uniaxial_paths_match_cpu() {
                     l: uniaxial_l(dim, rate),
                     dt,
                 });
-                load_steps.push(step);
+                load_steps.push((step, true));
             }
         }
+    }
+    // Non-uniaxial paths from rest, 2 MPa steps, b = 0.6: plane stress with a
+    // lateral strain rate of half the axial (isochoric, as plastic flow: the secant
+    // then finds σ_zz = 0), and compression with shear and spin (Jaumann terms) in
+    // 3-D and plane stress.
+    let rate = 2e6 / (e * dt);
+    let nu = granite().poisson_ratio;
+    let extra: [(Dimension, Mat3); 3] = [
+        (
+            Dimension::PlaneStress,
+            [[0.5 * rate, 0.0, 0.0], [0.0, -rate, 0.0], [0.0, 0.0, 0.0]],
+        ),
+        (
+            Dimension::PlaneStress,
+            [
+                [nu * rate, 0.4 * rate, 0.0],
+                [-0.2 * rate, -rate, 0.0],
+                [0.0, 0.0, 0.0],
+            ],
+        ),
+        (
+            Dimension::Three,
+            [
+                [nu * rate, 0.4 * rate, 0.1 * rate],
+                [-0.2 * rate, nu * rate, 0.0],
+                [0.05 * rate, 0.0, -rate],
+            ],
+        ),
+    ];
+    for (dim, l) in extra {
+        paths.push(StrainPath {
+            dimension: dim,
+            rotation: true,
+            elastic: el,
+            strength: strength(0.6, 1.0),
+            mean: 0.0,
+            dev: [0.0; 6],
+            damage: 0.0,
+            l,
+            dt,
+        });
+        load_steps.push((2e6, false));
     }
     assert_ne!(paths.len() % POINTS_WG as usize, 0);
     let steps = 240;
     let gpu_paths = run_paths(&ctx, &paths, steps).expect("GPU paths");
     let mut worst = (0.0f64, 0.0f64, 0.0f64);
     let mut bad = Vec::new();
-    for ((p, g), step) in paths.iter().zip(&gpu_paths).zip(&load_steps) {
+    for ((p, g), &(step, uniaxial)) in paths.iter().zip(&gpu_paths).zip(&load_steps) {
         let c = cpu_path(p, steps);
+        if !uniaxial { for k in [0usize, 1, 5, 10, 13, 14, 15, 16] { eprintln!("DBG {k} {:?}", c[k]); } }
         let axis = p.dimension.load_axis();
         let axial = |r: &Returned| -(r.mean + r.dev[axis]);
         let tol_zz = 1e-6 * p.strength.sigma_c;
@@ -503,8 +546,13 @@ fn uniaxial_paths_match_cpu() {
         // left by the secant).
         let yielded = |r: &Returned| r.plastic_increment > 0.0 || (plane_stress && szz(r) > tol_zz);
         let label = format!(
-            "{:?} b {} from {:.0} MPa by {:.1} MPa",
+            "{:?} {} b {} from {:.0} MPa by {:.1} MPa",
             p.dimension,
+            if uniaxial {
+                "uniaxial"
+            } else {
+                "L (non-uniaxial)"
+            },
             p.strength.b,
             -(p.mean + p.dev[axis]) / 1e6,
             step / 1e6
@@ -516,7 +564,26 @@ fn uniaxial_paths_match_cpu() {
             bad.push(format!("{label}: no yield"));
             continue;
         };
-        let compared = if plane_stress { kc } else { c.len() };
+        // Plane stress: up to the CPU's first clearly non-converged secant
+        // (|σ_zz| > 100 × its tolerance; a secant stopped just above the tolerance
+        // is still a well-defined state).
+        let compared = if plane_stress {
+            c.iter().position(|r| szz(r) > 100.0 * tol_zz).unwrap_or(c.len())
+        } else {
+            c.len()
+        };
+        assert!(compared >= kc, "{label}");
+        if plane_stress {
+            // What the CPU's secant left (reported, not asserted).
+            let left: Vec<f64> = c[kc..].iter().map(szz).filter(|&z| z > tol_zz).collect();
+            eprintln!(
+                "{label}: CPU secant left |σ_zz| > 1e-6 σc in {} of {} steps from the yield step, \
+                 up to {:.3} MPa",
+                left.len(),
+                c.len() - kc,
+                left.iter().fold(0.0f64, |m, &z| m.max(z)) / 1e6
+            );
+        }
         let peak = c
             .iter()
             .map(|r| magnitude(r.mean, &r.dev))
@@ -552,7 +619,7 @@ fn uniaxial_paths_match_cpu() {
         if kc != kg || ey > TOL || es > TOL || ed > TOL {
             bad.push(format!("{label}: off"));
         }
-        if p.strength.b == 0.6 && p.dimension != Dimension::PlaneStrain {
+        if uniaxial && p.strength.b == 0.6 && p.dimension != Dimension::PlaneStrain {
             // MODEL.md 5.6: the intact surface at 166.3 MPa, between the last
             // elastic stress and one load step above it.
             let (lo, hi) = (before, before + step);

@@ -4,18 +4,22 @@
 //! - `curves.png` (and/or `.svg`): from `history.csv`, the axial stress of the top
 //!   and bottom boundaries and their average against the nominal strain (MPa
 //!   against %), or for Brazilian scenes (`summary.json` has `tensile_strength`)
-//!   the boundary forces against the approach of the loading arcs (kN against mm),
-//!   with the damaged and failed particle counts on a second y axis.
-//! - `damage_<step>.png` (and/or `.svg`): for chosen snapshots in `vtk/` (their
+//!   the boundary forces against the approach of the loading arcs (kN against mm
+//!   or µm), with the damaged and failed particle counts on a second y axis.
+//! - `damage_<step>.png` (and/or `.svg`, the step zero-padded to 8 digits like
+//!   the snapshots' names): for chosen snapshots in `vtk/` (their
 //!   times from the `.pvd` series), every particle as a filled square of the
 //!   lattice spacing at its current position, coloured by damage D (light grey =
 //!   intact, through orange, to dark red = failed), platen particles blue-grey,
 //!   equal aspect ratio, so cracks show as in the thesis' damage figures (and open
 //!   cracks as white gaps). 3-D scenes: the particles within one spacing of the
 //!   mid-plane x = x_c, drawn in the y-z plane.
+//! - `overview.png` (and/or `.svg`): the curves beside the last damage map drawn.
 //!
 //! Text is drawn with the DejaVu Sans font embedded in the binary (plotters'
-//! `ab_glyph` path), so the pictures need no fonts on the machine.
+//! `ab_glyph` path), so the pictures need no fonts on the machine. (plotters
+//! 0.3.7 places bitmap glyphs without their left side bearing, so the letter
+//! spacing of the PNGs is a little uneven; the SVGs leave text to the viewer.)
 
 use crate::output::history::{self, HistoryRow};
 use anyhow::{anyhow, bail, Context, Result};
@@ -345,10 +349,8 @@ impl Picture for Overview {
         root.fill(&WHITE).map_err(de)?;
         let (_, h) = root.dim_in_pixel();
         let (left, right) = root.split_horizontally(CURVES_SIZE.0);
-        // Both panels keep their own sizes (the map its equal aspect), centred
-        // vertically.
-        let (_, left) = left.split_vertically((h - CURVES_SIZE.1) / 2);
-        let (left, _) = left.split_vertically(CURVES_SIZE.1);
+        // The curves take the full height; the map keeps its size (and so its
+        // equal aspect), centred vertically.
         let (_, right) = right.split_vertically((h - self.map.size.1) / 2);
         let (right, _) = right.split_vertically(self.map.size.1);
         draw_curves(&left, &self.curves)?;
