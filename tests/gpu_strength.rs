@@ -446,7 +446,11 @@ fn cpu_path(p: &StrainPath, steps: u32) -> Vec<Returned> {
 /// the returned state as a function of ε̇_zz peaks below zero at the elastic-
 /// plastic kink (no root), so the CPU's secant stops on a non-converged iterate
 /// (|σ_zz| above its 1e-6 σc tolerance, often elastic with Δεp = 0) whose value is
-/// chaotic in the last bits; that CPU behaviour is reported, not mirrored here.
+/// chaotic in the last bits (in one path the CPU's |σ_zz| then grows to 16 GPa);
+/// that CPU behaviour is reported, not mirrored here. A second CPU behaviour that
+/// the GPU does mirror: a secant iterate beyond the pressure cutoff has σ_zz = 0
+/// exactly and stops the secant, so a compressed plane-stress particle (σm = −6
+/// MPa on the isochoric path below, step 14) is failed in tension.
 #[test]
 fn uniaxial_paths_match_cpu() {
     let Some(ctx) = gpu() else { return };
@@ -536,7 +540,6 @@ fn uniaxial_paths_match_cpu() {
     let mut bad = Vec::new();
     for ((p, g), &(step, uniaxial)) in paths.iter().zip(&gpu_paths).zip(&load_steps) {
         let c = cpu_path(p, steps);
-        if !uniaxial { for k in [0usize, 1, 5, 10, 13, 14, 15, 16] { eprintln!("DBG {k} {:?}", c[k]); } }
         let axis = p.dimension.load_axis();
         let axial = |r: &Returned| -(r.mean + r.dev[axis]);
         let tol_zz = 1e-6 * p.strength.sigma_c;
@@ -568,7 +571,9 @@ fn uniaxial_paths_match_cpu() {
         // (|σ_zz| > 100 × its tolerance; a secant stopped just above the tolerance
         // is still a well-defined state).
         let compared = if plane_stress {
-            c.iter().position(|r| szz(r) > 100.0 * tol_zz).unwrap_or(c.len())
+            c.iter()
+                .position(|r| szz(r) > 100.0 * tol_zz)
+                .unwrap_or(c.len())
         } else {
             c.len()
         };
