@@ -54,6 +54,13 @@ pub struct StrengthGpu {
 }
 
 impl StrengthGpu {
+    /// The constants of material `m` with strength factor `w`, through the CPU's own
+    /// `particle_strength` (f64), so both paths start from the same numbers. With
+    /// `w = 1` this is the per-material entry that `utss_scaled` scales on the GPU.
+    pub fn of_material(m: &crate::case::MaterialProperties, w: f64) -> StrengthGpu {
+        StrengthGpu::from_strength(&crate::cpu::constitutive::particle_strength(m, w))
+    }
+
     /// From the CPU's strength constants (σc, σt already scaled by the particle's
     /// strength factor, as `cpu::constitutive::particle_strength`).
     pub fn from_strength(s: &Strength) -> StrengthGpu {
