@@ -646,3 +646,34 @@ fn uniaxial_paths_match_cpu() {
     );
     assert!(bad.is_empty(), "{}", bad.join("\n"));
 }
+
+/// A fact the integration depends on (strength.wgsl's doc, step 1): naga reports
+/// the damage buffers of an `if DAMAGE { ... }` branch as used even when DAMAGE is
+/// a `false` const, so the reflection-derived bind group layouts of
+/// src/gpu/shaders.rs would require them in elastic scenes. Hence: compose the
+/// damage bindings and call only into utss-damage variants (or bind dummies).
+#[test]
+fn const_false_branch_still_uses_its_bindings() {
+    let p = pass("constitutive").expect("constitutive pass");
+    let v = Variant::all()[0];
+    let composed = v.compose(p);
+    let at = composed.len() - p.source.len();
+    let sketch = SKETCH.replace("const DAMAGE: bool = true;", "const DAMAGE: bool = false;");
+    let src = format!(
+        "{}{STRENGTH_WGSL}\n{}\n{sketch}",
+        &composed[..at],
+        &composed[at..]
+    );
+    let (m, info) = validate(&src).expect("valid");
+    let used: Vec<u32> = reflect(&m, &info, "utss_sketch")
+        .expect("entry")
+        .iter()
+        .filter(|u| u.group == 0)
+        .map(|u| u.binding)
+        .collect();
+    eprintln!("bindings of the sketch with DAMAGE = false: {used:?}");
+    assert!(
+        (40..44).all(|b| used.contains(&b)),
+        "naga now drops dead-branch bindings: the doc of strength.wgsl can say so"
+    );
+}

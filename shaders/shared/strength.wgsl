@@ -26,16 +26,29 @@
 // - The meridians do not depend on Δεp at a fixed σm: the return evaluates the
 //   two powers once and F(Δ) as F(0) − 3GΔ + σc (r/rc) (σi* − σf*) (D(Δ) − D_old),
 //   so the bisection compares small terms with the one rounding of F(0).
+// - The Lode angle takes the deviatoric part of its argument: an f32 deviator is
+//   traceless only to an ulp, and a trace error ε moves cos 3θ by ~ε (θ by
+//   ~sqrt(ε) on the meridians). The CPU's acos has the same sensitivity, harmless
+//   in f64 (the tests feed the CPU re-projected deviators).
+// - The fractured-surface branch (still outside at D = 1) scales S by r(1)/σeff,
+//   which is (σeff − 3GΔ)/σeff without its cancellation.
 // - θb = atan((2/rtc − 1)/√3) and rtc·sin 60° come from the host (f64).
+// Measured on lavapipe (tests/gpu_strength.rs): stress within 2e-6 of |σ|, D within
+// 5e-6, θ within 1.4e-7 rad of the f64 CPU over 4860 trial states.
+
 //
 // How constitutive.wgsl calls it for material.model = "utss-damage"
 // ------------------------------------------------------------------
 // 1. Composition: src/gpu/shaders.rs prepends this file after the shared files
-//    (PARAMS, KERNEL, TENSOR, CELLS) of the constitutive pass, and the Variant
-//    header gets `const DAMAGE: bool = <model == utss-damage>;` (a plain const like
-//    the other specialisation constants, so an elastic scene's pipeline folds the
-//    damage branch away and binds none of the buffers below; a pipeline
-//    `override DAMAGE: bool` works as well).
+//    (PARAMS, KERNEL, TENSOR, CELLS) of the constitutive pass for utss-damage
+//    scenes, with `const DAMAGE: bool = true;` in the Variant header (false, or no
+//    damage code at all, for elastic scenes). Caution, measured in
+//    tests/gpu_strength.rs: naga reports the buffers used inside
+//    `if DAMAGE { ... }` as used even when DAMAGE is a false const, so the
+//    reflection-derived layouts would demand them in elastic scenes. Compose the
+//    damage bindings (step 2) and the call (step 3) only into DAMAGE variants (a
+//    string-level variant, as the shared files are composed), or bind 4-byte
+//    dummy buffers; either way an elastic scene pays nothing at run time.
 // 2. Buffers (bound only when DAMAGE; f32 per particle):
 //      damage:          array<f32>       read_write  D ∈ [0, 1]
 //      plastic_strain:  array<f32>       read_write  εp (use a compensated pair,
@@ -43,12 +56,11 @@
 //                                                     ~1e5 steps: MODEL.md 13)
 //      strength_factor: array<f32>       read        w (MODEL.md 10.1)
 //      strengths:       array<Strength>  read        one per material, built on the
-//                                                     host by `StrengthGpu::from_strength(
-//                                                     &particle_strength(m, 1.0))`
-//    and per particle `let st = utss_scaled(strengths[material_of(i)], w[i]);`
-//    (σc and pT scale with w, as `particle_strength(m, w)` on the CPU; f32 product,
-//    one rounding). A per-particle array<Strength> built from
-//    `particle_strength(m, w_i)` in f64 is the alternative (48 B per particle).
+//                                                     host by `StrengthGpu::of_material(m, 1.0)`
+//    and per particle `utss_scaled(strengths[material_of(i)], strength_factor[i])`
+//    (σc and pT scale with w, as `particle_strength(m, w)` on the CPU; one f32
+//    product, one rounding). A per-particle array<Strength> built by
+//    `StrengthGpu::of_material(m, w_i)` in f64 is the alternative (48 B/particle).
 // 3. In `main`, after the platen early return and the loads of l0..l2, mat, sa, sb
 //    (tests/gpu_strength.rs validates exactly this snippet inside the pass):
 //      if DAMAGE {
