@@ -4,20 +4,25 @@
 //! shaders/strength_points.wgsl (issue 4: "the same stress-point paths on the GPU
 //! agree with the CPU within 1e-5 relative").
 //!
-//! (a) no GPU: the shaders validate with naga, strength.wgsl composes into the
-//!     constitutive pass of every variant, and the host structs match naga's layout.
+//! (a) no GPU: the shaders validate with naga, strength.wgsl and the integration
+//!     snippet of its doc compose into the constitutive pass of every variant, and
+//!     the host structs match naga's layout.
 //! (b) the cutoff + return of many trial states against `Strength::return_map`.
-//! (c) uniaxial strain paths (elastic trial + return, plane-stress secant) against
+//! (c) strain paths (elastic trial + return, plane-stress secant) against
 //!     `update_particle` stepped on the CPU; the intact surface is reached at the
 //!     same stress (166.3 MPa, MODEL.md 5.6).
 //!
 //! Why 1e-5 (relative to the point's stress magnitude; absolute on D): the inputs
 //! are rounded to f32 (6e-8), the return's one cancellation F(0) = σeff − r costs
 //! a few ulp of σeff, the powers of the meridians and the Lode angle a few 1e-7.
-//! Damage D = Δεp/εpf magnifies the stress error by 3G/(σeff (1 − p*)... ) ≈ 10-30:
-//! a few 1e-6 absolute. 1e-5 leaves room for that but not for a wrong branch, a
-//! wrong Lode angle on the meridians (acos in f32: 1e-4), a missing strength factor
-//! or a wrong shape (1e-3 and more).
+//! Damage D = Δεp/εpf turns a relative stress error e into δD ≈ e σeff/(3G εpf),
+//! about 20 e for granite (σeff/3G ~ 3e-3, εpf ~ 1.7e-4 (1 − p*)^0.93 ~ 1e-3 at
+//! 100 MPa): a few 1e-6 absolute. Paths add the f32 accumulation of ~100 steps
+//! (a few 1e-6 of the peak). 1e-5 leaves room for that but not for a wrong branch,
+//! a wrong Lode angle on the meridians (acos in f32: 1e-4, seen), a missing
+//! strength factor or a wrong shape (1e-3 and more).
+//! Measured on lavapipe: return 2.0e-6 of |σ|, D 4.4e-6; paths 6.2e-6 of the peak,
+//! D 8.1e-6 (3-D, 2 MPa steps, through D = 1).
 
 mod gpu_common;
 
