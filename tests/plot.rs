@@ -202,7 +202,8 @@ fn plots_of_a_real_run() {
 }
 
 /// A damaged band through the middle of the specimen shows in the failed colour
-/// (the picture reads cracks), and the title names the damaged count.
+/// (the picture reads cracks), and the title names the damaged count; a particle
+/// flung far away does not shrink the specimen in the frame.
 #[test]
 fn damaged_band_is_visible() {
     let dir = scratch("plot_damaged_band");
@@ -222,6 +223,11 @@ fn damaged_band_is_visible() {
         }
     }
     assert!(band > 10);
+    // One fragment flung far away: the frame stays on the specimen.
+    let flung = (0..state.len())
+        .find(|i| state.group[*i] == Group::Specimen && state.damage[*i] == 0.0)
+        .expect("an intact particle");
+    state.x[flung][0] += 1.0;
     let mut series = VtkSeries::new(&dir.join("vtk")).expect("vtk folder");
     series
         .write(&scene, &state, 120, 5.0e-6)
@@ -256,6 +262,15 @@ fn damaged_band_is_visible() {
     assert!(
         svg.contains(&format!("{band} failed")),
         "title names {band} failed"
+    );
+    assert!(
+        svg.contains("1 flung outside the frame"),
+        "the flung particle is named"
+    );
+    let (w, h, _) = decode_png(&dir.join("plots/damage_00000120.png"));
+    assert!(
+        w > h && w < 2 * h,
+        "framed on the 30 x 20 mm specimen: {w}x{h}"
     );
 }
 

@@ -124,6 +124,9 @@ pub struct SnapshotEntry {
 pub struct SnapshotParticles {
     /// current positions, m
     pub x: Vec<[f64; 3]>,
+    /// reference positions x - displacement, m (when the snapshot has the
+    /// `displacement` field)
+    pub x0: Option<Vec<[f64; 3]>>,
     /// D in [0, 1]
     pub damage: Vec<f64>,
     /// 0 specimen, 1 top boundary, 2 bottom boundary
@@ -802,7 +805,21 @@ pub fn read_snapshot(path: &Path) -> Result<SnapshotParticles> {
         Some(g) if g.len() == n => g.iter().map(|v| *v as u32).collect(),
         _ => vec![0; n],
     };
-    Ok(SnapshotParticles { x, damage, group })
+    let x0 = match field("displacement") {
+        Some(d) if d.len() == 3 * n => Some(
+            x.iter()
+                .zip(d.chunks_exact(3))
+                .map(|(x, u)| [x[0] - u[0], x[1] - u[1], x[2] - u[2]])
+                .collect(),
+        ),
+        _ => None,
+    };
+    Ok(SnapshotParticles {
+        x,
+        x0,
+        damage,
+        group,
+    })
 }
 
 // ---------------------------------------------------------------------------
@@ -903,50 +920,71 @@ fn damage_map_of(
     }
     let planar = p.x.iter().all(|x| x[2].abs() <= 1e-12);
     let (xmin, xmax) =
-        p.x.iter()
+        p.x0.as_ref()
+            .unwrap_or(&p.x)
+            .iter()
+            .filter(|x| x[0].is_finite())
             .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
                 (a.min(x[0]), b.max(x[0]))
             });
-    // Lattice spacing: from the summary, else the mean spacing of the bounding box.
-    let spacing = info.spacing.unwrap_or_else(|| nearest_spacing(&p.x));
+    // Lattice spacing: from the summary, else the nearest-neighbour distance.
+    let spacing = info
+        .spacing
+        .unwrap_or_else(|| nearest_spacing(p.x0.as_ref().unwrap_or(&p.x)));
     let spacing = if spacing.is_finite() && spacing > 0.0 {
         spacing
     } else {
         1e-3
     };
     let xc = 0.5 * (xmin + xmax);
-    let mut points: Vec<(f64, f64, f64)> = Vec::with_capacity(n);
+    // Drawn: (u, v) now and in the reference configuration, mm, and damage.
+    let reference = p.x0.as_ref().unwrap_or(&p.x);
+    let mut drawn: Vec<((f64, f64), (f64, f64), f64)> = Vec::with_capacity(n);
     for i in 0..n {
-        let x = p.x[i];
-        if !(x[0].is_finite() && x[1].is_finite() && x[2].is_finite()) {
+        let (x, r) = (p.x[i], reference[i]);
+        if !(x.iter().chain(r.iter()).all(|c| c.is_finite())) {
             continue;
         }
-        let (u, v) = if planar {
-            (x[0], x[1])
-        } else if (x[0] - xc).abs() < spacing {
-            (x[1], x[2])
+        let (now, then) = if planar {
+            ((x[0], x[1]), (r[0], r[1]))
+        } else if (r[0] - xc).abs() < spacing {
+            ((x[1], x[2]), (r[1], r[2]))
         } else {
             continue;
         };
         let d = if p.group[i] != 0 { -1.0 } else { p.damage[i] };
-        points.push((u * 1e3, v * 1e3, d));
+        drawn.push(((now.0 * 1e3, now.1 * 1e3), (then.0 * 1e3, then.1 * 1e3), d));
     }
-    if points.is_empty() {
+    if drawn.is_empty() {
         bail!("no particles to draw (all positions non-finite, or none near the mid-plane)");
     }
-    let platens = points.iter().any(|q| q.2 < 0.0);
-    points.sort_by(|a, b| a.2.total_cmp(&b.2));
     let side = spacing * 1e3;
-    let bounds = |f: &dyn Fn(&(f64, f64, f64)) -> f64| {
-        let (a, b) = points
+    let extent = |f: &dyn Fn(&((f64, f64), (f64, f64), f64)) -> f64| {
+        drawn
             .iter()
             .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), q| {
                 (a.min(f(q)), b.max(f(q)))
-            });
-        (a - side, b + side)
+            })
     };
-    let xr = bounds(&|q| q.0);
-    let yr = bounds(&|q| q.1);
+    // The frame: the particles as they are now, but no farther than a quarter of
+    // the specimen's size beyond where they started, so a few flung fragments do
+    // not shrink the specimen to a dot.
+    let (r0, r1) = (extent(&|q| q.1 .0), extent(&|q| q.1 .1));
+    let reach = 0.25 * (r0.1 - r0.0).max(r1.1 - r1.0);
+    let frame = |now: (f64, f64), r: (f64, f64)| {
+        (now.0.max(r.0 - reach) - side, now.1.min(r.1 + reach) + side)
+    };
+    let xr = frame(extent(&|q| q.0 .0), r0);
+    let yr = frame(extent(&|q| q.0 .1), r1);
+    let inside = |q: &(f64, f64)| q.0 >= xr.0 && q.0 <= xr.1 && q.1 >= yr.0 && q.1 <= yr.1;
+    let mut points: Vec<(f64, f64, f64)> = drawn
+        .iter()
+        .filter(|q| inside(&q.0))
+        .map(|q| (q.0 .0, q.0 .1, q.2))
+        .collect();
+    let outside = drawn.len() - points.len();
+    let platens = points.iter().any(|q| q.2 < 0.0);
+    points.sort_by(|a, b| a.2.total_cmp(&b.2));
     let (w, h) = (xr.1 - xr.0, yr.1 - yr.0);
     // Equal aspect: one pixel scale for both axes.
     let scale = MAP_PIXELS / w.max(h);
@@ -992,6 +1030,9 @@ fn damage_map_of(
         snap.time * 1e6,
         specimen.len()
     );
+    if outside > 0 {
+        subtitle.push_str(&format!("; {outside} flung outside the frame"));
+    }
     let (x_desc, y_desc) = if planar {
         ("x (mm)".to_string(), "y (mm), load axis".to_string())
     } else {
