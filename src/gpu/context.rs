@@ -34,11 +34,16 @@ impl GpuContext {
     }
 
     async fn new_async() -> Result<Option<GpuContext>, SolverError> {
+        let backends = wgpu::Backends::all().with_env();
         let mut desc = wgpu::InstanceDescriptor::new_without_display_handle();
-        desc.backends = wgpu::Backends::all().with_env();
+        desc.backends = backends;
         let instance = wgpu::Instance::new(desc);
-        let mut adapters = instance.enumerate_adapters(desc_backends()).await;
-        adapters.sort_by_key(|a| rank(a.get_info().device_type));
+        let mut adapters = instance.enumerate_adapters(backends).await;
+        // Hardware before software; among equals, the native APIs before GL.
+        adapters.sort_by_key(|a| {
+            let i = a.get_info();
+            (rank(i.device_type), i.backend == wgpu::Backend::Gl)
+        });
         let Some(adapter) = adapters.into_iter().next() else {
             return Ok(None);
         };
@@ -86,8 +91,4 @@ impl GpuContext {
     pub fn is_software(&self) -> bool {
         self.adapter_info.device_type == wgpu::DeviceType::Cpu
     }
-}
-
-fn desc_backends() -> wgpu::Backends {
-    wgpu::Backends::all().with_env()
 }
