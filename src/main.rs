@@ -41,6 +41,9 @@ enum Command {
         /// Overwrite the results of an earlier run in the output folder.
         #[arg(long)]
         force: bool,
+        /// Continue the run in this output folder from its last checkpoint.
+        #[arg(long, value_name = "OUT_DIR", conflicts_with_all = ["out", "force"])]
+        resume: Option<PathBuf>,
         /// Override a case field by its JSON path, e.g. --set loading.v0=0.15.
         #[arg(long = "set", value_name = "PATH=VALUE")]
         sets: Vec<String>,
@@ -125,11 +128,25 @@ fn dispatch(cli: Cli) -> Result<()> {
             backend,
             out,
             force,
+            resume,
             sets,
         } => {
-            let case = load_case(&case, &sets)?;
-            let out = out.unwrap_or_else(|| PathBuf::from("out").join(&case.name));
-            rocksph::driver::check_output_dir(&out, force)?;
+            let given = match (&resume, &case) {
+                (Some(_), None) => None,
+                _ => Some(load_case(&case, &sets)?),
+            };
+            let case = match (&resume, &given) {
+                (Some(dir), _) => rocksph::driver::checkpoint::read_header(dir)?.case,
+                (None, Some(c)) => c.clone(),
+                (None, None) => unreachable!("a case is loaded unless resuming"),
+            };
+            let out = match &resume {
+                Some(dir) => dir.clone(),
+                None => out.unwrap_or_else(|| PathBuf::from("out").join(&case.name)),
+            };
+            if resume.is_none() {
+                rocksph::driver::check_output_dir(&out, force)?;
+            }
             let scene = rocksph::state::Scene::new(&case);
             let state = rocksph::setup::build(&case);
             let mut stepper = make_stepper(backend, &scene, state.len())?;
@@ -149,15 +166,14 @@ fn dispatch(cli: Cli) -> Result<()> {
                     format!(", {}", info.api)
                 }
             );
-            let r = rocksph::driver::run_from(
-                &scene,
-                state,
-                stepper.as_mut(),
-                &RunOptions {
-                    out_dir: Some(out.clone()),
-                    progress: true,
-                },
-            )
+            let opts = RunOptions {
+                out_dir: Some(out.clone()),
+                progress: true,
+            };
+            let r = match &resume {
+                Some(_) => rocksph::driver::resume(given.as_ref(), stepper.as_mut(), &opts),
+                None => rocksph::driver::run_from(&scene, state, stepper.as_mut(), &opts),
+            }
             .with_context(|| format!("running case '{}'", case.name))?;
             let s = &r.summary;
             println!(

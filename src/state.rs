@@ -223,4 +223,7 @@ pub trait Stepper {
     fn advance(&mut self, steps: &[StepControl]) -> Result<(), SolverError>;
     fn diagnostics(&mut self) -> Result<Diagnostics, SolverError>;
     fn download(&mut self) -> Result<ParticleState, SolverError>;
+    /// Tell the stepper how many steps the run has taken before the state it was
+    /// given (after a restart), so step-counted schedules (Shepard) continue.
+    fn set_steps_done(&mut self, _steps: u64) {}
 }

@@ -363,6 +363,12 @@ pub struct OutputSpec {
     pub history_every: u32,
     /// A VTK snapshot every this many steps (0 = only the first and last).
     pub vtk_every: u32,
+    /// A checkpoint at the first history row at least this many steps after the
+    /// last one (0 = by wall time only).
+    pub checkpoint_every: u64,
+    /// A checkpoint at the first history row at least this many wall-clock minutes
+    /// after the last one (0 = by steps only).
+    pub checkpoint_minutes: f64,
 }
 
 impl Default for OutputSpec {
@@ -370,6 +376,8 @@ impl Default for OutputSpec {
         OutputSpec {
             history_every: 10,
             vtk_every: 1000,
+            checkpoint_every: 0,
+            checkpoint_minutes: 30.0,
         }
     }
 }

@@ -209,6 +209,13 @@ impl Case {
         if let Some(f) = self.run.stop_after_peak_fraction {
             check_range("run.stop_after_peak_fraction", f, 0.0, 1.0, true)?;
         }
+        check_range(
+            "output.checkpoint_minutes",
+            self.output.checkpoint_minutes,
+            0.0,
+            1.0e6,
+            false,
+        )?;
         if self.output.history_every == 0 {
             return Err(field("output.history_every", "value 0; allowed: 1 or more"));
         }

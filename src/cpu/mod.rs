@@ -221,4 +221,8 @@ impl Stepper for CpuStepper {
     fn download(&mut self) -> Result<ParticleState, SolverError> {
         Ok(self.state.clone())
     }
+
+    fn set_steps_done(&mut self, steps: u64) {
+        self.steps_done = steps;
+    }
 }

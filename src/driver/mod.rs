@@ -2,6 +2,7 @@
 //! control, boundary velocity ramps, reaction forces, stress and strain measures,
 //! energies and boundary work, stop criteria and the output schedule.
 
+pub mod checkpoint;
 mod progress;
 
 pub use progress::Progress;
@@ -31,19 +32,8 @@ pub struct RunResult {
     pub final_diagnostics: Diagnostics,
 }
 
-/// Driver state that integrates the boundary motion and work.
-#[derive(Debug, Clone, Default)]
-struct Tracker {
-    time: f64,
-    step: u64,
-    disp_top: f64,
-    disp_bottom: f64,
-    boundary_work: f64,
-    last_power: Option<(f64, f64)>,
-    peak_stress: f64,
-    strain_at_peak: f64,
-    peak_force: f64,
-}
+/// Driver state that integrates the boundary motion and work (saved in checkpoints).
+type Tracker = checkpoint::DriverState;
 
 /// Refuse to write into a folder that already holds a run's results
 /// (`history.csv` or `summary.json`) unless `force` (issue 7: safe outputs).
@@ -69,6 +59,12 @@ pub fn run(case: &Case, stepper: &mut dyn Stepper, opts: &RunOptions) -> Result<
     run_from(&scene, state, stepper, opts)
 }
 
+/// How a run starts: from an initial state, or from a checkpoint.
+enum Start {
+    Fresh(ParticleState),
+    Resume(checkpoint::Header, ParticleState),
+}
+
 /// Run from a given initial state (the driver part of [`run`]).
 pub fn run_from(
     scene: &Scene,
@@ -76,7 +72,44 @@ pub fn run_from(
     stepper: &mut dyn Stepper,
     opts: &RunOptions,
 ) -> Result<RunResult> {
+    drive(scene, stepper, opts, Start::Fresh(state))
+}
+
+/// Continue the run in `opts.out_dir` from its checkpoint (issue 7): the history
+/// continues after the checkpoint's row without gaps or duplicates. `case`, when
+/// given, must equal the checkpoint's case (after its --set overrides).
+pub fn resume(
+    case: Option<&Case>,
+    stepper: &mut dyn Stepper,
+    opts: &RunOptions,
+) -> Result<RunResult> {
+    let Some(dir) = &opts.out_dir else {
+        anyhow::bail!("resume needs the output folder of the run");
+    };
+    let (header, state) = checkpoint::read(dir)?;
+    if let Some(c) = case {
+        if *c != header.case {
+            anyhow::bail!(
+                "the case given differs from the one in {} (case '{}'); resume with the same case and --set values",
+                checkpoint::path(dir).display(),
+                header.case.name
+            );
+        }
+    }
+    let scene = Scene::new(&header.case);
+    drive(&scene, stepper, opts, Start::Resume(header, state))
+}
+
+fn drive(
+    scene: &Scene,
+    stepper: &mut dyn Stepper,
+    opts: &RunOptions,
+    start: Start,
+) -> Result<RunResult> {
     let case = &scene.case;
+    let state = match &start {
+        Start::Fresh(s) | Start::Resume(_, s) => s,
+    };
     let n = state.len();
     let specimen_particles = state
         .group
@@ -85,34 +118,58 @@ pub fn run_from(
         .count();
     let wall = Instant::now();
     stepper
-        .upload(&state)
+        .upload(state)
         .context("uploading the particle state")?;
     let info = stepper.info();
 
     let mut history_file = None;
     let mut vtk = None;
-    if let Some(dir) = &opts.out_dir {
-        std::fs::create_dir_all(dir)
-            .with_context(|| format!("creating output folder {}", dir.display()))?;
-        history_file = Some(
-            HistoryWriter::create(&dir.join("history.csv"))
-                .with_context(|| format!("creating {}", dir.join("history.csv").display()))?,
-        );
-        vtk = Some(VtkSeries::new(&dir.join("vtk")).context("creating the vtk folder")?);
-    }
-
-    let mut tr = Tracker::default();
+    let mut tr;
+    let mut history;
     let mut diag = stepper.diagnostics()?;
-    let mut dt = time_step(scene, &diag);
-    let mut history = Vec::new();
-    let row0 = make_row(scene, &tr, &diag, dt);
-    if let Some(w) = history_file.as_mut() {
-        w.write(&row0)?;
+    let mut dt;
+    match &start {
+        Start::Fresh(state) => {
+            tr = Tracker::default();
+            dt = time_step(scene, &diag);
+            if let Some(dir) = &opts.out_dir {
+                std::fs::create_dir_all(dir)
+                    .with_context(|| format!("creating output folder {}", dir.display()))?;
+                history_file = Some(
+                    HistoryWriter::create(&dir.join("history.csv")).with_context(|| {
+                        format!("creating {}", dir.join("history.csv").display())
+                    })?,
+                );
+                vtk = Some(VtkSeries::new(&dir.join("vtk")).context("creating the vtk folder")?);
+            }
+            let row0 = make_row(scene, &tr, &diag, dt);
+            if let Some(w) = history_file.as_mut() {
+                w.write(&row0)?;
+            }
+            history = vec![row0];
+            if let Some(v) = vtk.as_mut() {
+                v.write(scene, state, 0, 0.0)?;
+            }
+        }
+        Start::Resume(header, _) => {
+            tr = header.driver.clone();
+            dt = tr.dt;
+            stepper.set_steps_done(tr.step);
+            let dir = opts
+                .out_dir
+                .as_ref()
+                .context("resume needs the output folder")?;
+            let (w, rows) = HistoryWriter::resume(&dir.join("history.csv"), tr.step)
+                .with_context(|| format!("continuing {}", dir.join("history.csv").display()))?;
+            history_file = Some(w);
+            history = rows;
+            vtk = Some(
+                VtkSeries::resume(&dir.join("vtk"), header.snapshots.clone())
+                    .context("the vtk folder")?,
+            );
+        }
     }
-    history.push(row0);
-    if let Some(v) = vtk.as_mut() {
-        v.write(scene, &state, 0, 0.0)?;
-    }
+    let mut last_checkpoint = (tr.step, Instant::now());
 
     let h_every = case.output.history_every as u64;
     let dt_every = case.numerics.dt_every as u64;
@@ -121,7 +178,7 @@ pub fn run_from(
     let est_steps = (case.run.end_time / dt).ceil().max(1.0);
     let mut progress = Progress::new(opts.progress, est_steps as u64, n);
     let mut stop_reason = String::from("end time");
-    let mut last_vtk_step = 0;
+    let mut last_vtk_step = tr.step;
 
     loop {
         // Steps until the next event: history row, Δt update, snapshot.
@@ -172,6 +229,7 @@ pub fn run_from(
             tr.last_power = Some((tr.time, p));
         }
         let mut stop = at_end;
+        let mut checkpoint_due = false;
         if need_history || at_end {
             let row = make_row(scene, &tr, &diag, dt);
             if row.stress_avg > tr.peak_stress {
@@ -206,6 +264,11 @@ pub fn run_from(
                 }
             }
             history.push(row);
+            let ck = &case.output;
+            checkpoint_due = (ck.checkpoint_every > 0
+                && tr.step - last_checkpoint.0 >= ck.checkpoint_every)
+                || (ck.checkpoint_minutes > 0.0
+                    && last_checkpoint.1.elapsed().as_secs_f64() >= 60.0 * ck.checkpoint_minutes);
         }
         if tr.step >= max_steps {
             stop_reason = "max steps".into();
@@ -220,6 +283,30 @@ pub fn run_from(
         if need_dt {
             dt = time_step(scene, &diag);
         }
+        // After the Δt update, so that a resumed run takes the same next step.
+        if let (true, false, Some(dir), Some(w)) =
+            (checkpoint_due, stop, &opts.out_dir, history_file.as_mut())
+        {
+            w.flush()?;
+            tr.dt = dt;
+            let header = checkpoint::Header {
+                case: case.clone(),
+                driver: Tracker {
+                    wall_seconds_before: tr.wall_seconds_before + wall.elapsed().as_secs_f64(),
+                    ..tr.clone()
+                },
+                snapshots: vtk
+                    .as_ref()
+                    .map(|v| v.entries().to_vec())
+                    .unwrap_or_default(),
+                backend: info.backend.clone(),
+                particles: n,
+            };
+            let s = stepper.download()?;
+            checkpoint::write(dir, &header, &s)
+                .context("writing a checkpoint (the previous one is intact)")?;
+            last_checkpoint = (tr.step, Instant::now());
+        }
         progress.update(tr.step, tr.time, case.run.end_time);
         if stop {
             break;
@@ -228,7 +315,7 @@ pub fn run_from(
     progress.finish();
 
     let final_state = stepper.download()?;
-    let wall_seconds = wall.elapsed().as_secs_f64();
+    let wall_seconds = tr.wall_seconds_before + wall.elapsed().as_secs_f64();
     if let Some(v) = vtk.as_mut() {
         if last_vtk_step != tr.step {
             v.write(scene, &final_state, tr.step, tr.time)?;

@@ -76,9 +76,11 @@ pub const STEP_STRIDE: u64 = 256;
 /// Floats per workgroup partial of the diagnostics reduction (5 vec4).
 pub const PARTIAL_VEC4S: usize = 5;
 
-/// (struct name in WGSL, size of the Rust twin, (field, Rust offset) list) for
-/// the layout test.
-pub fn host_layouts() -> Vec<(&'static str, usize, Vec<(&'static str, usize)>)> {
+/// (struct name in WGSL, size of the Rust twin, (field, Rust offset) list).
+pub type HostLayout = (&'static str, usize, Vec<(&'static str, usize)>);
+
+/// The host structs' layouts, for the layout test.
+pub fn host_layouts() -> Vec<HostLayout> {
     use std::mem::{offset_of, size_of};
     vec![
         (

@@ -16,6 +16,10 @@ use std::time::{Duration, Instant};
 /// Steps encoded per submission (the step uniform buffer holds this many slots).
 pub const MAX_BATCH: usize = 256;
 
+/// (slot starts, particle indices in slot order, cell coordinates and slot per
+/// particle) of [`GpuStepper::debug_bin`].
+pub type BinDump = (Vec<u32>, Vec<u32>, Vec<[i32; 4]>);
+
 /// One compute pipeline with the bind group layouts naga reflection gave it.
 struct Pipe {
     pipeline: wgpu::ComputePipeline,
@@ -221,7 +225,7 @@ impl GpuStepper {
             });
             for &entry in p.entry_points {
                 let uses =
-                    shaders::reflect(&module, &info, entry).map_err(|e| SolverError::Gpu(e))?;
+                    shaders::reflect(&module, &info, entry).map_err(SolverError::Gpu)?;
                 max_storage = max_storage.max(
                     uses.iter()
                         .filter(|u| matches!(u.kind, BindingKind::Storage { .. }))
@@ -655,6 +659,7 @@ impl GpuStepper {
         })
     }
 
+    #[allow(clippy::too_many_arguments)]
     fn dispatch(
         &self,
         pass: &mut wgpu::ComputePass<'_>,
@@ -830,7 +835,7 @@ impl GpuStepper {
 
     /// Run only the binning passes (tests): returns (cell starts, sorted indices,
     /// cell coordinates with slot).
-    pub fn debug_bin(&mut self) -> Result<(Vec<u32>, Vec<u32>, Vec<[i32; 4]>), SolverError> {
+    pub fn debug_bin(&mut self) -> Result<BinDump, SolverError> {
         let b = self.bufs()?;
         let mut enc = self
             .ctx
@@ -1089,11 +1094,11 @@ pub fn check_limits(l: &wgpu::Limits, n: usize) -> Result<(), SolverError> {
         .max_by_key(|p| p.1)
         .copied()
         .unwrap_or(("none", 0));
-    if largest > l.max_storage_buffer_binding_size as u64 {
+    if largest > l.max_storage_buffer_binding_size {
         return Err(SolverError::Limits(format!(
             "{n} particles need a {largest}-byte storage binding ('{name}'), over max_storage_buffer_binding_size = {} by {} bytes",
             l.max_storage_buffer_binding_size,
-            largest - l.max_storage_buffer_binding_size as u64
+            largest - l.max_storage_buffer_binding_size
         )));
     }
     if largest > l.max_buffer_size {
@@ -1386,6 +1391,10 @@ impl Stepper for GpuStepper {
             damaged: sum[16].round() as u64,
             failed: sum[17].round() as u64,
         })
+    }
+
+    fn set_steps_done(&mut self, steps: u64) {
+        self.steps_done = steps;
     }
 
     fn download(&mut self) -> Result<ParticleState, SolverError> {

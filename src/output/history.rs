@@ -111,6 +111,35 @@ impl HistoryWriter {
         Ok(HistoryWriter { out })
     }
 
+    /// Continue an existing `history.csv` after a restart: keep its rows up to
+    /// and including `through_step` (dropping any written after the checkpoint),
+    /// rewrite it atomically, and append from there. Returns the kept rows.
+    pub fn resume(
+        path: &Path,
+        through_step: u64,
+    ) -> std::io::Result<(HistoryWriter, Vec<HistoryRow>)> {
+        let rows: Vec<HistoryRow> = read(path)?
+            .into_iter()
+            .filter(|r| r.step <= through_step)
+            .collect();
+        let tmp = path.with_extension("csv.tmp");
+        {
+            let mut w = HistoryWriter::create(&tmp)?;
+            for r in &rows {
+                w.write(r)?;
+            }
+            w.flush()?;
+        }
+        std::fs::rename(&tmp, path)?;
+        let f = std::fs::OpenOptions::new().append(true).open(path)?;
+        Ok((
+            HistoryWriter {
+                out: BufWriter::new(f),
+            },
+            rows,
+        ))
+    }
+
     pub fn write(&mut self, row: &HistoryRow) -> std::io::Result<()> {
         writeln!(self.out, "{}", row.values().join(","))
     }

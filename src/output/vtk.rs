@@ -162,6 +162,13 @@ impl VtkSeries {
     }
 
     /// The snapshots written so far: (time in s, file name relative to the folder).
+    /// A series that continues after a restart with the snapshots already written.
+    pub fn resume(dir: &Path, entries: Vec<(f64, String)>) -> std::io::Result<VtkSeries> {
+        let mut s = VtkSeries::new(dir)?;
+        s.entries = entries;
+        Ok(s)
+    }
+
     pub fn entries(&self) -> &[(f64, String)] {
         &self.entries
     }

@@ -1,0 +1,211 @@
+//! Checkpoints (issue 7): the full particle state and the driver's state, written
+//! atomically to `OUT/checkpoint.bin` (write to `checkpoint.bin.tmp`, sync,
+//! rename: the previous checkpoint stays valid until the new one is complete).
+//!
+//! Format: the 8 bytes `RSPHCKP1`, a little-endian u64 header length, the header
+//! as JSON ([`Header`]: the case, the driver state, the snapshot list), then the
+//! particle arrays as little-endian f64 (u32 for `group` and `material`) in the
+//! order of [`ParticleState`]'s fields. The state is the f64 interchange state of
+//! the [`crate::state::Stepper`] trait, so a checkpoint of one backend resumes on
+//! the other. The Weibull factors are part of the state (they are drawn once, at
+//! set-up), so no random-number state needs saving.
+
+use crate::case::Case;
+use crate::state::{Group, ParticleState, Vec3};
+use anyhow::{bail, Context, Result};
+use serde::{Deserialize, Serialize};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+const MAGIC: &[u8; 8] = b"RSPHCKP1";
+
+/// The driver's state at a checkpoint.
+#[derive(Debug, Clone, Default, Serialize, Deserialize, PartialEq)]
+pub struct DriverState {
+    pub time: f64,
+    pub step: u64,
+    pub dt: f64,
+    pub disp_top: f64,
+    pub disp_bottom: f64,
+    pub boundary_work: f64,
+    pub last_power: Option<(f64, f64)>,
+    pub peak_stress: f64,
+    pub strain_at_peak: f64,
+    pub peak_force: f64,
+    /// Steps run before this session of the run (for the reported throughput).
+    pub wall_seconds_before: f64,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Header {
+    pub case: Case,
+    pub driver: DriverState,
+    /// The snapshots written so far: (time, file name in vtk/).
+    pub snapshots: Vec<(f64, String)>,
+    pub backend: String,
+    pub particles: usize,
+}
+
+/// The checkpoint file of an output folder.
+pub fn path(out_dir: &Path) -> PathBuf {
+    out_dir.join("checkpoint.bin")
+}
+
+fn put_f64s(buf: &mut Vec<u8>, v: impl Iterator<Item = f64>) {
+    for x in v {
+        buf.extend_from_slice(&x.to_le_bytes());
+    }
+}
+
+fn vec3s(v: &[Vec3]) -> impl Iterator<Item = f64> + '_ {
+    v.iter().flat_map(|p| p.iter().copied())
+}
+
+/// Write a checkpoint atomically.
+pub fn write(out_dir: &Path, header: &Header, s: &ParticleState) -> Result<()> {
+    let json = serde_json::to_vec(header)?;
+    let n = s.len();
+    let mut buf = Vec::with_capacity(16 + json.len() + n * 8 * 30);
+    buf.extend_from_slice(MAGIC);
+    buf.extend_from_slice(&(json.len() as u64).to_le_bytes());
+    buf.extend_from_slice(&json);
+    put_f64s(&mut buf, vec3s(&s.x0));
+    put_f64s(&mut buf, vec3s(&s.x));
+    put_f64s(&mut buf, vec3s(&s.v));
+    for a in [&s.rho, &s.mass, &s.energy, &s.mean_stress] {
+        put_f64s(&mut buf, a.iter().copied());
+    }
+    put_f64s(
+        &mut buf,
+        s.dev_stress.iter().flat_map(|d| d.iter().copied()),
+    );
+    for g in &s.group {
+        buf.extend_from_slice(&(*g as u32).to_le_bytes());
+    }
+    for m in &s.material {
+        buf.extend_from_slice(&m.to_le_bytes());
+    }
+    for a in [&s.damage, &s.plastic_strain, &s.strength_factor] {
+        put_f64s(&mut buf, a.iter().copied());
+    }
+    put_f64s(&mut buf, vec3s(&s.surface));
+    let final_path = path(out_dir);
+    let tmp = out_dir.join("checkpoint.bin.tmp");
+    {
+        let mut f =
+            std::fs::File::create(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
+        f.write_all(&buf)
+            .with_context(|| format!("writing {}", tmp.display()))?;
+        f.sync_all()
+            .with_context(|| format!("syncing {}", tmp.display()))?;
+    }
+    std::fs::rename(&tmp, &final_path)
+        .with_context(|| format!("renaming to {}", final_path.display()))?;
+    Ok(())
+}
+
+struct Reader<'a> {
+    b: &'a [u8],
+    at: usize,
+}
+
+impl Reader<'_> {
+    fn take(&mut self, n: usize) -> Result<&[u8]> {
+        if self.at + n > self.b.len() {
+            bail!("checkpoint is truncated");
+        }
+        let s = &self.b[self.at..self.at + n];
+        self.at += n;
+        Ok(s)
+    }
+    fn f64s(&mut self, n: usize) -> Result<Vec<f64>> {
+        let raw = self.take(n * 8)?;
+        Ok(raw
+            .chunks_exact(8)
+            .map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes")))
+            .collect())
+    }
+    fn u32s(&mut self, n: usize) -> Result<Vec<u32>> {
+        let raw = self.take(n * 4)?;
+        Ok(raw
+            .chunks_exact(4)
+            .map(|c| u32::from_le_bytes(c.try_into().expect("4 bytes")))
+            .collect())
+    }
+    fn vec3s(&mut self, n: usize) -> Result<Vec<Vec3>> {
+        Ok(self
+            .f64s(3 * n)?
+            .chunks_exact(3)
+            .map(|c| [c[0], c[1], c[2]])
+            .collect())
+    }
+}
+
+/// Read only the header of the checkpoint of an output folder.
+pub fn read_header(out_dir: &Path) -> Result<Header> {
+    use std::io::Read;
+    let p = path(out_dir);
+    let mut f =
+        std::fs::File::open(&p).with_context(|| format!("opening checkpoint {}", p.display()))?;
+    let mut head = [0u8; 16];
+    f.read_exact(&mut head)
+        .with_context(|| format!("reading {}", p.display()))?;
+    if &head[..8] != MAGIC {
+        bail!("{} is not a rocksph checkpoint", p.display());
+    }
+    let hlen = u64::from_le_bytes(head[8..16].try_into().expect("8 bytes")) as usize;
+    if hlen > 1 << 30 {
+        bail!("{} has an implausible header length {hlen}", p.display());
+    }
+    let mut json = vec![0u8; hlen];
+    f.read_exact(&mut json)
+        .with_context(|| format!("reading {}", p.display()))?;
+    serde_json::from_slice(&json).context("checkpoint header")
+}
+
+/// Read the checkpoint of an output folder.
+pub fn read(out_dir: &Path) -> Result<(Header, ParticleState)> {
+    let p = path(out_dir);
+    let bytes = std::fs::read(&p).with_context(|| format!("reading checkpoint {}", p.display()))?;
+    let mut r = Reader { b: &bytes, at: 0 };
+    if r.take(8)? != MAGIC {
+        bail!("{} is not a rocksph checkpoint", p.display());
+    }
+    let hlen = u64::from_le_bytes(r.take(8)?.try_into().expect("8 bytes")) as usize;
+    let header: Header = serde_json::from_slice(r.take(hlen)?).context("checkpoint header")?;
+    let n = header.particles;
+    let mut s = ParticleState {
+        x0: r.vec3s(n)?,
+        x: r.vec3s(n)?,
+        v: r.vec3s(n)?,
+        rho: r.f64s(n)?,
+        mass: r.f64s(n)?,
+        energy: r.f64s(n)?,
+        mean_stress: r.f64s(n)?,
+        ..Default::default()
+    };
+    s.dev_stress = r
+        .f64s(6 * n)?
+        .chunks_exact(6)
+        .map(|c| [c[0], c[1], c[2], c[3], c[4], c[5]])
+        .collect();
+    s.group = r
+        .u32s(n)?
+        .into_iter()
+        .map(|g| match g {
+            0 => Ok(Group::Specimen),
+            1 => Ok(Group::Top),
+            2 => Ok(Group::Bottom),
+            _ => bail!("checkpoint has an invalid particle group {g}"),
+        })
+        .collect::<Result<_>>()?;
+    s.material = r.u32s(n)?;
+    s.damage = r.f64s(n)?;
+    s.plastic_strain = r.f64s(n)?;
+    s.strength_factor = r.f64s(n)?;
+    s.surface = r.vec3s(n)?;
+    if r.at != bytes.len() {
+        bail!("checkpoint has {} trailing bytes", bytes.len() - r.at);
+    }
+    Ok((header, s))
+}
