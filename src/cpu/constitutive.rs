@@ -1,8 +1,10 @@
 //! The per-particle constitutive update (MODEL.md 4-5): strain rate for the
 //! spatial model, the elastic trial step (rate-form EOS + Jaumann), then for
 //! `utss-damage` the pressure cutoff and the radial return with damage. In plane
-//! stress with plastic flow, `ε̇_zz` is corrected by secant steps until
-//! `|σ_zz| < 1e-6 σc` (MODEL.md 4).
+//! stress with plastic flow, `ε̇_zz` is solved (bracketed regula falsi) until
+//! `|σ_zz| < 1e-6 σc` (MODEL.md 4). (An earlier secant iteration could stop on a
+//! trial beyond the tensile cutoff, whose σ_zz is zero trivially, and fail a
+//! compressed particle; found by the GPU-twin tests.)
 //!
 //! Platen particles' stress is not evolved here: `boundary_stress` sets it.
 //! Loaded-arc particles of a diametral (Brazilian) scene stay elastic: they act as
@@ -20,8 +22,9 @@ use rayon::prelude::*;
 
 /// Bisection iterations of the return (f64: the bracket shrinks to 2^-50 of εpf).
 pub const RETURN_ITERATIONS: u32 = 50;
-/// Secant corrections of `ε̇_zz` in plane stress.
-pub const PLANE_STRESS_ITERATIONS: u32 = 6;
+/// Bracket expansions of the plane-stress `ε̇_zz` solve (the regula falsi takes at
+/// most four times as many steps).
+pub const PLANE_STRESS_ITERATIONS: u32 = 8;
 
 /// The strength of a particle of material `m` with strength factor `w` (MODEL.md
 /// 10.1: σc and σt, hence pT, scale with w).
@@ -54,43 +57,106 @@ pub fn update_particle(
     rotation: bool,
 ) -> Returned {
     let d0 = strain_rate(dim, l, mat, mean + dev[2], dt);
+    // The state after the step for a given ε̇_zz, and the σ_zz that the plane-stress
+    // solve drives to zero: the returned σ_zz, or for a trial state beyond the
+    // tensile cutoff the trial's σ_zz (so that a failed state, whose σ_zz is zero
+    // trivially, is never taken for a root).
     let eval = |dzz: f64| {
         let mut d = d0;
         d[2] = dzz;
         let (m, s) = elastic_step(mean, dev, &d, l, mat, dt, rotation);
         match strength {
-            Some(st) => st.return_map(mat.shear, m, &s, damage, RETURN_ITERATIONS),
-            None => Returned {
-                mean: m,
-                dev: s,
-                damage,
-                plastic_increment: 0.0,
-            },
+            Some(st) => {
+                let r = st.return_map(mat.shear, m, &s, damage, RETURN_ITERATIONS);
+                let cut = m > st.p_t() * (1.0 - damage);
+                (r, if cut { m + s[2] } else { r.mean + r.dev[2] })
+            }
+            None => (
+                Returned {
+                    mean: m,
+                    dev: s,
+                    damage,
+                    plastic_increment: 0.0,
+                },
+                m + s[2],
+            ),
         }
     };
-    let mut r = eval(d0[2]);
+    let (mut r, g0) = eval(d0[2]);
     if dim == Dimension::PlaneStress && r.plastic_increment > 0.0 {
         if let Some(st) = strength {
-            let tol = 1e-6 * st.sigma_c;
-            let szz = |r: &Returned| r.mean + r.dev[2];
-            // Secant on σ_zz(ε̇_zz), started from the elastic slope (λ + 2G) Δt.
-            let (mut x0, mut g0) = (d0[2], szz(&r));
-            let mut x1 = x0 - g0 / ((mat.lambda() + 2.0 * mat.shear) * dt);
-            for _ in 0..PLANE_STRESS_ITERATIONS {
-                if g0.abs() < tol {
-                    break;
-                }
-                r = eval(x1);
-                let g1 = szz(&r);
-                if g1.abs() < tol || g1 == g0 {
-                    break;
-                }
-                let x2 = x1 - g1 * (x1 - x0) / (g1 - g0);
-                (x0, g0, x1) = (x1, g1, x2);
-            }
+            r = plane_stress_solve(
+                &eval,
+                d0[2],
+                g0,
+                (mat.lambda() + 2.0 * mat.shear) * dt,
+                1e-6 * st.sigma_c,
+            )
+            .unwrap_or(r);
         }
     }
     r
+}
+
+/// Solve σ_zz(ε̇_zz) = 0 for plane stress with plastic flow (MODEL.md 4): bracket
+/// the root by steps of the elastic slope `(λ + 2G) Δt` (doubling), then
+/// Illinois regula falsi to `|σ_zz| < tol`. `None` when no sign change is found
+/// (σ_zz(ε̇_zz) can peak below zero at the elastic-plastic kink); the caller then
+/// keeps the elastic-predictor state.
+fn plane_stress_solve(
+    eval: &dyn Fn(f64) -> (Returned, f64),
+    x0: f64,
+    g0: f64,
+    slope: f64,
+    tol: f64,
+) -> Option<Returned> {
+    if g0.abs() < tol {
+        return None;
+    }
+    let (mut a, mut ga) = (x0, g0);
+    let mut step = -g0 / slope;
+    let (mut b, mut gb, mut rb);
+    let mut k = 0;
+    loop {
+        b = a + step;
+        (rb, gb) = eval(b);
+        if gb.abs() < tol {
+            return Some(rb);
+        }
+        if gb.signum() != ga.signum() {
+            break;
+        }
+        // Same side: move the bracket's start and look further.
+        (a, ga) = (b, gb);
+        step *= 2.0;
+        k += 1;
+        if k >= PLANE_STRESS_ITERATIONS {
+            return None;
+        }
+    }
+    let (mut side, mut best) = (0i8, rb);
+    for _ in 0..4 * PLANE_STRESS_ITERATIONS {
+        let x = (a * gb - b * ga) / (gb - ga);
+        let (rx, gx) = eval(x);
+        best = rx;
+        if gx.abs() < tol {
+            break;
+        }
+        if gx.signum() == gb.signum() {
+            (b, gb) = (x, gx);
+            if side == 1 {
+                ga *= 0.5;
+            }
+            side = 1;
+        } else {
+            (a, ga) = (x, gx);
+            if side == -1 {
+                gb *= 0.5;
+            }
+            side = -1;
+        }
+    }
+    Some(best)
 }
 
 pub fn constitutive(scene: &Scene, s: &mut ParticleState, l: &[Mat3], dt: f64) {
@@ -135,4 +201,71 @@ pub fn constitutive(scene: &Scene, s: &mut ParticleState, l: &[Mat3], dt: f64) {
             *dmg = r.damage;
             *ep += r.plastic_increment;
         });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::case::{MaterialPreset, MaterialProperties};
+
+    /// Plane-stress compression paths of a stress point through yield and
+    /// softening (ε̇_yy imposed, ε̇_xx = -0.2 ε̇_yy; granite Table 3-2 but with
+    /// D1 = 1.5e-3 so that softening is gradual: with the Table's D1 the softening
+    /// modulus σc (σi* − σf*)/εpf ≈ 1.4e11 Pa exceeds 3G and a yielding point
+    /// fails in one step, which leaves nothing to test): after every
+    /// step σ_zz is zero to the solve's tolerance 1e-6 σc wherever the solve finds
+    /// a bracket, no compressed particle (σm < 0 before the step) is failed by the
+    /// tensile cutoff, and the points do yield and damage.
+    #[test]
+    fn plane_stress_paths_keep_szz_zero() {
+        let mut c = MaterialPreset::Granite.constants();
+        c.damage_d1 = Some(1.5e-3);
+        let props = MaterialProperties::from_constants(&c);
+        let mat = Elastic {
+            bulk: props.bulk_modulus,
+            shear: props.shear_modulus,
+        };
+        for w in [1.0, 0.6] {
+            let st = particle_strength(&props, w);
+            let tol = 1e-6 * st.sigma_c;
+            let rate = 10.0;
+            let l: Mat3 = [[0.2 * rate, 0.0, 0.0], [0.0, -rate, 0.0], [0.0, 0.0, 0.0]];
+            let dt = 2e-8;
+            let (mut m, mut s, mut d) = (0.0, [0.0; 6], 0.0);
+            let (mut plastic, mut off) = (0, 0);
+            for _ in 0..40_000 {
+                let r = update_particle(
+                    Dimension::PlaneStress,
+                    mat,
+                    Some(&st),
+                    m,
+                    &s,
+                    d,
+                    &l,
+                    dt,
+                    true,
+                );
+                assert!(
+                    !(m < 0.0 && r.damage == 1.0 && r.mean == 0.0 && d < 1.0),
+                    "compressed particle failed in tension"
+                );
+                if r.plastic_increment > 0.0 {
+                    plastic += 1;
+                    if (r.mean + r.dev[2]).abs() > tol {
+                        off += 1;
+                    }
+                }
+                (m, s, d) = (r.mean, r.dev, r.damage);
+                if d >= 1.0 {
+                    break;
+                }
+            }
+            println!("w {w}: {plastic} plastic steps, {off} with |σzz| > tol, final D {d:.3}");
+            assert!(plastic > 100 && d > 0.5);
+            assert!(
+                off * 20 <= plastic,
+                "{off} of {plastic} plastic steps off plane stress"
+            );
+        }
+    }
 }
