@@ -12,6 +12,9 @@
 //! 9. `integrate_state` (`x^{n+1}`, `ρ^{n+1}`, `e^{n+1}`; platens move rigidly);
 //! 10. `smoothing` and `shepard` where the scene asks for them.
 
+// Index loops over tensor components mirror the WGSL twins and the equations.
+#![allow(clippy::needless_range_loop)]
+
 pub mod boundary;
 pub mod constitutive;
 pub mod correction;

@@ -62,7 +62,7 @@ pub fn run(case: &Case, stepper: &mut dyn Stepper, opts: &RunOptions) -> Result<
 /// How a run starts: from an initial state, or from a checkpoint.
 enum Start {
     Fresh(ParticleState),
-    Resume(checkpoint::Header, ParticleState),
+    Resume(Box<checkpoint::Header>, ParticleState),
 }
 
 /// Run from a given initial state (the driver part of [`run`]).
@@ -97,7 +97,7 @@ pub fn resume(
         }
     }
     let scene = Scene::new(&header.case);
-    drive(&scene, stepper, opts, Start::Resume(header, state))
+    drive(&scene, stepper, opts, Start::Resume(Box::new(header), state))
 }
 
 fn drive(

@@ -61,7 +61,7 @@ pub fn j3(s: &Sym6) -> f64 {
 /// 0 on the tensile meridian, π/3 on the compressive one. Zero for a zero deviator.
 pub fn lode_angle(s: &Sym6) -> f64 {
     let j2 = j2(s);
-    if !(j2 > 0.0) || !j2.is_finite() {
+    if j2.is_nan() || j2 <= 0.0 || !j2.is_finite() {
         return 0.0;
     }
     // Normalise first: J3/J2^{3/2} of S/sqrt(J2) is the same number without the

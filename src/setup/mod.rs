@@ -186,9 +186,7 @@ fn set_initial_velocity(case: &Case, state: &mut ParticleState) {
         }
         let x = state.x0[i];
         let mut v = [0.0; 3];
-        for a in 0..v0.len() {
-            v[a] = v0[a];
-        }
+        v[..v0.len()].copy_from_slice(&v0);
         if let Some(g) = &g {
             for (a, row) in g.iter().enumerate() {
                 for (b, gab) in row.iter().enumerate() {
