@@ -3,7 +3,6 @@
 //! whose `M_i` has its smallest eigenvalue below the threshold, or `det M_i ≤ 0`,
 //! falls back to the plain gradient (`B_i = I`).
 
-
 use super::neighbours::Neighbours;
 use crate::physics::tensor::{det, inverse, min_eigenvalue_sym, Mat3, IDENTITY};
 use crate::state::{ParticleState, Vec3};

@@ -7,7 +7,6 @@
 //! `−Σ_{Top,Bottom} m a_axis v_axis`, plus the confining traction's power: a
 //! laterally free platen is frictionless and does no lateral work.
 
-
 use super::boundary::platen_velocity;
 use crate::physics::tensor::{dot, sym_ddot};
 use crate::state::{Diagnostics, Group, ParticleState, Scene, Vec3};

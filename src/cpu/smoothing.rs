@@ -5,7 +5,6 @@
 //! density, velocity (not of prescribed particles) and energy;
 //! `ρ_i = Σ_j m_j W_ij / Σ_j V_j W_ij` with `j = i` included.
 
-
 use super::neighbours::Neighbours;
 use crate::state::{ParticleState, Scene, Vec3};
 use rayon::prelude::*;

@@ -3,7 +3,6 @@
 //! `dρ_i/dt = −ρ_i tr L_i`, which for `B = I` is the Gray form (3.37)
 //! `ρ_i Σ_j V_j v_ij·∇_i W_ij`.
 
-
 use super::neighbours::Neighbours;
 use crate::physics::tensor::{mat_mul, Mat3};
 use crate::state::ParticleState;

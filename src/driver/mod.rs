@@ -97,7 +97,12 @@ pub fn resume(
         }
     }
     let scene = Scene::new(&header.case);
-    drive(&scene, stepper, opts, Start::Resume(Box::new(header), state))
+    drive(
+        &scene,
+        stepper,
+        opts,
+        Start::Resume(Box::new(header), state),
+    )
 }
 
 fn drive(
