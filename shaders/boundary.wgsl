@@ -9,6 +9,11 @@
 // over its specimen neighbours f, along the load axis and (LATERAL_FIXED)
 // laterally; a laterally free platen takes ṽ laterally. No neighbours: v_platen.
 // Reads specimen velocities only and writes platen velocities only (no race).
+// Both means count as empty when their specimen weight is below
+// NEGLIGIBLE_WEIGHT of the largest weight among all neighbours (as the CPU's
+// specimen_mean: a neighbour at r = 2h to the last bit must not decide).
+
+const NEGLIGIBLE_WEIGHT: f32 = 1e-9;
 
 @compute @workgroup_size(WG)
 fn boundary_velocity(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
@@ -23,6 +28,7 @@ fn boundary_velocity(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num
     let ui = disp[i].xyz;
     let ci = cellc[i].xyz;
     var wsum = 0.0;
+    var wmax = 0.0;
     var vs = vec3<f32>(0.0);
     for (var dz = -ZR; dz <= ZR; dz++) {
         for (var dy = -1; dy <= 1; dy++) {
@@ -32,7 +38,7 @@ fn boundary_velocity(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num
                 let end = cell_start[slot + 1u];
                 for (var k = cell_start[slot]; k < end; k++) {
                     let j = sorted[k];
-                    if j == i || any(cellc[j].xyz != c) || group_of(j) != GROUP_SPECIMEN {
+                    if j == i || any(cellc[j].xyz != c) {
                         continue;
                     }
                     let xij = pair_vec(i, j, ui, disp[j].xyz);
@@ -41,6 +47,10 @@ fn boundary_velocity(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num
                         continue;
                     }
                     let w = kernel_w(sqrt(r2));
+                    wmax = max(wmax, w);
+                    if group_of(j) != GROUP_SPECIMEN {
+                        continue;
+                    }
                     wsum += w;
                     vs += w * vel[j].xyz;
                 }
@@ -50,7 +60,7 @@ fn boundary_velocity(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num
     var wall = vec3<f32>(0.0);
     wall[LOAD_AXIS] = select(S.boundary_speed, -S.boundary_speed, g == GROUP_TOP);
     var v = wall;
-    if wsum > 0.0 {
+    if wsum > 0.0 && wsum > NEGLIGIBLE_WEIGHT * wmax {
         let vt = vs / wsum;
         for (var d = 0u; d < 3u; d++) {
             if d == LOAD_AXIS || LATERAL_FIXED {
@@ -75,6 +85,7 @@ fn boundary_stress(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_w
     let ui = disp[i].xyz;
     let ci = cellc[i].xyz;
     var wsum = 0.0;
+    var wmax = 0.0;
     var sa = vec4<f32>(0.0);
     var sb = vec4<f32>(0.0);
     for (var dz = -ZR; dz <= ZR; dz++) {
@@ -85,7 +96,7 @@ fn boundary_stress(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_w
                 let end = cell_start[slot + 1u];
                 for (var k = cell_start[slot]; k < end; k++) {
                     let j = sorted[k];
-                    if j == i || any(cellc[j].xyz != c) || group_of(j) != GROUP_SPECIMEN {
+                    if j == i || any(cellc[j].xyz != c) {
                         continue;
                     }
                     let xij = pair_vec(i, j, ui, disp[j].xyz);
@@ -94,6 +105,10 @@ fn boundary_stress(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_w
                         continue;
                     }
                     let w = kernel_w(sqrt(r2));
+                    wmax = max(wmax, w);
+                    if group_of(j) != GROUP_SPECIMEN {
+                        continue;
+                    }
                     wsum += w;
                     sa += w * stress_a[j];
                     sb += w * stress_b[j];
@@ -101,9 +116,12 @@ fn boundary_stress(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_w
             }
         }
     }
-    if wsum > 0.0 {
+    if wsum > 0.0 && wsum > NEGLIGIBLE_WEIGHT * wmax {
         sa = sa / wsum;
         sb = sb / wsum;
+    } else {
+        sa = vec4<f32>(0.0);
+        sb = vec4<f32>(0.0);
     }
     stress_a[i] = sa;
     stress_b[i] = vec4<f32>(sb.xyz, 0.0);

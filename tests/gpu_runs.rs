@@ -124,3 +124,28 @@ fn brazilian_disc_2d_0p1_per_s() {
         &["loading.v0=0.001", "run.max_steps=1600", "run.end_time=1.0"],
     );
 }
+
+/// Particle fields after 200 whole steps with identical controls (platens,
+/// reordering at step 0 and 100): every particle's displacement, velocity,
+/// density change and stress within 1e-4 of the field's largest CPU magnitude.
+/// Measured: 7e-7 to 8e-6 (one pass: ≤ 3e-6, tests/gpu_passes.rs); 1e-4 leaves
+/// room for that to grow over the steps but not for a particle subset computed
+/// differently (the outer platen layer's extrapolated stress once differed by
+/// 1e-1 here while every history column agreed to 1e-7).
+#[test]
+fn fields_after_200_steps_platens_2d_and_3d() {
+    let Some(ctx) = gpu() else { return };
+    for json in [BLOCK_2D, gpu_common::BLOCK_3D] {
+        let c = case(json, &[]);
+        let scene = Scene::new(&c);
+        let state = rocksph::setup::build(&c);
+        let r = rocksph::compare::compare_from(&scene, &state, &ctx, 200, 50).expect("compare");
+        for d in &r.fields {
+            eprintln!(
+                "{} {:<16} max rel {:.2e} rms rel {:.2e}",
+                c.name, d.name, d.max_rel, d.rms_rel
+            );
+            assert!(d.max_rel < 1e-4, "{} {}: {:.3e}", c.name, d.name, d.max_rel);
+        }
+    }
+}

@@ -26,7 +26,16 @@ use crate::state::{Group, ParticleState, Sym6, Vec3};
 use rayon::prelude::*;
 
 /// Kernel-weighted mean over the specimen neighbours of particle `i`, of whatever
-/// `f` extracts; `None` when no specimen particle is within the support.
+/// `f` extracts; `None` when no specimen particle is within the support, or when
+/// their summed weight is below [`NEGLIGIBLE_WEIGHT`] of the largest weight among
+/// all of `i`'s neighbours. Without that floor, a platen particle whose only
+/// specimen "neighbour" sits at r = 2h to the last bit (a lattice pair two layers
+/// apart, W ~ 1e-57 αD) took that neighbour's full value or nothing, depending on
+/// how r² < 4h² rounded; the GPU (f32) and the CPU (f64) then disagreed on the
+/// outer platen layer's stress and ghost velocity by 100 %.
+/// Relative weight below which a kernel-weighted mean is treated as empty.
+pub const NEGLIGIBLE_WEIGHT: f64 = 1e-9;
+
 fn specimen_mean<const K: usize>(
     s: &ParticleState,
     nb: &Neighbours,
@@ -34,9 +43,11 @@ fn specimen_mean<const K: usize>(
     f: impl Fn(usize) -> [f64; K],
 ) -> Option<[f64; K]> {
     let mut wsum = 0.0;
+    let mut wmax = 0.0f64;
     let mut acc = [0.0; K];
     for p in nb.of(i) {
         let j = p.j as usize;
+        wmax = wmax.max(p.w);
         if s.group[j] != Group::Specimen {
             continue;
         }
@@ -45,7 +56,7 @@ fn specimen_mean<const K: usize>(
             *a += p.w * v;
         }
     }
-    (wsum > 0.0).then(|| acc.map(|a| a / wsum))
+    (wsum > 0.0 && wsum > NEGLIGIBLE_WEIGHT * wmax).then(|| acc.map(|a| a / wsum))
 }
 
 /// Platen stress from the specimen (zero beyond every specimen particle's support).
