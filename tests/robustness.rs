@@ -163,3 +163,36 @@ fn run_does_not_overwrite_results_without_force() {
     );
     assert!(run(&["--force"]).status.success());
 }
+
+/// An injected NaN stops the run at the next history row with a one-line error,
+/// a last snapshot and `failure_report.json` naming the particle (issue 7 item 2,
+/// at history-row granularity: the per-step GPU-side check is not done yet).
+#[test]
+fn injected_nan_is_reported() {
+    let c = Case::from_json(GOOD, &["output.history_every=5".to_string()]).expect("case");
+    let scene = rocksph::state::Scene::new(&c);
+    let mut state = rocksph::setup::build(&c);
+    let bad = state.len() / 2;
+    state.v[bad][0] = f64::NAN;
+    let dir = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("robustness-nan");
+    let _ = std::fs::remove_dir_all(&dir);
+    let mut st = rocksph::cpu::CpuStepper::new(&scene);
+    let opts = rocksph::driver::RunOptions {
+        out_dir: Some(dir.clone()),
+        progress: false,
+    };
+    let err = rocksph::driver::run_from(&scene, state, &mut st, &opts).expect_err("must fail");
+    let msg = format!("{err:#}");
+    assert!(
+        msg.contains("non-finite at step 5") && !msg.contains('\n'),
+        "{msg}"
+    );
+    let rep: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.join("failure_report.json")).expect("report"),
+    )
+    .expect("json");
+    assert_eq!(rep["step"], 5);
+    assert!(rep["bad_particles"].as_u64().expect("count") >= 1);
+    assert!(!rep["neighbours"].as_array().expect("neighbours").is_empty());
+    assert!(std::fs::read_dir(dir.join("vtk")).expect("vtk").count() >= 2);
+}

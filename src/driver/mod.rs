@@ -3,6 +3,7 @@
 //! energies and boundary work, stop criteria and the output schedule.
 
 pub mod checkpoint;
+pub mod failure;
 mod progress;
 
 pub use progress::Progress;
@@ -247,10 +248,23 @@ fn drive(
             }
             if !row.stress_avg.is_finite() || !row.kinetic_energy.is_finite() {
                 history.push(row);
+                if let Some(w) = history_file.as_mut() {
+                    w.flush()?;
+                }
+                let s = stepper.download()?;
+                let reason = "non-finite stress or kinetic energy in the diagnostics";
+                let rep = failure::report(scene, &s, tr.step, tr.time, reason);
+                let mut written = String::new();
+                if let Some(dir) = &opts.out_dir {
+                    failure::write(dir, scene, vtk.as_mut(), &s, &rep)?;
+                    written = format!("; see {}", dir.join("failure_report.json").display());
+                }
                 anyhow::bail!(
-                    "the solution became non-finite at step {} (t = {:.6e} s)",
+                    "the solution became non-finite at step {} (t = {:.6e} s): {} particles with non-finite fields, the first is particle {}{written}",
                     tr.step,
-                    tr.time
+                    tr.time,
+                    rep.bad_particles,
+                    rep.first_bad.as_ref().map(|f| f.index.to_string()).unwrap_or_else(|| "none".into())
                 );
             }
             if let Some(es) = case.run.end_strain {
