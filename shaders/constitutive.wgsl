@@ -1,6 +1,7 @@
 // Per-particle elastic update (thesis 3.69-3.71; MODEL.md 4); CPU twins
 // src/cpu/constitutive.rs and src/physics/elastic.rs (elastic model; platen
-// particles are skipped in PLATENS scenes):
+// particles are skipped in PLATENS scenes; utss-damage: `strength_update` of
+// shaders/shared/damage.wgsl first, prescribed particles stay elastic):
 //   ε̇ = sym L; plane strain ε̇_zz = 0; plane stress
 //   ε̇_zz = −(λ (ε̇_xx + ε̇_yy) + σ_zz/Δt)/(λ + 2G);
 //   σm += Δt K tr ε̇;  S += Δt (2G (ε̇ − tr ε̇/3 I) + Ω S − S Ω),  Ω = (L − Lᵀ)/2.
@@ -22,6 +23,11 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) 
     let sa = stress_a[i];
     let sb = stress_b[i].xyz;
     let dt = S.dt;
+    // utss-damage variants: the strength model (shaders/shared/damage.wgsl); the
+    // elastic update below is for elastic particles (elastic scenes: a stub).
+    if DAMAGE_MODEL && strength_update(i, l0, l1, l2, mat, sa, sb) {
+        return;
+    }
     // Strain rate (xx, yy, zz) and (xy, yz, zx).
     var dd = vec3<f32>(l0.x, l1.y, l2.z);
     let doff = vec3<f32>(0.5 * (l0.y + l1.x), 0.5 * (l1.z + l2.y), 0.5 * (l2.x + l0.z));

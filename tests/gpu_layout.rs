@@ -18,6 +18,7 @@ fn host_structs_match_wgsl_layout() {
         lateral_fixed: false,
         platens: true,
         smooth: true,
+        damage: false,
     };
     let src = v.compose(pass("momentum").expect("momentum pass"));
     let (module, _) = validate(&src).expect("valid WGSL");

@@ -24,6 +24,22 @@ const TENSOR: &str = include_str!("../../shaders/shared/tensor.wgsl");
 const CELLS: &str = include_str!("../../shaders/shared/cells.wgsl");
 const GRID: &str = include_str!("../../shaders/shared/grid.wgsl");
 const FORCE: &str = include_str!("../../shaders/shared/force.wgsl");
+const STRENGTH: &str = include_str!("../../shaders/shared/strength.wgsl");
+const DAMAGE: &str = include_str!("../../shaders/shared/damage.wgsl");
+/// What the damage passes call in elastic variants (no damage buffers at all).
+const DAMAGE_STUB: &str = "// Elastic scene: no damage state (src/gpu/shaders.rs).
+const DAMAGE_MODEL: bool = false;
+fn damage_of(i: u32) -> f32 {
+    return 0.0;
+}
+fn strength_update(i: u32, l0: vec3<f32>, l1: vec3<f32>, l2: vec3<f32>, mat: Material,
+                   sa: vec4<f32>, sb: vec3<f32>) -> bool {
+    return false;
+}
+";
+
+/// The passes that read or write the damage state (`shaders/shared/damage.wgsl`).
+pub const DAMAGE_PASSES: &[&str] = &["constitutive", "diagnostics"];
 
 /// One pass's source and which shared files it needs.
 #[derive(Debug, Clone, Copy)]
@@ -181,6 +197,9 @@ pub struct Variant {
     pub platens: bool,
     /// Smoothing or Shepard on: keep the step-start displacement.
     pub smooth: bool,
+    /// material.model = "utss-damage": the constitutive and diagnostics passes get
+    /// strength.wgsl and the damage buffers (`shaders/shared/damage.wgsl`).
+    pub damage: bool,
 }
 
 impl Variant {
@@ -194,10 +213,12 @@ impl Variant {
             lateral_fixed: scene.lateral_fixed,
             platens: scene.platens,
             smooth: scene.numerics.smoothing > 0.0 || scene.numerics.shepard_every > 0,
+            damage: scene.case.material.model == crate::case::MaterialModel::UtssDamage,
         }
     }
 
-    /// Every combination (for the naga validation test).
+    /// Every elastic combination (for the naga validation tests; see
+    /// [`Variant::all_damage`] for the utss-damage ones).
     pub fn all() -> Vec<Variant> {
         let mut out = Vec::new();
         for dimension in [
@@ -216,8 +237,18 @@ impl Variant {
                     lateral_fixed: b(4),
                     smooth: b(5),
                     platens: b(6),
+                    damage: false,
                 });
             }
+        }
+        out
+    }
+
+    /// [`Variant::all`] with `damage` on.
+    pub fn all_damage() -> Vec<Variant> {
+        let mut out = Variant::all();
+        for v in &mut out {
+            v.damage = true;
         }
         out
     }
@@ -268,6 +299,16 @@ impl Variant {
         }
         if p.force {
             s.push_str(FORCE);
+            s.push('\n');
+        }
+        if DAMAGE_PASSES.contains(&p.name) {
+            if self.damage {
+                s.push_str(STRENGTH);
+                s.push('\n');
+                s.push_str(DAMAGE);
+            } else {
+                s.push_str(DAMAGE_STUB);
+            }
             s.push('\n');
         }
         s.push_str(p.source);
@@ -344,7 +385,7 @@ mod tests {
     /// reflects (no GPU needed).
     #[test]
     fn all_variants_validate() {
-        for v in Variant::all() {
+        for v in Variant::all().into_iter().chain(Variant::all_damage()) {
             for p in PASSES {
                 let src = v.compose(p);
                 let (m, info) = validate(&src)
@@ -352,6 +393,11 @@ mod tests {
                 for e in p.entry_points {
                     let b = reflect(&m, &info, e).expect("entry point");
                     assert!(!b.is_empty(), "{}::{e} uses no bindings", p.name);
+                    // The damage buffers (40-43) are bound exactly by the damage
+                    // passes of utss-damage variants: elastic scenes pay nothing.
+                    let damage = b.iter().any(|u| (40..44).contains(&u.binding));
+                    let want = v.damage && DAMAGE_PASSES.contains(&p.name);
+                    assert_eq!(damage, want, "{}::{e} ({v:?}) damage bindings", p.name);
                 }
             }
         }

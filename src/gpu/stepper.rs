@@ -64,12 +64,18 @@ mod slot {
     pub const REORDER_ORDER: u32 = 30;
     pub const REORDER_SRC: u32 = 31;
     pub const REORDER_DST: u32 = 32;
+    /// utss-damage only (`shaders/shared/damage.wgsl`).
+    pub const DAMAGE: u32 = 40;
+    pub const PLASTIC: u32 = 41;
+    pub const STRENGTH_FACTOR: u32 = 42;
+    pub const STRENGTHS: u32 = 43;
 }
 
 /// The particle and grid buffers of one uploaded state.
 struct Buffers {
-    /// (array slot, permute entry point, bind group) of the reordering.
-    reorder_groups: Vec<(u32, &'static str, wgpu::BindGroup)>,
+    /// (array slot, permute entry point, words per particle, bind group) of the
+    /// reordering.
+    reorder_groups: Vec<(u32, &'static str, u32, wgpu::BindGroup)>,
     hash_strides: (u32, u32),
     n: usize,
     /// Hash-table slots (a power of two).
@@ -90,7 +96,8 @@ struct Buffers {
     partial_groups: u32,
 }
 
-/// Host-side fields the elastic GPU path does not evolve, kept for `download`.
+/// Host-side fields the GPU path does not evolve, kept for `download` (damage and
+/// plastic strain: elastic scenes only; utss-damage scenes evolve them on the GPU).
 struct HostCopy {
     x0: Vec<[f64; 3]>,
     group: Vec<Group>,
@@ -164,6 +171,13 @@ const REORDERED: &[(u32, u32)] = &[
     (slot::PERM, 1),
 ];
 
+/// The damage state, reordered with [`REORDERED`] in utss-damage scenes.
+const REORDERED_DAMAGE: &[(u32, u32)] = &[
+    (slot::DAMAGE, 1),
+    (slot::PLASTIC, 2),
+    (slot::STRENGTH_FACTOR, 1),
+];
+
 /// Slot strides (ky, kz) of the linear cell hash: powers of two covering the
 /// initial bounding box (plus a margin) in cells of size `cell`.
 pub fn hash_strides(x: &[[f64; 3]], cell: f64) -> (u32, u32) {
@@ -188,12 +202,6 @@ pub fn hash_strides(x: &[[f64; 3]], cell: f64) -> (u32, u32) {
 impl GpuStepper {
     /// Build the pipelines of `scene` on `ctx` (no particles yet: see `upload`).
     pub fn new(ctx: &GpuContext, scene: &Scene) -> Result<GpuStepper, SolverError> {
-        if scene.case.material.model != crate::case::MaterialModel::Elastic {
-            return Err(SolverError::Gpu(format!(
-                "material model {:?} is not on the GPU path yet (elastic only); use --backend cpu",
-                scene.case.material.model
-            )));
-        }
         let device = &ctx.device;
         let variant = Variant::of(scene);
         let step_bgl = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
@@ -502,6 +510,28 @@ impl GpuStepper {
             .queue
             .write_buffer(&mbuf, 0, bytemuck::cast_slice(&mats));
         by_slot.insert(slot::MATERIALS, mbuf);
+        if self.variant.damage {
+            // Damage state (f32 per particle; εp as a compensated pair) and the
+            // per-material strength constants at w = 1 (scaled per particle).
+            let n4 = 4 * n as u64;
+            by_slot.insert(slot::DAMAGE, mk("damage", n4, storage));
+            by_slot.insert(slot::PLASTIC, mk("plastic_strain", 2 * n4, storage));
+            by_slot.insert(slot::STRENGTH_FACTOR, mk("strength_factor", n4, storage));
+            let st: Vec<crate::gpu::strength_points::StrengthGpu> = sc
+                .materials
+                .iter()
+                .map(|m| crate::gpu::strength_points::StrengthGpu::of_material(m, 1.0))
+                .collect();
+            let sbuf = mk(
+                "strengths",
+                std::mem::size_of_val(st.as_slice()) as u64,
+                storage,
+            );
+            self.ctx
+                .queue
+                .write_buffer(&sbuf, 0, bytemuck::cast_slice(&st));
+            by_slot.insert(slot::STRENGTHS, sbuf);
+        }
         let max_wg = self.ctx.limits.max_compute_workgroups_per_dimension;
         let (gx, gy) = grid((n as u32).div_ceil(WORKGROUP), max_wg);
         let partial_groups = gx * gy;
@@ -610,7 +640,12 @@ impl GpuStepper {
         }
         // Reorder bind groups: one per permuted array (src = the array, dst = tmp).
         let mut reorder_groups = Vec::new();
-        for (array, words) in REORDERED {
+        let damage: &[(u32, u32)] = if self.variant.damage {
+            REORDERED_DAMAGE
+        } else {
+            &[]
+        };
+        for (array, words) in REORDERED.iter().chain(damage) {
             let entry = match words {
                 1 => "permute1",
                 2 => "permute2",
@@ -632,6 +667,7 @@ impl GpuStepper {
             reorder_groups.push((
                 *array,
                 entry,
+                *words,
                 device.create_bind_group(&wgpu::BindGroupDescriptor {
                     label: Some("reorder"),
                     layout: &pipe.bgl0,
@@ -744,7 +780,7 @@ impl GpuStepper {
         }
         let max = self.ctx.limits.max_compute_workgroups_per_dimension;
         let (x, y) = grid((b.n as u32).div_ceil(WORKGROUP), max);
-        for (array, entry, group) in &b.reorder_groups {
+        for (array, entry, words, group) in &b.reorder_groups {
             {
                 let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
                     label: Some("reorder"),
@@ -754,12 +790,7 @@ impl GpuStepper {
                 pass.set_bind_group(0, group, &[]);
                 pass.dispatch_workgroups(x, y, 1);
             }
-            let words = REORDERED
-                .iter()
-                .find(|r| r.0 == *array)
-                .map(|r| r.1)
-                .unwrap_or(4);
-            let bytes = (4 * words as u64 * b.n as u64).next_multiple_of(4);
+            let bytes = (4 * *words as u64 * b.n as u64).next_multiple_of(4);
             enc.copy_buffer_to_buffer(
                 &b.by_slot[&slot::REORDER_DST],
                 0,
@@ -925,6 +956,8 @@ impl GpuStepper {
             "disp_lo" => (slot::DISP_LO, 16 * n),
             "stress_lo_a" => (slot::STRESS_LO_A, 16 * n),
             "stress_lo_b" => (slot::STRESS_LO_B, 16 * n),
+            "damage" if self.variant.damage => (slot::DAMAGE, 4 * n),
+            "plastic_strain" if self.variant.damage => (slot::PLASTIC, 8 * n),
             _ => return Err(SolverError::Gpu(format!("no debug buffer {name}"))),
         };
         let bytes = self.read_back(&b.by_slot[&s], len)?;
@@ -1270,6 +1303,21 @@ impl Stepper for GpuStepper {
         put(slot::SURFACE, bytemuck::cast_slice(&surf));
         let perm: Vec<u32> = (0..n as u32).collect();
         put(slot::PERM, bytemuck::cast_slice(&perm));
+        if self.variant.damage {
+            let d: Vec<f32> = s.damage.iter().map(|d| *d as f32).collect();
+            put(slot::DAMAGE, bytemuck::cast_slice(&d));
+            let ep: Vec<[f32; 2]> = s
+                .plastic_strain
+                .iter()
+                .map(|e| {
+                    let hi = *e as f32;
+                    [hi, (*e - hi as f64) as f32]
+                })
+                .collect();
+            put(slot::PLASTIC, bytemuck::cast_slice(&ep));
+            let w: Vec<f32> = s.strength_factor.iter().map(|w| *w as f32).collect();
+            put(slot::STRENGTH_FACTOR, bytemuck::cast_slice(&w));
+        }
         // acc, lgrad, tmp_* start at zero (wgpu zero-initialises buffers).
         self.host = Some(HostCopy {
             x0: s.x0.clone(),
@@ -1403,21 +1451,23 @@ impl Stepper for GpuStepper {
             .as_ref()
             .ok_or_else(|| SolverError::Gpu("no state uploaded".into()))?;
         let n = b.n as u64;
-        let raw = read_buffers(
-            &self.ctx,
-            &[
-                (&b.by_slot[&slot::DISP], 16 * n),
-                (&b.by_slot[&slot::VEL], 16 * n),
-                (&b.by_slot[&slot::DENS], 8 * n),
-                (&b.by_slot[&slot::STRESS_A], 16 * n),
-                (&b.by_slot[&slot::STRESS_B], 16 * n),
-                (&b.by_slot[&slot::ENERGY], 4 * n),
-                (&b.by_slot[&slot::DISP_LO], 16 * n),
-                (&b.by_slot[&slot::STRESS_LO_A], 16 * n),
-                (&b.by_slot[&slot::STRESS_LO_B], 16 * n),
-                (&b.by_slot[&slot::PERM], 4 * n),
-            ],
-        )?;
+        let mut srcs = vec![
+            (&b.by_slot[&slot::DISP], 16 * n),
+            (&b.by_slot[&slot::VEL], 16 * n),
+            (&b.by_slot[&slot::DENS], 8 * n),
+            (&b.by_slot[&slot::STRESS_A], 16 * n),
+            (&b.by_slot[&slot::STRESS_B], 16 * n),
+            (&b.by_slot[&slot::ENERGY], 4 * n),
+            (&b.by_slot[&slot::DISP_LO], 16 * n),
+            (&b.by_slot[&slot::STRESS_LO_A], 16 * n),
+            (&b.by_slot[&slot::STRESS_LO_B], 16 * n),
+            (&b.by_slot[&slot::PERM], 4 * n),
+        ];
+        if self.variant.damage {
+            srcs.push((&b.by_slot[&slot::DAMAGE], 4 * n));
+            srcs.push((&b.by_slot[&slot::PLASTIC], 8 * n));
+        }
+        let raw = read_buffers(&self.ctx, &srcs)?;
         // Position k on the GPU holds original particle perm[k]: invert.
         let perm: &[u32] = bytemuck::cast_slice(&raw[9]);
         let mut at = vec![0usize; b.n];
@@ -1442,6 +1492,18 @@ impl Stepper for GpuStepper {
         let n = b.n;
         let v3 = |a: [f32; 4]| [a[0] as f64, a[1] as f64, a[2] as f64];
         let d3 = |a: [f64; 4]| [a[0], a[1], a[2]];
+        let (damage, plastic_strain) = if self.variant.damage {
+            let d: &[f32] = bytemuck::cast_slice(&raw[10]);
+            let ep: &[[f32; 2]] = bytemuck::cast_slice(&raw[11]);
+            (
+                (0..n).map(|i| d[at[i]] as f64).collect(),
+                (0..n)
+                    .map(|i| ep[at[i]][0] as f64 + ep[at[i]][1] as f64)
+                    .collect(),
+            )
+        } else {
+            (host.damage.clone(), host.plastic_strain.clone())
+        };
         Ok(ParticleState {
             x0: host.x0.clone(),
             x: (0..n)
@@ -1466,8 +1528,8 @@ impl Stepper for GpuStepper {
                 .collect(),
             group: host.group.clone(),
             material: host.material.clone(),
-            damage: host.damage.clone(),
-            plastic_strain: host.plastic_strain.clone(),
+            damage,
+            plastic_strain,
             strength_factor: host.strength_factor.clone(),
             surface: host.surface.clone(),
         })

@@ -1,0 +1,190 @@
+//! material.model = "utss-damage" on the GPU path (issue 4): whole runs through
+//! the same driver as the CPU reference, compared on the history curve. The
+//! acceptance figures: peak stress within 2 % and the pre-peak stress_avg(strain)
+//! curve within 1 % RMS (of the CPU peak |stress_avg|).
+//!
+//! Plane-strain and 3-D scenes only: the WGSL twin's plane-stress ε̇_zz solve is
+//! still the older secant (the CPU's is bracketed), a known open gap
+//! (tests/gpu_strength.rs).
+//!
+//! Measured on lavapipe (llvmpipe, Mesa 22.3.6): the 2-D plane-strain block runs
+//! to the post-peak stop at the same step on both paths (4420), peak +5.4e-7,
+//! pre-peak RMS 5.8e-8, damaged/failed 52/28 at the peak and 492/365 at the end on
+//! both; the 3-D prism (step cap 4000, before the peak, 1 damaged particle) peak
+//! within 1e-7, RMS 5.7e-8 (the GPU peak varied by ~4e-8 between two runs).
+
+mod gpu_common;
+
+use gpu_common::{case, gpu};
+use rocksph::case::Case;
+use rocksph::cpu::CpuStepper;
+use rocksph::driver::{run_from, RunOptions, RunResult};
+use rocksph::gpu::{GpuContext, GpuStepper};
+use rocksph::state::Scene;
+
+/// 2-D plane-strain granite block between platens, 30 x 50 particles at
+/// dx = 0.8 mm (1500 specimen particles plus platens), Weibull m = 10, 10 /s
+/// (ε̇ = 2 v0 / L = 2 · 0.2 / 0.04).
+const UCS_2D: &str = r#"{
+  "name": "gpu-ucs-2d-plane-strain",
+  "dimension": "2d-plane-strain",
+  "geometry": { "shape": "box", "size": [0.024, 0.04] },
+  "particles": { "spacing": 8.0e-4, "h_over_dx": 1.0 },
+  "material": { "preset": "granite", "model": "utss-damage" },
+  "loading": { "kind": "platens", "v0": 0.2, "ramp_time": 2.0e-5, "lateral": "free" },
+  "run": { "end_time": 0.01, "stop_after_peak_fraction": 0.7 },
+  "output": { "history_every": 20, "vtk_every": 0 },
+  "heterogeneity": { "kind": "weibull", "shape": 10, "seed": 1 }
+}"#;
+
+/// 3-D granite prism between platens, 9 x 9 x 13 particles, Weibull m = 10,
+/// 10 /s (ε̇ = 2 · 0.0325 / 0.0065).
+const UCS_3D: &str = r#"{
+  "name": "gpu-ucs-3d",
+  "dimension": "3d",
+  "geometry": { "shape": "box", "size": [0.0045, 0.0045, 0.0065] },
+  "particles": { "spacing": 5.0e-4, "h_over_dx": 1.2 },
+  "material": { "preset": "granite", "model": "utss-damage" },
+  "loading": { "kind": "platens", "v0": 0.0325, "ramp_time": 1.0e-5, "lateral": "free" },
+  "run": { "end_time": 0.01, "stop_after_peak_fraction": 0.7 },
+  "output": { "history_every": 20, "vtk_every": 0 },
+  "heterogeneity": { "kind": "weibull", "shape": 10, "seed": 1 }
+}"#;
+
+fn run_both(ctx: &GpuContext, c: &Case) -> (RunResult, RunResult) {
+    let scene = Scene::new(c);
+    let state = rocksph::setup::build(c);
+    let mut cpu = CpuStepper::new(&scene);
+    let rc = run_from(&scene, state.clone(), &mut cpu, &RunOptions::default()).expect("CPU run");
+    let mut g = GpuStepper::new(ctx, &scene).expect("GPU stepper accepts utss-damage");
+    let rg = run_from(&scene, state, &mut g, &RunOptions::default()).expect("GPU run");
+    (rc, rg)
+}
+
+/// RMS over the CPU samples up to the CPU peak (`whole`: all of them) of
+/// (GPU − CPU) stress_avg at equal strain (GPU curve linearly interpolated),
+/// relative to the CPU peak |stress_avg|, and the sample count.
+fn curve_rms(cpu: &RunResult, gpu: &RunResult, whole: bool) -> (f64, usize) {
+    let gx: Vec<f64> = gpu.history.iter().map(|r| r.strain).collect();
+    let gy: Vec<f64> = gpu.history.iter().map(|r| r.stress_avg).collect();
+    let interp = |x: f64| -> Option<f64> {
+        let k = gx.windows(2).position(|w| w[0] <= x && x <= w[1])?;
+        let (x0, x1) = (gx[k], gx[k + 1]);
+        let t = if x1 > x0 { (x - x0) / (x1 - x0) } else { 0.0 };
+        Some(gy[k] + t * (gy[k + 1] - gy[k]))
+    };
+    let (peak_k, scale) = cpu
+        .history
+        .iter()
+        .enumerate()
+        .map(|(k, r)| (k, r.stress_avg.abs()))
+        .fold((0, 0.0), |a, b| if b.1 > a.1 { b } else { a });
+    let end = if whole { cpu.history.len() - 1 } else { peak_k };
+    let mut sum2 = 0.0;
+    let mut count = 0;
+    for r in &cpu.history[..=end] {
+        if let Some(g) = interp(r.strain) {
+            sum2 += (g - r.stress_avg).powi(2);
+            count += 1;
+        }
+    }
+    assert!(
+        whole || count * 10 >= (peak_k + 1) * 9,
+        "GPU curve covers too few pre-peak CPU samples ({count} of {})",
+        peak_k + 1
+    );
+    ((sum2 / count.max(1) as f64).sqrt() / scale, count)
+}
+
+/// `post_peak`: the CPU run must reach the post-peak stop (else the step cap).
+fn check(json: &str, sets: &[&str], post_peak: bool) {
+    let Some(ctx) = gpu() else { return };
+    let c = case(json, sets);
+    let (rc, rg) = run_both(&ctx, &c);
+    let (rms, samples) = curve_rms(&rc, &rg, false);
+    let (rms_whole, _) = curve_rms(&rc, &rg, true);
+    let (pc, pg) = (rc.summary.peak_stress, rg.summary.peak_stress);
+    let peak_rel = (pg - pc) / pc;
+    let last = |r: &RunResult| r.history.last().map(|h| (h.damaged, h.failed)).unwrap();
+    let at_peak = |r: &RunResult| {
+        let k = r
+            .history
+            .iter()
+            .enumerate()
+            .fold((0, 0.0), |a, (k, h)| {
+                if h.stress_avg.abs() > a.1 {
+                    (k, h.stress_avg.abs())
+                } else {
+                    a
+                }
+            })
+            .0;
+        (r.history[k].damaged, r.history[k].failed)
+    };
+    eprintln!(
+        "{} ({} particles): CPU {} steps ({}), GPU {} steps ({}); peak CPU {:.6e} at strain {:.4e}, GPU {:.6e} at {:.4e} ({:+.3e}); pre-peak RMS {:.3e} over {samples} samples (whole curve, post-peak included: {:.3e}); damaged/failed at peak CPU {:?} GPU {:?}, at the end CPU {:?} GPU {:?}; CPU {:.1} s, GPU {:.1} s",
+        c.name,
+        rc.summary.particles,
+        rc.summary.steps,
+        rc.summary.stop_reason,
+        rg.summary.steps,
+        rg.summary.stop_reason,
+        pc,
+        rc.summary.strain_at_peak,
+        pg,
+        rg.summary.strain_at_peak,
+        peak_rel,
+        rms,
+        rms_whole,
+        at_peak(&rc),
+        at_peak(&rg),
+        last(&rc),
+        last(&rg),
+        rc.summary.wall_seconds,
+        rg.summary.wall_seconds
+    );
+    assert!(pc.abs() > 0.0);
+    if post_peak {
+        assert!(
+            rc.summary.stop_reason.contains("of the peak"),
+            "{}: the CPU run stopped on '{}', not after the peak",
+            c.name,
+            rc.summary.stop_reason
+        );
+    }
+    assert!(
+        at_peak(&rc).0 > 0 && last(&rg).0 > 0,
+        "the runs damage particles"
+    );
+    assert!(
+        peak_rel.abs() < 0.02,
+        "{}: GPU/CPU peak stress differ by {peak_rel:+.3e} (> 2 %)",
+        c.name
+    );
+    assert!(
+        rms < 0.01,
+        "{}: GPU/CPU pre-peak stress_avg RMS difference {rms:.3e} > 1 %",
+        c.name
+    );
+}
+
+/// The GPU stepper no longer refuses utss-damage, and builds its damage pipelines.
+#[test]
+fn utss_damage_is_accepted() {
+    let Some(ctx) = gpu() else { return };
+    let c = case(UCS_2D, &[]);
+    let scene = Scene::new(&c);
+    let g = GpuStepper::new(&ctx, &scene).expect("utss-damage on the GPU");
+    assert!(g.variant().damage);
+}
+
+#[test]
+fn ucs_2d_plane_strain_weibull_m10_10_per_s() {
+    check(UCS_2D, &["run.max_steps=16000"], true);
+}
+
+#[test]
+fn ucs_3d_weibull_m10_10_per_s() {
+    // Pre-peak only (the step cap): a post-peak 3-D run costs minutes on lavapipe.
+    check(UCS_3D, &["run.max_steps=4000"], false);
+}
