@@ -363,10 +363,7 @@ mod tests {
     /// triaxial data) within 4 % (MODEL.md 5.6).
     #[test]
     fn intact_meridian_matches_table_3_1() {
-        let path = concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/../shared/data/zhao1999_triaxial.csv"
-        );
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/data/zhao1999_triaxial.csv");
         let Ok(text) = std::fs::read_to_string(path) else {
             panic!("cannot read {path}");
         };
