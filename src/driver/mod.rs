@@ -181,8 +181,7 @@ fn drive(
     let dt_every = case.numerics.dt_every as u64;
     let vtk_every = case.output.vtk_every as u64;
     let max_steps = case.run.max_steps.unwrap_or(u64::MAX);
-    let est_steps = (case.run.end_time / dt).ceil().max(1.0);
-    let mut progress = Progress::new(opts.progress, est_steps as u64, n);
+    let mut progress = Progress::new(opts.progress, n);
     let mut stop_reason = String::from("end time");
     let mut last_vtk_step = tr.step;
 

@@ -13,7 +13,7 @@ pub struct Progress {
 }
 
 impl Progress {
-    pub fn new(requested: bool, _estimated_steps: u64, particles: usize) -> Progress {
+    pub fn new(requested: bool, particles: usize) -> Progress {
         let now = Instant::now();
         Progress {
             enabled: requested && std::io::stderr().is_terminal(),
