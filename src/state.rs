@@ -105,6 +105,19 @@ pub struct Scene {
     pub specimen_length: f64,
     /// Initial cross-section normal to the load axis, m².
     pub cross_section: f64,
+    /// The per-step guard's limits, resolved (`run.limits`).
+    pub guard: GuardLimits,
+}
+
+/// The per-step guard's limits with the defaults resolved (`case::RunLimits`).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct GuardLimits {
+    /// Largest particle speed, m/s.
+    pub max_speed: f64,
+    /// Smallest and largest `ρ/ρ0`.
+    pub density_ratio: [f64; 2],
+    /// Smallest Δt, s (`min_dt_fraction` of the at-rest Δt).
+    pub min_dt: f64,
 }
 
 impl Scene {
@@ -137,7 +150,20 @@ impl Scene {
             confined,
             specimen_length: case.specimen_length(),
             cross_section: case.cross_section(),
+            guard: GuardLimits::default(),
         }
+        .with_guard()
+    }
+
+    fn with_guard(mut self) -> Scene {
+        let l = &self.case.run.limits;
+        let c0 = self.max_sound_speed();
+        self.guard = GuardLimits {
+            max_speed: l.max_speed.unwrap_or(c0),
+            density_ratio: l.density_ratio,
+            min_dt: l.min_dt_fraction * self.numerics.cfl * self.h / c0,
+        };
+        self
     }
 
     /// Largest sound speed of any material, m/s.
@@ -207,6 +233,15 @@ pub struct BackendInfo {
 /// Errors from a stepper.
 #[derive(Debug, Error)]
 pub enum SolverError {
+    /// The per-step guard stopped the run: `taken` of the steps asked for ran (the
+    /// last of them is the one that produced the bad value), `particle` is the
+    /// first bad particle (its index in the uploaded state).
+    #[error("particle {particle}: {reason}")]
+    Guard {
+        taken: usize,
+        particle: usize,
+        reason: String,
+    },
     #[error("state has {got} particles, the stepper was built for {expected}")]
     SizeMismatch { expected: usize, got: usize },
     #[error("GPU error: {0}")]

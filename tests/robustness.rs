@@ -164,9 +164,10 @@ fn run_does_not_overwrite_results_without_force() {
     assert!(run(&["--force"]).status.success());
 }
 
-/// An injected NaN stops the run at the next history row with a one-line error,
-/// a last snapshot and `failure_report.json` naming the particle (issue 7 item 2,
-/// at history-row granularity: the per-step GPU-side check is not done yet).
+/// A NaN in the initial state stops the run before the first step (the guard on
+/// the start state, issue 7 item 2), with a one-line error, a last snapshot and
+/// `failure_report.json` naming exactly that particle, its fields and its
+/// neighbours. (NaNs injected mid-run: tests/guard.rs.)
 #[test]
 fn injected_nan_is_reported() {
     let c = Case::from_json(GOOD, &["output.history_every=5".to_string()]).expect("case");
@@ -184,15 +185,19 @@ fn injected_nan_is_reported() {
     let err = rocksph::driver::run_from(&scene, state, &mut st, &opts).expect_err("must fail");
     let msg = format!("{err:#}");
     assert!(
-        msg.contains("non-finite at step 5") && !msg.contains('\n'),
+        msg.contains("failed at step 0 ")
+            && msg.contains(&format!("particle {bad} "))
+            && msg.contains("non-finite velocity")
+            && !msg.contains('\n'),
         "{msg}"
     );
     let rep: serde_json::Value = serde_json::from_str(
         &std::fs::read_to_string(dir.join("failure_report.json")).expect("report"),
     )
     .expect("json");
-    assert_eq!(rep["step"], 5);
+    assert_eq!(rep["step"], 0);
+    assert_eq!(rep["first_bad"]["index"], bad);
     assert!(rep["bad_particles"].as_u64().expect("count") >= 1);
     assert!(!rep["neighbours"].as_array().expect("neighbours").is_empty());
-    assert!(std::fs::read_dir(dir.join("vtk")).expect("vtk").count() >= 2);
+    assert!(std::fs::read_dir(dir.join("vtk")).expect("vtk").count() >= 1);
 }

@@ -209,6 +209,31 @@ impl Case {
         if let Some(f) = self.run.stop_after_peak_fraction {
             check_range("run.stop_after_peak_fraction", f, 0.0, 1.0, true)?;
         }
+        let l = &self.run.limits;
+        if let Some(v) = l.max_speed {
+            check_range("run.limits.max_speed", v, 0.0, 1.0e9, true)?;
+        }
+        check_range(
+            "run.limits.density_ratio[0]",
+            l.density_ratio[0],
+            0.0,
+            1.0,
+            true,
+        )?;
+        check_range(
+            "run.limits.density_ratio[1]",
+            l.density_ratio[1],
+            1.0,
+            1.0e6,
+            true,
+        )?;
+        check_range(
+            "run.limits.min_dt_fraction",
+            l.min_dt_fraction,
+            0.0,
+            1.0,
+            true,
+        )?;
         check_range(
             "output.checkpoint_minutes",
             self.output.checkpoint_minutes,

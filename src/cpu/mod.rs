@@ -10,7 +10,8 @@
 //! 6. `boundary_velocity` (platen scenes: the platen particles' ghost velocity);
 //! 7. `velocity_gradient` (`L`, `ρ̇` from `v^{n+½}`);  8. `constitutive` (`σ^{n+1}`);
 //! 9. `integrate_state` (`x^{n+1}`, `ρ^{n+1}`, `e^{n+1}`; platens move rigidly);
-//! 10. `smoothing` and `shepard` where the scene asks for them.
+//! 10. `smoothing` and `shepard` where the scene asks for them;
+//! 11. `guard` (the per-step check for non-finite and runaway values, issue 7).
 
 // Index loops over tensor components mirror the WGSL twins and the equations.
 #![allow(clippy::needless_range_loop)]
@@ -20,6 +21,7 @@ pub mod constitutive;
 pub mod correction;
 pub mod diagnostics;
 pub mod energy;
+pub mod guard;
 pub mod integrate;
 pub mod momentum;
 pub mod neighbours;
@@ -205,8 +207,18 @@ impl Stepper for CpuStepper {
     }
 
     fn advance(&mut self, steps: &[StepControl]) -> Result<(), SolverError> {
-        for ctl in steps {
+        for (k, ctl) in steps.iter().enumerate() {
             self.step(ctl);
+            let t = Instant::now();
+            let bad = guard::check(&self.scene, &self.state);
+            self.times.add("guard", t.elapsed());
+            if let Some((particle, v)) = bad {
+                return Err(SolverError::Guard {
+                    taken: k + 1,
+                    particle,
+                    reason: v.describe(&self.scene.guard),
+                });
+            }
         }
         Ok(())
     }

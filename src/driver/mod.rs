@@ -10,7 +10,7 @@ pub use progress::Progress;
 
 use crate::case::{Case, Geometry, Loading};
 use crate::output::{HistoryRow, HistoryWriter, Summary, VtkSeries};
-use crate::state::{Diagnostics, Group, ParticleState, Scene, StepControl, Stepper};
+use crate::state::{Diagnostics, Group, ParticleState, Scene, SolverError, StepControl, Stepper};
 use anyhow::{Context, Result};
 use std::path::PathBuf;
 use std::time::Instant;
@@ -176,6 +176,30 @@ fn drive(
         }
     }
     let mut last_checkpoint = (tr.step, Instant::now());
+    // The step of the checkpoint on disk, if any (named when a run fails).
+    let mut last_saved = match &start {
+        Start::Resume(..) => Some(tr.step),
+        Start::Fresh(_) => None,
+    };
+    // The guard on the state the run starts from (the per-step check sees only
+    // what a step produced).
+    if let Some((particle, v)) = crate::cpu::guard::check(scene, state) {
+        let ctx = FaultContext {
+            scene,
+            opts,
+            tr: &tr,
+            dt,
+            last_saved: &last_saved,
+        };
+        let reason = format!("{} in the initial state", v.describe(&scene.guard));
+        return Err(ctx.stop(
+            stepper,
+            history_file.as_mut(),
+            vtk.as_mut(),
+            Some(particle),
+            &reason,
+        ));
+    }
 
     let h_every = case.output.history_every as u64;
     let dt_every = case.numerics.dt_every as u64;
@@ -211,14 +235,47 @@ fn drive(
         if controls.is_empty() {
             break;
         }
-        stepper.advance(&controls)?;
+        let fault = match stepper.advance(&controls) {
+            Ok(()) => None,
+            Err(SolverError::Guard {
+                taken,
+                particle,
+                reason,
+            }) => {
+                controls.truncate(taken);
+                Some((particle, reason))
+            }
+            Err(e) => {
+                return Err(anyhow::Error::new(e).context(format!(
+                    "stepping on from step {} ({})",
+                    tr.step,
+                    checkpoint_hint(&last_saved, opts)
+                )))
+            }
+        };
         for c in &controls {
             tr.disp_top -= c.boundary_speed * c.dt;
             tr.disp_bottom += c.boundary_speed * c.dt;
+            tr.time = c.time + c.dt;
         }
         let elapsed: f64 = controls.iter().map(|c| c.dt).sum();
-        tr.time = t;
         tr.step += controls.len() as u64;
+        if let Some((particle, reason)) = fault {
+            let ctx = FaultContext {
+                scene,
+                opts,
+                tr: &tr,
+                dt,
+                last_saved: &last_saved,
+            };
+            return Err(ctx.stop(
+                stepper,
+                history_file.as_mut(),
+                vtk.as_mut(),
+                Some(particle),
+                &reason,
+            ));
+        }
 
         let need_history = tr.step % h_every == 0;
         let need_dt = tr.step % dt_every == 0;
@@ -246,25 +303,22 @@ fn drive(
                 w.write(&row)?;
             }
             if !row.stress_avg.is_finite() || !row.kinetic_energy.is_finite() {
+                // A backstop: the per-step guard normally stops the run first.
                 history.push(row);
-                if let Some(w) = history_file.as_mut() {
-                    w.flush()?;
-                }
-                let s = stepper.download()?;
-                let reason = "non-finite stress or kinetic energy in the diagnostics";
-                let rep = failure::report(scene, &s, tr.step, tr.time, reason);
-                let mut written = String::new();
-                if let Some(dir) = &opts.out_dir {
-                    failure::write(dir, scene, vtk.as_mut(), &s, &rep)?;
-                    written = format!("; see {}", dir.join("failure_report.json").display());
-                }
-                anyhow::bail!(
-                    "the solution became non-finite at step {} (t = {:.6e} s): {} particles with non-finite fields, the first is particle {}{written}",
-                    tr.step,
-                    tr.time,
-                    rep.bad_particles,
-                    rep.first_bad.as_ref().map(|f| f.index.to_string()).unwrap_or_else(|| "none".into())
-                );
+                let ctx = FaultContext {
+                    scene,
+                    opts,
+                    tr: &tr,
+                    dt,
+                    last_saved: &last_saved,
+                };
+                return Err(ctx.stop(
+                    stepper,
+                    history_file.as_mut(),
+                    vtk.as_mut(),
+                    None,
+                    "non-finite stress or kinetic energy in the diagnostics",
+                ));
             }
             if let Some(es) = case.run.end_strain {
                 if row.strain >= es {
@@ -300,6 +354,20 @@ fn drive(
         }
         if need_dt {
             dt = time_step(scene, &diag);
+            if dt < scene.guard.min_dt {
+                let ctx = FaultContext {
+                    scene,
+                    opts,
+                    tr: &tr,
+                    dt,
+                    last_saved: &last_saved,
+                };
+                let reason = format!(
+                    "time step collapse: Δt = {dt:.4e} s, below run.limits.min_dt_fraction of the at-rest Δt ({:.4e} s)",
+                    scene.guard.min_dt
+                );
+                return Err(ctx.stop(stepper, history_file.as_mut(), vtk.as_mut(), None, &reason));
+            }
         }
         // After the Δt update, so that a resumed run takes the same next step.
         if let (true, false, Some(dir), Some(w)) =
@@ -324,6 +392,7 @@ fn drive(
             checkpoint::write(dir, &header, &s)
                 .context("writing a checkpoint (the previous one is intact)")?;
             last_checkpoint = (tr.step, Instant::now());
+            last_saved = Some(tr.step);
         }
         progress.update(tr.step, tr.time, case.run.end_time);
         if stop {
@@ -375,6 +444,88 @@ fn drive(
         final_state,
         final_diagnostics: diag,
     })
+}
+
+/// "last checkpoint: PATH (step N); continue with `rocksph run --resume DIR`", or
+/// "last checkpoint: none".
+fn checkpoint_hint(last_saved: &Option<u64>, opts: &RunOptions) -> String {
+    match (last_saved, &opts.out_dir) {
+        (Some(step), Some(dir)) => format!(
+            "last checkpoint: {} (step {step}); continue with `rocksph run --resume {}`",
+            checkpoint::path(dir).display(),
+            dir.display()
+        ),
+        _ => "last checkpoint: none".into(),
+    }
+}
+
+/// What a numerical failure report needs from the drive loop.
+struct FaultContext<'a> {
+    scene: &'a Scene,
+    opts: &'a RunOptions,
+    tr: &'a Tracker,
+    dt: f64,
+    last_saved: &'a Option<u64>,
+}
+
+impl FaultContext<'_> {
+    /// Stop the run on a numerical failure (issue 7): a last history row and
+    /// snapshot at the failing step, `failure_report.json` naming the particle
+    /// (`particle`, else the first that breaks a guard limit, else the fastest),
+    /// and a one-line error.
+    fn stop(
+        &self,
+        stepper: &mut dyn Stepper,
+        history: Option<&mut HistoryWriter>,
+        vtk: Option<&mut VtkSeries>,
+        particle: Option<usize>,
+        reason: &str,
+    ) -> anyhow::Error {
+        match self.try_stop(stepper, history, vtk, particle, reason) {
+            Ok(e) => e,
+            Err(e) => e.context(format!(
+                "the run failed at step {} ({reason}) and its failure report could not be written; {}",
+                self.tr.step,
+                checkpoint_hint(self.last_saved, self.opts)
+            )),
+        }
+    }
+
+    fn try_stop(
+        &self,
+        stepper: &mut dyn Stepper,
+        history: Option<&mut HistoryWriter>,
+        vtk: Option<&mut VtkSeries>,
+        particle: Option<usize>,
+        reason: &str,
+    ) -> Result<anyhow::Error> {
+        let (tr, scene) = (self.tr, self.scene);
+        let s = stepper.download()?;
+        if let Some(w) = history {
+            let d = stepper.diagnostics()?;
+            if w.last_step() != Some(tr.step) {
+                w.write(&make_row(scene, tr, &d, self.dt))?;
+            }
+            w.flush()?;
+        }
+        let rep = failure::report(scene, &s, tr.step, tr.time, reason, particle);
+        let mut written = String::new();
+        if let Some(dir) = &self.opts.out_dir {
+            failure::write(dir, scene, vtk, &s, &rep)?;
+            written = format!("; see {}", dir.join("failure_report.json").display());
+        }
+        let who = match &rep.first_bad {
+            Some(f) => format!("particle {} ({})", f.index, f.group),
+            None => "no particle".into(),
+        };
+        Ok(anyhow::anyhow!(
+            "the run failed at step {} (t = {:.6e} s): {who}: {reason}; {} particles break a run.limits bound{written}; {}",
+            tr.step,
+            tr.time,
+            rep.bad_particles,
+            checkpoint_hint(self.last_saved, self.opts)
+        ))
+    }
 }
 
 /// `Δt = ξ / max_i ((c_i + |v_i|)/h)` (MODEL.md 7).

@@ -99,6 +99,8 @@ impl HistoryRow {
 /// the second the column names.
 pub struct HistoryWriter {
     out: BufWriter<std::fs::File>,
+    /// Step of the last row written.
+    last: Option<u64>,
 }
 
 impl HistoryWriter {
@@ -108,7 +110,7 @@ impl HistoryWriter {
         writeln!(out, "# units: {}", units.join(", "))?;
         let names: Vec<&str> = COLUMNS.iter().map(|c| c.0).collect();
         writeln!(out, "{}", names.join(","))?;
-        Ok(HistoryWriter { out })
+        Ok(HistoryWriter { out, last: None })
     }
 
     /// Continue an existing `history.csv` after a restart: keep its rows up to
@@ -135,13 +137,20 @@ impl HistoryWriter {
         Ok((
             HistoryWriter {
                 out: BufWriter::new(f),
+                last: rows.last().map(|r| r.step),
             },
             rows,
         ))
     }
 
     pub fn write(&mut self, row: &HistoryRow) -> std::io::Result<()> {
+        self.last = Some(row.step);
         writeln!(self.out, "{}", row.values().join(","))
+    }
+
+    /// Step of the last row written, if any.
+    pub fn last_step(&self) -> Option<u64> {
+        self.last
     }
 
     pub fn flush(&mut self) -> std::io::Result<()> {
