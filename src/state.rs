@@ -234,8 +234,9 @@ pub struct BackendInfo {
 #[derive(Debug, Error)]
 pub enum SolverError {
     /// The per-step guard stopped the run: `taken` of the steps asked for ran (the
-    /// last of them is the one that produced the bad value), `particle` is the
-    /// first bad particle (its index in the uploaded state).
+    /// last of them is the one that produced the bad value; 0: the state the call
+    /// started from is bad), `particle` is the first bad particle (its index in
+    /// the uploaded state).
     #[error("particle {particle}: {reason}")]
     Guard {
         taken: usize,

@@ -28,8 +28,13 @@ struct Params {
     /// Slot strides of the cell hash along y and z (powers of two).
     hash_ky: u32,
     hash_kz: u32,
+    /// Guard limits (run.limits): max speed², m²/s², and the range of ρ/ρ0.
+    max_speed2: f32,
+    density_lo: f32,
+    density_hi: f32,
     _pad1: u32,
     _pad2: u32,
+    _pad3: u32,
 }
 
 /// Per-step values of the driver's `StepControl` (Rust: `StepParams`), one per
@@ -38,7 +43,9 @@ struct StepParams {
     dt: f32,
     boundary_speed: f32,
     confinement: f32,
-    _pad: f32,
+    /// Step number within its submission, from 1 (the guard records it; 0 is
+    /// the diagnostics slot, with which the guard checks the starting state).
+    step: u32,
 }
 
 /// Material constants (Rust: `MaterialGpu`).

@@ -207,14 +207,17 @@ impl Stepper for CpuStepper {
     }
 
     fn advance(&mut self, steps: &[StepControl]) -> Result<(), SolverError> {
-        for (k, ctl) in steps.iter().enumerate() {
-            self.step(ctl);
+        // The guard on the state given (taken = 0), then after every step.
+        for k in 0..=steps.len() {
+            if k > 0 {
+                self.step(&steps[k - 1]);
+            }
             let t = Instant::now();
             let bad = guard::check(&self.scene, &self.state);
             self.times.add("guard", t.elapsed());
             if let Some((particle, v)) = bad {
                 return Err(SolverError::Guard {
-                    taken: k + 1,
+                    taken: k,
                     particle,
                     reason: v.describe(&self.scene.guard),
                 });

@@ -37,6 +37,8 @@ pub struct ParticleFields {
 pub struct FailureReport {
     pub step: u64,
     pub time: f64,
+    /// The Δt in force, s.
+    pub dt: f64,
     pub reason: String,
     /// Particles that break a guard limit (non-finite, speed, density ratio).
     pub bad_particles: usize,
@@ -78,6 +80,7 @@ pub fn report(
     s: &ParticleState,
     step: u64,
     time: f64,
+    dt: f64,
     reason: &str,
     particle: Option<usize>,
 ) -> FailureReport {
@@ -105,6 +108,7 @@ pub fn report(
     FailureReport {
         step,
         time,
+        dt,
         reason: reason.to_string(),
         bad_particles: bad.len(),
         first_bad: first.map(|b| fields(scene, s, b, s.x0[b])),

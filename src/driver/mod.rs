@@ -181,25 +181,6 @@ fn drive(
         Start::Resume(..) => Some(tr.step),
         Start::Fresh(_) => None,
     };
-    // The guard on the state the run starts from (the per-step check sees only
-    // what a step produced).
-    if let Some((particle, v)) = crate::cpu::guard::check(scene, state) {
-        let ctx = FaultContext {
-            scene,
-            opts,
-            tr: &tr,
-            dt,
-            last_saved: &last_saved,
-        };
-        let reason = format!("{} in the initial state", v.describe(&scene.guard));
-        return Err(ctx.stop(
-            stepper,
-            history_file.as_mut(),
-            vtk.as_mut(),
-            Some(particle),
-            &reason,
-        ));
-    }
 
     let h_every = case.output.history_every as u64;
     let dt_every = case.numerics.dt_every as u64;
@@ -363,7 +344,7 @@ fn drive(
                     last_saved: &last_saved,
                 };
                 let reason = format!(
-                    "time step collapse: Δt = {dt:.4e} s, below run.limits.min_dt_fraction of the at-rest Δt ({:.4e} s)",
+                    "time step collapse: Δt = {dt:.6e} s, below run.limits.min_dt_fraction of the at-rest Δt ({:.6e} s)",
                     scene.guard.min_dt
                 );
                 return Err(ctx.stop(stepper, history_file.as_mut(), vtk.as_mut(), None, &reason));
@@ -508,7 +489,7 @@ impl FaultContext<'_> {
             }
             w.flush()?;
         }
-        let rep = failure::report(scene, &s, tr.step, tr.time, reason, particle);
+        let rep = failure::report(scene, &s, tr.step, tr.time, self.dt, reason, particle);
         let mut written = String::new();
         if let Some(dir) = &self.opts.out_dir {
             failure::write(dir, scene, vtk, &s, &rep)?;

@@ -38,8 +38,14 @@ pub struct Params {
     /// Slot strides of the cell hash along y and z (powers of two).
     pub hash_ky: u32,
     pub hash_kz: u32,
+    /// Guard limits (`run.limits`, `shaders/guard.wgsl`): max speed², m²/s², and
+    /// the range of ρ/ρ0.
+    pub max_speed2: f32,
+    pub density_lo: f32,
+    pub density_hi: f32,
     pub _pad1: u32,
     pub _pad2: u32,
+    pub _pad3: u32,
 }
 
 /// One step's values of the driver's `StepControl` (WGSL `StepParams`).
@@ -49,7 +55,9 @@ pub struct StepParams {
     pub dt: f32,
     pub boundary_speed: f32,
     pub confinement: f32,
-    pub _pad: f32,
+    /// Step number within its submission, from 1 (the guard records it; 0 is
+    /// the diagnostics slot, with which the guard checks the starting state).
+    pub step: u32,
 }
 
 /// Material constants (WGSL `Material`), derived on the host in f64.
@@ -105,8 +113,12 @@ pub fn host_layouts() -> Vec<HostLayout> {
                 ("one", offset_of!(Params, one)),
                 ("hash_ky", offset_of!(Params, hash_ky)),
                 ("hash_kz", offset_of!(Params, hash_kz)),
+                ("max_speed2", offset_of!(Params, max_speed2)),
+                ("density_lo", offset_of!(Params, density_lo)),
+                ("density_hi", offset_of!(Params, density_hi)),
                 ("_pad1", offset_of!(Params, _pad1)),
                 ("_pad2", offset_of!(Params, _pad2)),
+                ("_pad3", offset_of!(Params, _pad3)),
             ],
         ),
         (
@@ -116,7 +128,7 @@ pub fn host_layouts() -> Vec<HostLayout> {
                 ("dt", offset_of!(StepParams, dt)),
                 ("boundary_speed", offset_of!(StepParams, boundary_speed)),
                 ("confinement", offset_of!(StepParams, confinement)),
-                ("_pad", offset_of!(StepParams, _pad)),
+                ("step", offset_of!(StepParams, step)),
             ],
         ),
         (

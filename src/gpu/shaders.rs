@@ -39,7 +39,7 @@ fn strength_update(i: u32, l0: vec3<f32>, l1: vec3<f32>, l2: vec3<f32>, mat: Mat
 ";
 
 /// The passes that read or write the damage state (`shaders/shared/damage.wgsl`).
-pub const DAMAGE_PASSES: &[&str] = &["constitutive", "diagnostics"];
+pub const DAMAGE_PASSES: &[&str] = &["constitutive", "diagnostics", "guard"];
 
 /// One pass's source and which shared files it needs.
 #[derive(Debug, Clone, Copy)]
@@ -172,6 +172,14 @@ pub const PASSES: &[PassSource] = &[
     PassSource {
         name: "diagnostics",
         source: include_str!("../../shaders/diagnostics.wgsl"),
+        particles: true,
+        grid: false,
+        force: false,
+        entry_points: &["main"],
+    },
+    PassSource {
+        name: "guard",
+        source: include_str!("../../shaders/guard.wgsl"),
         particles: true,
         grid: false,
         force: false,

@@ -60,6 +60,10 @@ mod slot {
     pub const STRESS_LO_B: u32 = 25;
     /// Original index of the particle at each position (not bound in the physics).
     pub const PERM: u32 = 26;
+    /// The guard's record (`shaders/guard.wgsl`).
+    pub const GUARD: u32 = 28;
+    /// Indirect dispatch arguments of the step passes.
+    pub const ARGS: u32 = 29;
     pub const COUNTERS: u32 = 27;
     pub const REORDER_ORDER: u32 = 30;
     pub const REORDER_SRC: u32 = 31;
@@ -84,7 +88,7 @@ struct Buffers {
     counts_len: usize,
     by_slot: HashMap<u32, wgpu::Buffer>,
     /// Scan levels: level 0 is the count array, level k+1 the block sums of level k.
-    scan_levels: Vec<wgpu::Buffer>,
+    _scan_levels: Vec<wgpu::Buffer>,
     _scan_total: wgpu::Buffer,
     step_uniform: wgpu::Buffer,
     diag_uniform: wgpu::Buffer,
@@ -94,6 +98,20 @@ struct Buffers {
     step_group: wgpu::BindGroup,
     diag_group: wgpu::BindGroup,
     partial_groups: u32,
+    /// The dispatch arguments as uploaded (`ARGS`): the particle grid at byte 0,
+    /// the count grid at 16, scan level l at 32 + 16 l (x, y, 1, 0 each).
+    args_init: Vec<u32>,
+}
+
+/// The guard's record before any trip (`GUARD`).
+const GUARD_CLEAR: [u32; 4] = [u32::MAX, u32::MAX, 0, 0];
+
+/// How a pass is dispatched: from the indirect arguments (the step passes, which
+/// a guard trip stops), or directly over `threads` (the guard, the diagnostics).
+#[derive(Debug, Clone, Copy)]
+enum Grid {
+    Indirect(u64),
+    Direct(usize),
 }
 
 /// Host-side fields the GPU path does not evolve, kept for `download` (damage and
@@ -487,8 +505,12 @@ impl GpuStepper {
             one: 1.0,
             hash_ky,
             hash_kz,
+            max_speed2: (sc.guard.max_speed * sc.guard.max_speed) as f32,
+            density_lo: sc.guard.density_ratio[0] as f32,
+            density_hi: sc.guard.density_ratio[1] as f32,
             _pad1: 0,
             _pad2: 0,
+            _pad3: 0,
         };
         let pbuf = mk(
             "params",
@@ -570,6 +592,30 @@ impl GpuStepper {
             len = next;
         }
         let scan_total = mk("scan total", 16, storage);
+        // Indirect arguments: particles, counts, then the scan levels (lengths
+        // counts_len, then each level buffer's).
+        let mut args_init = Vec::new();
+        let grids = [n, counts_len]
+            .into_iter()
+            .map(|t| (t as u32).div_ceil(WORKGROUP))
+            .chain(
+                std::iter::once(counts_len)
+                    .chain(scan_levels.iter().map(|l| (l.size() / 4) as usize))
+                    .map(|len| (len as u32).div_ceil(SCAN_BLOCK)),
+            );
+        for groups in grids {
+            let (x, y) = grid(groups, max_wg);
+            args_init.extend([x, y, 1, 0]);
+        }
+        by_slot.insert(
+            slot::ARGS,
+            mk(
+                "dispatch args",
+                4 * args_init.len() as u64,
+                storage | wgpu::BufferUsages::INDIRECT,
+            ),
+        );
+        by_slot.insert(slot::GUARD, mk("guard", 16, storage));
         let step_uniform = mk(
             "step params",
             STEP_STRIDE * MAX_BATCH as u64,
@@ -694,7 +740,7 @@ impl GpuStepper {
             table,
             counts_len,
             by_slot,
-            scan_levels,
+            _scan_levels: scan_levels,
             _scan_total: scan_total,
             step_uniform,
             diag_uniform,
@@ -703,9 +749,12 @@ impl GpuStepper {
             step_group,
             diag_group,
             partial_groups,
+            args_init,
         })
     }
 
+    /// Dispatch a particle pass (`threads` = n) or the count clearing (`threads`
+    /// = counts_len) from the indirect arguments; any other size directly.
     #[allow(clippy::too_many_arguments)]
     fn dispatch(
         &self,
@@ -714,6 +763,27 @@ impl GpuStepper {
         name: &'static str,
         entry: &'static str,
         threads: usize,
+        step_offset: u32,
+        step_group: &wgpu::BindGroup,
+    ) -> Result<(), SolverError> {
+        let g = if threads == b.n {
+            Grid::Indirect(0)
+        } else if threads == b.counts_len {
+            Grid::Indirect(16)
+        } else {
+            Grid::Direct(threads)
+        };
+        self.dispatch_with(pass, b, name, entry, g, step_offset, step_group)
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn dispatch_with(
+        &self,
+        pass: &mut wgpu::ComputePass<'_>,
+        b: &Buffers,
+        name: &'static str,
+        entry: &'static str,
+        g: Grid,
         step_offset: u32,
         step_group: &wgpu::BindGroup,
     ) -> Result<(), SolverError> {
@@ -727,11 +797,18 @@ impl GpuStepper {
         if p.step {
             pass.set_bind_group(1, step_group, &[step_offset]);
         }
-        let (x, y) = grid(
-            (threads as u32).div_ceil(WORKGROUP),
-            self.ctx.limits.max_compute_workgroups_per_dimension,
-        );
-        pass.dispatch_workgroups(x, y, 1);
+        match g {
+            Grid::Indirect(offset) => {
+                pass.dispatch_workgroups_indirect(&b.by_slot[&slot::ARGS], offset)
+            }
+            Grid::Direct(threads) => {
+                let (x, y) = grid(
+                    (threads as u32).div_ceil(WORKGROUP),
+                    self.ctx.limits.max_compute_workgroups_per_dimension,
+                );
+                pass.dispatch_workgroups(x, y, 1);
+            }
+        }
         Ok(())
     }
 
@@ -754,24 +831,20 @@ impl GpuStepper {
         pass: &mut wgpu::ComputePass<'_>,
         b: &Buffers,
     ) -> Result<(), SolverError> {
-        let max = self.ctx.limits.max_compute_workgroups_per_dimension;
-        let mut lens = vec![b.counts_len];
-        for l in &b.scan_levels {
-            lens.push((l.size() / 4) as usize);
-        }
+        let args = &b.by_slot[&slot::ARGS];
+        let levels = b.scan_groups.len();
+        let offset = |l: usize| 32 + 16 * l as u64;
         let scan = self.pipe("scan", "scan_blocks")?;
         let add = self.pipe("scan", "add_offsets")?;
         pass.set_pipeline(&scan.pipeline);
-        for (l, len) in lens.iter().enumerate() {
+        for l in 0..levels {
             pass.set_bind_group(0, &b.scan_groups[l], &[]);
-            let (x, y) = grid((*len as u32).div_ceil(SCAN_BLOCK), max);
-            pass.dispatch_workgroups(x, y, 1);
+            pass.dispatch_workgroups_indirect(args, offset(l));
         }
         pass.set_pipeline(&add.pipeline);
-        for l in (0..lens.len() - 1).rev() {
+        for l in (0..levels - 1).rev() {
             pass.set_bind_group(0, &b.scan_groups[l], &[]);
-            let (x, y) = grid((lens[l] as u32).div_ceil(SCAN_BLOCK), max);
-            pass.dispatch_workgroups(x, y, 1);
+            pass.dispatch_workgroups_indirect(args, offset(l));
         }
         Ok(())
     }
@@ -861,7 +934,9 @@ impl GpuStepper {
         for (name, entry) in &list {
             self.dispatch(pass, b, name, entry, b.n, offset, &b.step_group)?;
         }
-        Ok(list.len() as u32 + 3 + 2 * b.scan_groups.len() as u32)
+        let g = Grid::Direct(b.n);
+        self.dispatch_with(pass, b, "guard", "main", g, offset, &b.step_group)?;
+        Ok(list.len() as u32 + 4 + 2 * b.scan_groups.len() as u32)
     }
 
     fn bufs(&self) -> Result<&Buffers, SolverError> {
@@ -984,7 +1059,7 @@ impl GpuStepper {
                 dt: c.dt as f32,
                 boundary_speed: c.boundary_speed as f32,
                 confinement: c.confinement as f32,
-                _pad: 0.0,
+                step: k as u32 + 1,
             };
             let o = k * STEP_STRIDE as usize;
             bytes[o..o + std::mem::size_of::<StepParams>()].copy_from_slice(bytemuck::bytes_of(&p));
@@ -1315,6 +1390,8 @@ impl Stepper for GpuStepper {
         put(slot::SURFACE, bytemuck::cast_slice(&surf));
         let perm: Vec<u32> = (0..n as u32).collect();
         put(slot::PERM, bytemuck::cast_slice(&perm));
+        put(slot::ARGS, bytemuck::cast_slice(&b.args_init));
+        put(slot::GUARD, bytemuck::cast_slice(&GUARD_CLEAR));
         if self.variant.damage {
             let d: Vec<f32> = s.damage.iter().map(|d| *d as f32).collect();
             put(slot::DAMAGE, bytemuck::cast_slice(&d));
@@ -1348,10 +1425,20 @@ impl Stepper for GpuStepper {
         Ok(())
     }
 
+    /// Submissions of up to [`MAX_BATCH`] steps, each ending at a reordering (so
+    /// a reordering, whose copies the guard cannot stop, never follows a guard
+    /// trip in the same submission); the guard's record is read after each.
     fn advance(&mut self, steps: &[StepControl]) -> Result<(), SolverError> {
         let t0 = Instant::now();
         let every = self.scene.numerics.shepard_every as u64;
-        for chunk in steps.chunks(MAX_BATCH) {
+        let mut start = 0;
+        while start < steps.len() {
+            let mut len = (steps.len() - start).min(MAX_BATCH);
+            if self.reorder_every > 0 {
+                let left = self.reorder_every - self.steps_done % self.reorder_every;
+                len = len.min(left as usize);
+            }
+            let chunk = &steps[start..start + len];
             self.write_steps(chunk)?;
             let b = self.bufs()?;
             let mut enc = self
@@ -1360,35 +1447,61 @@ impl Stepper for GpuStepper {
                 .create_command_encoder(&wgpu::CommandEncoderDescriptor {
                     label: Some("advance"),
                 });
+            if self.reorder_every > 0 && self.steps_done % self.reorder_every == 0 {
+                self.encode_reorder(&mut enc, b)?;
+            }
             let mut done = self.steps_done;
             let mut per_step = 0;
-            let new_pass = |enc: &mut wgpu::CommandEncoder| {
-                enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+            {
+                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
                     label: Some("steps"),
                     timestamp_writes: None,
-                })
-                .forget_lifetime()
-            };
-            let mut pass = new_pass(&mut enc);
-            for k in 0..chunk.len() {
-                if self.reorder_every > 0 && done % self.reorder_every == 0 {
-                    drop(pass);
-                    self.encode_reorder(&mut enc, b)?;
-                    pass = new_pass(&mut enc);
+                });
+                // The guard on the state the chunk starts from (step index 0: the
+                // diagnostics slot; the steps are 1..=len).
+                let g = Grid::Direct(b.n);
+                self.dispatch_with(&mut pass, b, "guard", "main", g, 0, &b.diag_group)?;
+                for k in 0..chunk.len() {
+                    done += 1;
+                    let shepard = every > 0 && done % every == 0;
+                    let offset = (k as u64 * STEP_STRIDE) as u32;
+                    per_step = self.encode_step(&mut pass, b, offset, shepard)?;
                 }
-                done += 1;
-                let shepard = every > 0 && done % every == 0;
-                per_step =
-                    self.encode_step(&mut pass, b, (k as u64 * STEP_STRIDE) as u32, shepard)?;
             }
-            drop(pass);
             self.ctx.queue.submit([enc.finish()]);
+            let raw = self.read_back(&b.by_slot[&slot::GUARD], 16)?;
+            let g: &[u32] = bytemuck::cast_slice(&raw);
+            if g[0] != GUARD_CLEAR[0] {
+                let taken = g[0] as usize;
+                self.steps_done += taken as u64;
+                if taken > 0 {
+                    self.last_confinement = chunk[taken - 1].confinement;
+                    self.last_speed = chunk[taken - 1].boundary_speed;
+                }
+                self.stats.steps += (start + taken) as u64;
+                self.stats.advance_time += t0.elapsed();
+                let kinds: Vec<&str> = [
+                    (1, "a non-finite field"),
+                    (2, "speed over run.limits.max_speed"),
+                    (4, "density ratio outside run.limits.density_ratio"),
+                ]
+                .into_iter()
+                .filter(|(bit, _)| g[2] & bit != 0)
+                .map(|(_, what)| what)
+                .collect();
+                return Err(SolverError::Guard {
+                    taken: start + taken,
+                    particle: g[1] as usize,
+                    reason: kinds.join(", "),
+                });
+            }
             self.steps_done = done;
             self.stats.dispatches_per_step = per_step;
             if let Some(c) = chunk.last() {
                 self.last_confinement = c.confinement;
                 self.last_speed = c.boundary_speed;
             }
+            start += len;
         }
         self.stats.steps += steps.len() as u64;
         self.stats.advance_time += t0.elapsed();
@@ -1401,7 +1514,7 @@ impl Stepper for GpuStepper {
             dt: 0.0,
             boundary_speed: self.last_speed as f32,
             confinement: self.last_confinement as f32,
-            _pad: 0.0,
+            step: 0,
         };
         self.ctx
             .queue
@@ -1414,7 +1527,8 @@ impl Stepper for GpuStepper {
             });
         {
             let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor::default());
-            self.dispatch(&mut pass, b, "diagnostics", "main", b.n, 0, &b.diag_group)?;
+            let g = Grid::Direct(b.n);
+            self.dispatch_with(&mut pass, b, "diagnostics", "main", g, 0, &b.diag_group)?;
         }
         self.ctx.queue.submit([enc.finish()]);
         let raw = self.read_back(
