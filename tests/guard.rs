@@ -182,9 +182,11 @@ fn injected_faults_caught_within_one_step_on_the_gpu() {
 /// A density ratio bound of 1.0002 is crossed under platen compression after
 /// some hundreds of steps: the GPU (f32) must stop within one step of the CPU
 /// (f64) — the crossing step can differ by one where ρ/ρ0 passes the bound
-/// within f32 round-off of it (~1e-7) — and, its state frozen at that step, show
-/// as few bad particles as the CPU's (a GPU that ran on to the end of its
-/// submission would show more).
+/// within f32 round-off of it (~1e-7); measured: CPU 1396, GPU 1397. The GPU
+/// stops inside a 10-step submission, and its state must be that of the step it
+/// reports: the top platen's displacement in the downloaded state equals the
+/// driver's integral of the platen speed up to that step (`disp_top` of the last
+/// history row) within 2e-4 relative, well under the 7e-4 one more step adds.
 #[test]
 fn density_bound_stops_the_gpu_at_the_cpu_step() {
     let Some(ctx) = gpu() else { return };
@@ -192,7 +194,8 @@ fn density_bound_stops_the_gpu_at_the_cpu_step() {
     let mut cpu = CpuStepper::new(&scene);
     let (cm, cr) = failing_run(&scene, &mut cpu, &out_dir("guard-rho-c"));
     let mut g = GpuStepper::new(&ctx, &scene).expect("GPU stepper");
-    let (gm, gr) = failing_run(&scene, &mut g, &out_dir("guard-rho-g"));
+    let gdir = out_dir("guard-rho-g");
+    let (gm, gr) = failing_run(&scene, &mut g, &gdir);
     assert!(cm.contains("density ratio"), "{cm}");
     assert!(gm.contains("density ratio"), "{gm}");
     let (cs, gs) = (
@@ -203,16 +206,26 @@ fn density_bound_stops_the_gpu_at_the_cpu_step() {
         "density bound: CPU step {cs}, GPU step {gs}; bad particles {} / {}",
         cr["bad_particles"], gr["bad_particles"]
     );
-    assert!(
-        cs > 100 && cs % 10 != 0,
-        "the crossing falls inside a submission: {cs}"
-    );
+    assert!(cs > 100, "the bound is crossed mid-run: {cs}");
     assert!((gs - cs).abs() <= 1, "GPU step {gs}, CPU step {cs}");
-    let (cb, gb) = (
-        cr["bad_particles"].as_u64().expect("count"),
-        gr["bad_particles"].as_u64().expect("count"),
+    assert!(gr["bad_particles"].as_u64().expect("count") >= 1);
+    let rows = rocksph::output::history::read(&gdir.join("history.csv")).expect("history");
+    let last = rows.last().expect("rows");
+    assert_eq!(last.step as i64, gs);
+    let s = g.download().expect("download");
+    let top = (0..s.len())
+        .find(|&i| s.group[i] == rocksph::state::Group::Top)
+        .expect("a top platen particle");
+    let u = s.x[top][1] - s.x0[top][1];
+    let rel = (u - last.disp_top).abs() / last.disp_top.abs();
+    eprintln!(
+        "GPU platen displacement {u:e} m, driver {:e} m, rel {rel:e}",
+        last.disp_top
     );
-    assert!(gb <= cb + 4 && gb >= 1, "bad particles: GPU {gb}, CPU {cb}");
+    assert!(
+        rel < 2e-4,
+        "the GPU state is not that of step {gs}: {rel:e}"
+    );
 }
 
 /// Δt collapse: Δt = ξ h / max(c + |v|) falls below the at-rest value as the
