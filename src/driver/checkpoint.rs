@@ -51,56 +51,48 @@ pub fn path(out_dir: &Path) -> PathBuf {
     out_dir.join("checkpoint.bin")
 }
 
-fn put_f64s(buf: &mut Vec<u8>, v: impl Iterator<Item = f64>) {
+fn put_f64s(w: &mut dyn Write, v: impl Iterator<Item = f64>) -> std::io::Result<()> {
     for x in v {
-        buf.extend_from_slice(&x.to_le_bytes());
+        w.write_all(&x.to_le_bytes())?;
     }
+    Ok(())
 }
 
 fn vec3s(v: &[Vec3]) -> impl Iterator<Item = f64> + '_ {
     v.iter().flat_map(|p| p.iter().copied())
 }
 
-/// Write a checkpoint atomically.
-pub fn write(out_dir: &Path, header: &Header, s: &ParticleState) -> Result<()> {
+/// Write the checkpoint bytes of `header` and `s` to `w` (the format above).
+pub fn encode(w: &mut dyn Write, header: &Header, s: &ParticleState) -> std::io::Result<()> {
     let json = serde_json::to_vec(header)?;
-    let n = s.len();
-    let mut buf = Vec::with_capacity(16 + json.len() + n * 8 * 30);
-    buf.extend_from_slice(MAGIC);
-    buf.extend_from_slice(&(json.len() as u64).to_le_bytes());
-    buf.extend_from_slice(&json);
-    put_f64s(&mut buf, vec3s(&s.x0));
-    put_f64s(&mut buf, vec3s(&s.x));
-    put_f64s(&mut buf, vec3s(&s.v));
+    w.write_all(MAGIC)?;
+    w.write_all(&(json.len() as u64).to_le_bytes())?;
+    w.write_all(&json)?;
+    put_f64s(w, vec3s(&s.x0))?;
+    put_f64s(w, vec3s(&s.x))?;
+    put_f64s(w, vec3s(&s.v))?;
     for a in [&s.rho, &s.mass, &s.energy, &s.mean_stress] {
-        put_f64s(&mut buf, a.iter().copied());
+        put_f64s(w, a.iter().copied())?;
     }
-    put_f64s(
-        &mut buf,
-        s.dev_stress.iter().flat_map(|d| d.iter().copied()),
-    );
+    put_f64s(w, s.dev_stress.iter().flat_map(|d| d.iter().copied()))?;
     for g in &s.group {
-        buf.extend_from_slice(&(*g as u32).to_le_bytes());
+        w.write_all(&(*g as u32).to_le_bytes())?;
     }
     for m in &s.material {
-        buf.extend_from_slice(&m.to_le_bytes());
+        w.write_all(&m.to_le_bytes())?;
     }
     for a in [&s.damage, &s.plastic_strain, &s.strength_factor] {
-        put_f64s(&mut buf, a.iter().copied());
+        put_f64s(w, a.iter().copied())?;
     }
-    put_f64s(&mut buf, vec3s(&s.surface));
-    let final_path = path(out_dir);
-    let tmp = out_dir.join("checkpoint.bin.tmp");
-    {
-        let mut f =
-            std::fs::File::create(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
-        f.write_all(&buf)
-            .with_context(|| format!("writing {}", tmp.display()))?;
-        f.sync_all()
-            .with_context(|| format!("syncing {}", tmp.display()))?;
-    }
-    std::fs::rename(&tmp, &final_path)
-        .with_context(|| format!("renaming to {}", final_path.display()))?;
+    put_f64s(w, vec3s(&s.surface))
+}
+
+/// Write a checkpoint atomically, streamed (no copy of the state in memory): the
+/// previous checkpoint stays valid until the new one is complete, and a failed
+/// write (disk full, ...) leaves it and no temporary file behind
+/// ([`crate::output::write_atomic_with`]).
+pub fn write(out_dir: &Path, header: &Header, s: &ParticleState) -> Result<()> {
+    crate::output::write_atomic_with(&path(out_dir), |w| encode(w, header, s))?;
     Ok(())
 }
 

@@ -1,8 +1,9 @@
 //! `history.csv`: one row per history interval, SI units, named in the header.
 
+use super::WriteError;
 use serde::Serialize;
 use std::io::{BufWriter, Write};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// One row of the history (MODEL.md 9). Compressive axial force and stress are
 /// positive; displacements are along the load axis (top moves negative).
@@ -96,19 +97,30 @@ impl HistoryRow {
 }
 
 /// Streams rows to `history.csv`. The first line is a `#` comment with the units;
-/// the second the column names.
+/// the second the column names. The file is appended row by row (a restart
+/// continues it by step, [`HistoryWriter::resume`]); its I/O errors name the file
+/// and say what to do ([`super::WriteError`]).
 pub struct HistoryWriter {
     out: BufWriter<std::fs::File>,
+    path: PathBuf,
+}
+
+fn header(out: &mut dyn Write) -> std::io::Result<()> {
+    let units: Vec<String> = COLUMNS.iter().map(|(n, u)| format!("{n} [{u}]")).collect();
+    writeln!(out, "# units: {}", units.join(", "))?;
+    let names: Vec<&str> = COLUMNS.iter().map(|c| c.0).collect();
+    writeln!(out, "{}", names.join(","))
 }
 
 impl HistoryWriter {
     pub fn create(path: &Path) -> std::io::Result<HistoryWriter> {
-        let mut out = BufWriter::new(std::fs::File::create(path)?);
-        let units: Vec<String> = COLUMNS.iter().map(|(n, u)| format!("{n} [{u}]")).collect();
-        writeln!(out, "# units: {}", units.join(", "))?;
-        let names: Vec<&str> = COLUMNS.iter().map(|c| c.0).collect();
-        writeln!(out, "{}", names.join(","))?;
-        Ok(HistoryWriter { out })
+        let err = |stage: &str, e| std::io::Error::from(WriteError::new(path, stage, e));
+        let mut out = BufWriter::new(std::fs::File::create(path).map_err(|e| err("creating", e))?);
+        header(&mut out).map_err(|e| err("writing", e))?;
+        Ok(HistoryWriter {
+            out,
+            path: path.to_path_buf(),
+        })
     }
 
     /// Continue an existing `history.csv` after a restart: keep its rows up to
@@ -122,19 +134,21 @@ impl HistoryWriter {
             .into_iter()
             .filter(|r| r.step <= through_step)
             .collect();
-        let tmp = path.with_extension("csv.tmp");
-        {
-            let mut w = HistoryWriter::create(&tmp)?;
+        super::write_atomic_with(path, |w| {
+            header(w)?;
             for r in &rows {
-                w.write(r)?;
+                writeln!(w, "{}", r.values().join(","))?;
             }
-            w.flush()?;
-        }
-        std::fs::rename(&tmp, path)?;
-        let f = std::fs::OpenOptions::new().append(true).open(path)?;
+            Ok(())
+        })?;
+        let f = std::fs::OpenOptions::new()
+            .append(true)
+            .open(path)
+            .map_err(|e| WriteError::new(path, "opening to append", e))?;
         Ok((
             HistoryWriter {
                 out: BufWriter::new(f),
+                path: path.to_path_buf(),
             },
             rows,
         ))
@@ -142,11 +156,14 @@ impl HistoryWriter {
 
     pub fn write(&mut self, row: &HistoryRow) -> std::io::Result<()> {
         writeln!(self.out, "{}", row.values().join(","))
+            .map_err(|e| WriteError::new(&self.path, "appending a row", e).into())
     }
 
     pub fn flush(&mut self) -> std::io::Result<()> {
-        self.out.flush()?;
-        self.out.get_ref().sync_data()
+        self.out
+            .flush()
+            .and_then(|()| self.out.get_ref().sync_data())
+            .map_err(|e| WriteError::new(&self.path, "flushing", e).into())
     }
 }
 
