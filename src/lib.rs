@@ -13,5 +13,6 @@ pub mod gpu;
 pub mod output;
 pub mod physics;
 pub mod report;
+pub mod resources;
 pub mod setup;
 pub mod state;

@@ -4,6 +4,7 @@ use anyhow::{Context, Result};
 use clap::{Parser, Subcommand, ValueEnum};
 use rocksph::case::Case;
 use rocksph::driver::RunOptions;
+use rocksph::resources::{self, MemoryEstimate};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -135,8 +136,12 @@ fn dispatch(cli: Cli) -> Result<()> {
                 (Some(_), None) => None,
                 _ => Some(load_case(&case, &sets)?),
             };
-            let case = match (&resume, &given) {
-                (Some(dir), _) => rocksph::driver::checkpoint::read_header(dir)?.case,
+            let header = match &resume {
+                Some(dir) => Some(rocksph::driver::checkpoint::read_header(dir)?),
+                None => None,
+            };
+            let case = match (&header, &given) {
+                (Some(h), _) => h.case.clone(),
                 (None, Some(c)) => c.clone(),
                 (None, None) => unreachable!("a case is loaded unless resuming"),
             };
@@ -148,8 +153,27 @@ fn dispatch(cli: Cli) -> Result<()> {
                 rocksph::driver::check_output_dir(&out, force)?;
             }
             let scene = rocksph::state::Scene::new(&case);
-            let state = rocksph::setup::build(&case);
-            let mut stepper = make_stepper(backend, &scene, state.len())?;
+            // Size the scene before anything scene-sized is allocated (issue 7).
+            let particles = match &header {
+                Some(h) => h.particles as u64,
+                None => rocksph::setup::particle_count(&case),
+            };
+            let estimate = MemoryEstimate::of(&scene, particles);
+            let host = resources::host_available()?;
+            // Whichever path runs needs at least the smaller host estimate.
+            let first = match backend {
+                Backend::Cpu => resources::Path::Cpu,
+                _ => resources::Path::Gpu,
+            };
+            estimate.check_host(first, host.as_ref())?;
+            let mut stepper = make_stepper(backend, &scene, &estimate)?;
+            if stepper.info().backend == "cpu" {
+                estimate.check_host(resources::Path::Cpu, host.as_ref())?;
+            }
+            let state = match &resume {
+                Some(_) => None,
+                None => Some(rocksph::setup::build(&case)),
+            };
             let info = stepper.info();
             eprintln!(
                 "backend {}: {}{}{}",
@@ -170,9 +194,9 @@ fn dispatch(cli: Cli) -> Result<()> {
                 out_dir: Some(out.clone()),
                 progress: true,
             };
-            let r = match &resume {
-                Some(_) => rocksph::driver::resume(given.as_ref(), stepper.as_mut(), &opts),
-                None => rocksph::driver::run_from(&scene, state, stepper.as_mut(), &opts),
+            let r = match state {
+                None => rocksph::driver::resume(given.as_ref(), stepper.as_mut(), &opts),
+                Some(state) => rocksph::driver::run_from(&scene, state, stepper.as_mut(), &opts),
             }
             .with_context(|| format!("running case '{}'", case.name))?;
             let s = &r.summary;
@@ -250,11 +274,12 @@ fn dispatch(cli: Cli) -> Result<()> {
 /// The stepper for `--backend`: `cpu` the reference; `gpu` the best adapter
 /// (hardware first, then software) or an error; `auto` the GPU when there is an
 /// adapter, else the CPU with a warning. Scenes over the adapter's limits are
-/// refused up front (for `auto`: with a warning, on the CPU).
+/// refused up front, from the memory estimate and before any buffer exists (for
+/// `auto`: with a warning, on the CPU).
 fn make_stepper(
     backend: Backend,
     scene: &rocksph::state::Scene,
-    particles: usize,
+    estimate: &MemoryEstimate,
 ) -> Result<Box<dyn rocksph::state::Stepper>> {
     use rocksph::gpu::{GpuContext, GpuStepper};
     if backend == Backend::Cpu {
@@ -263,8 +288,11 @@ fn make_stepper(
     let gpu = GpuContext::new().and_then(|ctx| match ctx {
         None => Ok(None),
         Some(ctx) => {
+            let memory = resources::gpu_memory(ctx.is_software())
+                .map_err(|e| rocksph::state::SolverError::Limits(e.to_string()))?;
+            estimate.check_gpu(&ctx.limits, &memory)?;
             let s = GpuStepper::new(&ctx, scene)?;
-            s.check_limits(particles)?;
+            s.check_limits(estimate.particles as usize)?;
             Ok(Some(s))
         }
     });

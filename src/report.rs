@@ -6,9 +6,24 @@ use crate::state::{Diagnostics, Group, Scene};
 
 pub fn print_check(case: &Case) {
     let scene = Scene::new(case);
-    let state = crate::setup::build(case);
+    let particles = crate::setup::particle_count(case);
+    let estimate = crate::resources::MemoryEstimate::of(&scene, particles);
+    // Build the scene for the group counts only where it fits in memory.
+    let fits = crate::resources::host_available()
+        .ok()
+        .flatten()
+        .map(|a| estimate.check_host(crate::resources::Path::Gpu, Some(&a)));
+    let state = match &fits {
+        Some(Err(_)) => None,
+        _ => Some(crate::setup::build(case)),
+    };
     let mat = case.material_properties();
-    let count = |g: Group| state.group.iter().filter(|x| **x == g).count();
+    let count = |g: Group| {
+        state
+            .as_ref()
+            .map(|s| s.group.iter().filter(|x| **x == g).count().to_string())
+            .unwrap_or_else(|| "?".into())
+    };
     let dt = time_step(&scene, &Diagnostics::default());
     println!(
         "case '{}' is valid. Values in force (defaults filled in):",
@@ -25,11 +40,17 @@ pub fn print_check(case: &Case) {
     println!("derived:");
     println!(
         "  particles          {} (specimen {}, top {}, bottom {})",
-        state.len(),
+        particles,
         count(Group::Specimen),
         count(Group::Top),
         count(Group::Bottom)
     );
+    println!("{}", estimate.describe());
+    match &fits {
+        Some(Err(e)) => println!("  does not fit:      {e}"),
+        Some(Ok(())) => {}
+        None => println!("  (host memory available unknown: not checked)"),
+    }
     println!("  spacing dx         {:.6e} m", scene.dx);
     println!(
         "  smoothing h        {:.6e} m (h/dx = {})",

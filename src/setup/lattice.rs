@@ -116,3 +116,93 @@ pub fn footprint(geometry: &Geometry, dims: usize, dx: f64) -> Vec<Vec3> {
         Geometry::Cylinder { diameter, .. } => disc_cells(0.5 * diameter, dx),
     }
 }
+
+/// How many `k` in `0..limit` satisfy `inside`, for a predicate true on a prefix
+/// of that range; `guess` is a starting point near the answer (exactness comes
+/// from evaluating `inside` itself at the edge, not from the guess).
+fn prefix_len(limit: i64, guess: f64, inside: impl Fn(i64) -> bool) -> i64 {
+    let mut k = if guess.is_finite() {
+        (guess as i64).clamp(0, limit)
+    } else {
+        0
+    };
+    while k > 0 && !inside(k - 1) {
+        k -= 1;
+    }
+    while k < limit && inside(k) {
+        k += 1;
+    }
+    k
+}
+
+/// The number of points [`fill_shape`] returns, without building them: O(rows),
+/// no allocation, the same floating-point inclusion tests row by row (each row's
+/// test is monotone in |i|, so its edge is found exactly).
+pub fn count_shape(geometry: &Geometry, dims: usize, dx: f64) -> u64 {
+    match geometry {
+        Geometry::Box { size } => size
+            .iter()
+            .take(dims)
+            .map(|s| ((s / dx) + EPS).floor() as u64)
+            .product(),
+        Geometry::Disc { diameter } => {
+            let r = 0.5 * diameter;
+            let m = (r / dx).ceil() as i64 + 1;
+            let r2 = r * r * (1.0 - EPS);
+            (-m..=m)
+                .map(|j| {
+                    let y = j as f64 * dx;
+                    let y2 = y * y;
+                    let inside = |i: i64| {
+                        let x = i as f64 * dx;
+                        x * x + y2 < r2
+                    };
+                    let guess = ((r2 - y2).max(0.0).sqrt() / dx).floor() + 1.0;
+                    // i ≥ 0 half of -m..=m, mirrored (i = 0 counted once).
+                    let k = prefix_len(m + 1, guess, inside);
+                    (2 * k - 1).max(0) as u64
+                })
+                .sum()
+        }
+        Geometry::Cylinder { diameter, height } => {
+            let nz = ((height / dx) + EPS).floor() as u64;
+            count_disc_cells(0.5 * diameter, dx) * nz
+        }
+    }
+}
+
+/// The number of points [`disc_cells`] returns.
+fn count_disc_cells(r: f64, dx: f64) -> u64 {
+    let m = (r / dx).ceil() as i64 + 1;
+    let r2 = r * r * (1.0 - EPS);
+    (-m..m)
+        .map(|j| {
+            let y = (j as f64 + 0.5) * dx;
+            let y2 = y * y;
+            let inside = |i: i64| {
+                let x = (i as f64 + 0.5) * dx;
+                x * x + y2 < r2
+            };
+            let guess = ((r2 - y2).max(0.0).sqrt() / dx).floor();
+            // i in 0..m, mirrored onto -m..0 ((i + ½) is symmetric about 0).
+            2 * prefix_len(m, guess, inside) as u64
+        })
+        .sum()
+}
+
+/// The number of points [`footprint`] returns.
+pub fn count_footprint(geometry: &Geometry, dims: usize, dx: f64) -> u64 {
+    match geometry {
+        Geometry::Box { size } => {
+            let mut s = size.clone();
+            *s.last_mut().expect("validated") = dx;
+            count_shape(&Geometry::Box { size: s }, dims, dx)
+        }
+        Geometry::Disc { diameter } => {
+            let r = 0.5 * diameter;
+            let m = (r / dx).ceil() as i64;
+            (-m..=m).filter(|i| (*i as f64 * dx).abs() < r).count() as u64
+        }
+        Geometry::Cylinder { diameter, .. } => count_disc_cells(0.5 * diameter, dx),
+    }
+}

@@ -89,6 +89,25 @@ pub fn build(case: &Case) -> ParticleState {
     state
 }
 
+/// The number of particles [`build`] makes for `case`, without building them
+/// (cheap: no allocation, time proportional to the lattice rows), so that a scene
+/// can be sized against the memory before it is allocated (`crate::resources`).
+/// Equal to `build(case).len()`.
+pub fn particle_count(case: &Case) -> u64 {
+    let dims = case.dimension.dims();
+    let dx = case.particles.spacing;
+    let specimen = lattice::count_shape(&case.geometry, dims, dx);
+    let platens = match &case.loading {
+        Loading::Platens { layers, .. } => {
+            let n_layers = layers.unwrap_or_else(|| default_platen_layers(case)) as u64;
+            2 * n_layers * lattice::count_footprint(&case.geometry, dims, dx)
+        }
+        // Loaded arcs are specimen particles; no particles are added.
+        Loading::Diametral { .. } | Loading::None => 0,
+    };
+    specimen + platens
+}
+
 /// Enough platen layers to cover the kernel support 2h: `ceil(2h/dx)`.
 pub fn default_platen_layers(case: &Case) -> u32 {
     (2.0 * case.particles.h_over_dx - 1e-9).ceil().max(1.0) as u32

@@ -1,0 +1,577 @@
+//! Resource limits (issue 7, item 4): estimate the host and GPU memory of a
+//! scene from its particle count *before* anything scene-sized is allocated, and
+//! refuse with a clear message (the estimate, the limit, what to change) when it
+//! does not fit.
+//!
+//! - The particle count comes from [`crate::setup::particle_count`], which counts
+//!   the lattice without building it.
+//! - Host bytes ([`MemoryEstimate::cpu_host`], [`MemoryEstimate::gpu_host`]): the
+//!   f64 [`ParticleState`](crate::state::ParticleState) copies alive at the peak
+//!   (the driver's initial state, the stepper's own, one downloaded for outputs),
+//!   the CPU stepper's work arrays and neighbour lists (particles × neighbours per
+//!   particle × the size of a pair; the neighbours are the lattice points inside
+//!   the kernel support 2h, `π (2h/dx)²` in 2-D and `4/3 π (2h/dx)³` in 3-D), the
+//!   GPU path's upload and read-back copies, and a VTK snapshot being encoded.
+//!   They are compared with the memory available to the process
+//!   ([`host_available`]): `MemAvailable` in `/proc/meminfo` and, where set, the
+//!   cgroup (v2) memory limit less its use; where neither is readable the check is
+//!   skipped without error. `ROCKSPH_HOST_MEMORY_GIB` states the figure instead
+//!   (batch jobs with a memory allowance, tests).
+//! - GPU bytes ([`MemoryEstimate::gpu_buffers`]): the buffers of
+//!   [`GpuStepper::buffer_plan`] plus those it leaves out (the damage state
+//!   `damage`, `plastic_strain`, `strength_factor`, `strengths` in utss-damage
+//!   scenes; the uniforms, materials, reduction partials and scan levels) and the
+//!   staging buffers of a download. Each is checked against the adapter's
+//!   `max_buffer_size`, and each storage buffer against
+//!   `max_storage_buffer_binding_size` ([`MemoryEstimate::check_gpu`]).
+//! - Total GPU memory: wgpu reports no memory size for hardware adapters, so the
+//!   total is checked there only when `ROCKSPH_GPU_MEMORY_GIB` states the card's
+//!   memory; otherwise an over-large scene on a real card fails at allocation (an
+//!   out-of-memory error that the GPU context turns into an error, not a crash).
+//!   A software adapter (`DeviceType::Cpu`, e.g. lavapipe) keeps its buffers in
+//!   host memory, so its buffers plus the GPU path's host bytes are checked
+//!   against the host memory available.
+//!
+//! The estimates are estimates: within some tens of per cent of the peak
+//! resident memory of a run, meant to catch a scene that is several times too
+//! large before it takes the machine down, not to budget the last gigabyte.
+
+use crate::case::MaterialModel;
+use crate::cpu::neighbours::Pair;
+use crate::gpu::layout::{MaterialGpu, Params, PARTIAL_VEC4S, STEP_STRIDE};
+use crate::gpu::shaders::{SCAN_BLOCK, WORKGROUP};
+use crate::gpu::stepper::{GpuStepper, MAX_BATCH};
+use crate::gpu::strength_points::StrengthGpu;
+use crate::state::{Group, Scene, SolverError, Sym6, Vec3};
+use std::mem::size_of;
+use thiserror::Error;
+
+/// The environment variable that states the host memory available, GiB.
+pub const HOST_MEMORY_ENV: &str = "ROCKSPH_HOST_MEMORY_GIB";
+/// The environment variable that states the GPU's memory, GiB (wgpu cannot tell).
+pub const GPU_MEMORY_ENV: &str = "ROCKSPH_GPU_MEMORY_GIB";
+
+/// A scene that does not fit, or a limit stated wrongly.
+#[derive(Debug, Error)]
+#[error("{0}")]
+pub struct ResourceError(pub String);
+
+/// Which path a host estimate is for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Path {
+    Cpu,
+    Gpu,
+}
+
+impl Path {
+    fn label(self) -> &'static str {
+        match self {
+            Path::Cpu => "CPU",
+            Path::Gpu => "GPU",
+        }
+    }
+}
+
+/// One part of a host estimate.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Item {
+    pub name: &'static str,
+    pub bytes: u64,
+}
+
+/// One GPU buffer of the estimate.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GpuBuffer {
+    pub name: &'static str,
+    /// Bytes, rounded as the stepper allocates them.
+    pub bytes: u64,
+    /// Bound as a storage buffer (then `max_storage_buffer_binding_size` applies).
+    pub storage: bool,
+}
+
+/// Memory available, and where the figure comes from.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Available {
+    pub bytes: u64,
+    pub source: String,
+}
+
+/// What is known of an adapter's memory (wgpu reports no size for hardware).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct GpuMemory {
+    /// A software adapter's buffers are host memory: the host memory available.
+    pub software_host: Option<Available>,
+    /// The card's memory as stated by `ROCKSPH_GPU_MEMORY_GIB`, bytes.
+    pub stated: Option<u64>,
+}
+
+/// The memory a scene needs, by part, before it is built.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MemoryEstimate {
+    pub particles: u64,
+    pub dims: usize,
+    /// Lattice spacing, m (to suggest a coarser one).
+    pub spacing: f64,
+    /// Neighbours per particle assumed for the CPU lists.
+    pub neighbours: f64,
+    pub cpu_host: Vec<Item>,
+    pub gpu_host: Vec<Item>,
+    pub gpu_buffers: Vec<GpuBuffer>,
+}
+
+/// Bytes of one particle in the f64 [`crate::state::ParticleState`].
+pub fn state_bytes_per_particle() -> u64 {
+    // x0, x, v, surface; rho, mass, energy, mean_stress, damage, plastic_strain,
+    // strength_factor; dev_stress; group; material.
+    (4 * size_of::<Vec3>()
+        + 7 * size_of::<f64>()
+        + size_of::<Sym6>()
+        + size_of::<Group>()
+        + size_of::<u32>()) as u64
+}
+
+/// Neighbours per particle: the lattice volume inside the kernel support 2h (a
+/// little above the lattice count of a regular fill; compression adds some).
+pub fn neighbours_per_particle(dims: usize, h_over_dx: f64) -> f64 {
+    let r = 2.0 * h_over_dx;
+    if dims == 2 {
+        std::f64::consts::PI * r * r
+    } else {
+        4.0 / 3.0 * std::f64::consts::PI * r * r * r
+    }
+}
+
+/// Bytes of a VTK snapshot being written, per particle: its arrays (points,
+/// velocity, displacement, the 9-component stress, scalars, ids, connectivity)
+/// and the encoded XML (about twice the arrays: the text and its copy).
+const VTK_BYTES_PER_PARTICLE: u64 = 3 * (4 * 24 + 72 + 6 * 8 + 2 * 4 + 2 * 8 + 1);
+
+/// The workgroups the stepper's reductions use for `n` particles (at most the
+/// 65 535 per dimension that every adapter allows; a rounding high at worst).
+fn partial_groups(n: u64) -> u64 {
+    let groups = n.div_ceil(WORKGROUP as u64).max(1);
+    let max = 65_535;
+    if groups <= max {
+        groups
+    } else {
+        max * groups.div_ceil(max)
+    }
+}
+
+fn round16(b: u64) -> u64 {
+    b.max(16).next_multiple_of(16)
+}
+
+impl MemoryEstimate {
+    /// The estimate for `particles` particles of `scene`.
+    pub fn of(scene: &Scene, particles: u64) -> MemoryEstimate {
+        let n = particles;
+        let state = state_bytes_per_particle() * n;
+        let nb = neighbours_per_particle(scene.dims, scene.case.particles.h_over_dx);
+        let damage = scene.case.material.model == MaterialModel::UtssDamage;
+        let vtk = VTK_BYTES_PER_PARTICLE * n;
+        let cpu_host = vec![
+            Item {
+                name: "initial particle state (held by the driver)",
+                bytes: state,
+            },
+            Item {
+                name: "the stepper's particle state",
+                bytes: state,
+            },
+            Item {
+                name: "a state downloaded for outputs",
+                bytes: state,
+            },
+            Item {
+                name: "CPU work arrays (a, de/dt, drho/dt, B, L)",
+                bytes: n * (size_of::<Vec3>() + 2 * 8 + 2 * 72) as u64,
+            },
+            Item {
+                name: "CPU neighbour lists",
+                bytes: (n as f64 * (nb * size_of::<Pair>() as f64 + 16.0)) as u64,
+            },
+            Item {
+                name: "neighbour search (cell keys, order, counts)",
+                bytes: n * 84,
+            },
+            Item {
+                name: "VTK snapshot being written",
+                bytes: vtk,
+            },
+        ];
+        // Upload: ~15 (18 with damage) arrays converted to f32 on the host and
+        // the same bytes again queued in wgpu's staging until the submission.
+        let upload_per = 244 + if damage { 16 } else { 0 };
+        let readback_per = 148 + if damage { 12 } else { 0 };
+        let gpu_host = vec![
+            Item {
+                name: "initial particle state (held by the driver)",
+                bytes: state,
+            },
+            Item {
+                name: "a state downloaded for outputs",
+                bytes: state,
+            },
+            Item {
+                name: "GPU stepper's host copy (x0, ids, masses, damage state)",
+                bytes: 88 * n,
+            },
+            Item {
+                name: "upload (f32 arrays and queued writes)",
+                bytes: 2 * upload_per * n,
+            },
+            Item {
+                name: "download (read-back copies and order)",
+                bytes: (readback_per + 8) * n,
+            },
+            Item {
+                name: "VTK snapshot being written",
+                bytes: vtk,
+            },
+        ];
+        MemoryEstimate {
+            particles: n,
+            dims: scene.dims,
+            spacing: scene.dx,
+            neighbours: nb,
+            cpu_host,
+            gpu_host,
+            gpu_buffers: gpu_buffers(scene, n, damage),
+        }
+    }
+
+    /// The host estimate of `path`.
+    pub fn host(&self, path: Path) -> &[Item] {
+        match path {
+            Path::Cpu => &self.cpu_host,
+            Path::Gpu => &self.gpu_host,
+        }
+    }
+
+    /// Total host bytes on `path`.
+    pub fn host_bytes(&self, path: Path) -> u64 {
+        self.host(path).iter().map(|i| i.bytes).sum()
+    }
+
+    /// Total GPU bytes (all buffers).
+    pub fn gpu_bytes(&self) -> u64 {
+        self.gpu_buffers.iter().map(|b| b.bytes).sum()
+    }
+
+    /// The largest GPU buffer (and the largest storage buffer).
+    fn largest(&self, storage: bool) -> Option<&GpuBuffer> {
+        self.gpu_buffers
+            .iter()
+            .filter(|b| b.storage || !storage)
+            .max_by_key(|b| b.bytes)
+    }
+
+    /// A spacing that brings `need` under `limit` (the particle count, and so
+    /// each per-particle size, scales as dx^-dims), rounded up, 5 % to spare.
+    fn spacing_for(&self, need: u64, limit: u64) -> f64 {
+        let f = (need as f64 / limit.max(1) as f64 * 1.05).powf(1.0 / self.dims as f64);
+        let dx = self.spacing * f;
+        let p = 10f64.powf(dx.log10().floor() - 2.0);
+        (dx / p).ceil() * p
+    }
+
+    /// Refuse `path` when its host estimate exceeds `available` (no figure: no
+    /// check).
+    pub fn check_host(
+        &self,
+        path: Path,
+        available: Option<&Available>,
+    ) -> Result<(), ResourceError> {
+        let Some(a) = available else {
+            return Ok(());
+        };
+        let need = self.host_bytes(path);
+        if need <= a.bytes {
+            return Ok(());
+        }
+        let top = self
+            .host(path)
+            .iter()
+            .max_by_key(|i| i.bytes)
+            .map(|i| format!(" (the largest part: {} {})", i.name, gib(i.bytes)))
+            .unwrap_or_default();
+        let other = match path {
+            Path::Cpu if self.host_bytes(Path::Gpu) <= a.bytes => {
+                " or run it on a GPU (--backend gpu), whose host part fits"
+            }
+            _ => "",
+        };
+        Err(ResourceError(format!(
+            "the scene does not fit in host memory: {} particles need about {} on the {} path, \
+             more than the {} available ({}){top}; nothing was allocated; use a larger particles.spacing \
+             (>= {:.3e} m instead of {:.3e} m) or a smaller geometry{other}",
+            self.particles,
+            gib(need),
+            path.label(),
+            gib(a.bytes),
+            a.source,
+            self.spacing_for(need, a.bytes),
+            self.spacing,
+        )))
+    }
+
+    /// Refuse the GPU path when a buffer exceeds the adapter's `limits`
+    /// (`max_storage_buffer_binding_size` for storage buffers, `max_buffer_size`
+    /// for all), or the total exceeds what `memory` knows of the adapter.
+    pub fn check_gpu(&self, limits: &wgpu::Limits, memory: &GpuMemory) -> Result<(), SolverError> {
+        let n = self.particles;
+        let fix = |need: u64, limit: u64| {
+            format!(
+                "use a larger particles.spacing (>= {:.3e} m instead of {:.3e} m) or --backend cpu",
+                self.spacing_for(need, limit),
+                self.spacing
+            )
+        };
+        if let Some(b) = self.largest(true) {
+            let limit = limits.max_storage_buffer_binding_size;
+            if b.bytes > limit {
+                return Err(SolverError::Limits(format!(
+                    "{n} particles need a {} storage buffer '{}' ({} bytes), over the adapter's \
+                     max_storage_buffer_binding_size = {limit} bytes ({}); nothing was allocated; {}",
+                    gib(b.bytes),
+                    b.name,
+                    b.bytes,
+                    gib(limit),
+                    fix(b.bytes, limit)
+                )));
+            }
+        }
+        if let Some(b) = self.largest(false) {
+            let limit = limits.max_buffer_size;
+            if b.bytes > limit {
+                return Err(SolverError::Limits(format!(
+                    "{n} particles need a {} buffer '{}' ({} bytes), over the adapter's \
+                     max_buffer_size = {limit} bytes ({}); nothing was allocated; {}",
+                    gib(b.bytes),
+                    b.name,
+                    b.bytes,
+                    gib(limit),
+                    fix(b.bytes, limit)
+                )));
+            }
+        }
+        let total = self.gpu_bytes();
+        if let Some(stated) = memory.stated {
+            if total > stated {
+                return Err(SolverError::Limits(format!(
+                    "{n} particles need about {} of GPU memory, more than the {} stated by {GPU_MEMORY_ENV} \
+                     (wgpu reports no memory size for a card); nothing was allocated; {}",
+                    gib(total),
+                    gib(stated),
+                    fix(total, stated)
+                )));
+            }
+        }
+        if let Some(a) = &memory.software_host {
+            let need = total + self.host_bytes(Path::Gpu);
+            if need > a.bytes {
+                return Err(SolverError::Limits(format!(
+                    "{n} particles need about {} on this software adapter, whose buffers are host memory \
+                     ({} of buffers and {} on the host), more than the {} available ({}); nothing was \
+                     allocated; {}",
+                    gib(need),
+                    gib(total),
+                    gib(self.host_bytes(Path::Gpu)),
+                    gib(a.bytes),
+                    a.source,
+                    fix(need, a.bytes)
+                )));
+            }
+        }
+        Ok(())
+    }
+
+    /// A few lines for `rocksph check`.
+    pub fn describe(&self) -> String {
+        let largest = self
+            .largest(false)
+            .map(|b| format!(", largest buffer '{}' {}", b.name, gib(b.bytes)))
+            .unwrap_or_default();
+        format!(
+            "  memory (estimate)  host {} on the CPU path ({:.0} neighbours per particle), {} on the GPU path;\n\
+             \x20                    GPU buffers {}{largest}",
+            gib(self.host_bytes(Path::Cpu)),
+            self.neighbours,
+            gib(self.host_bytes(Path::Gpu)),
+            gib(self.gpu_bytes()),
+        )
+    }
+}
+
+/// The GPU buffers of `n` particles (see the module doc).
+fn gpu_buffers(scene: &Scene, n: u64, damage: bool) -> Vec<GpuBuffer> {
+    let storage = |name, bytes| GpuBuffer {
+        name,
+        bytes,
+        storage: true,
+    };
+    let other = |name, bytes| GpuBuffer {
+        name,
+        bytes,
+        storage: false,
+    };
+    let (_, counts_len, plan) = GpuStepper::buffer_plan(n as usize);
+    let mut v: Vec<GpuBuffer> = plan
+        .into_iter()
+        .map(|(name, bytes)| {
+            // `counts` is allocated at its exact size (the scan reads arrayLength).
+            storage(
+                name,
+                if name == "counts" {
+                    bytes
+                } else {
+                    round16(bytes)
+                },
+            )
+        })
+        .collect();
+    let m = scene.materials.len() as u64;
+    v.push(other("params", round16(size_of::<Params>() as u64)));
+    v.push(storage(
+        "materials",
+        round16(m * size_of::<MaterialGpu>() as u64),
+    ));
+    if damage {
+        v.push(storage("damage", round16(4 * n)));
+        v.push(storage("plastic_strain", round16(8 * n)));
+        v.push(storage("strength_factor", round16(4 * n)));
+        v.push(storage(
+            "strengths",
+            round16(m * size_of::<StrengthGpu>() as u64),
+        ));
+    }
+    v.push(storage(
+        "partials",
+        round16(partial_groups(n) * PARTIAL_VEC4S as u64 * 16),
+    ));
+    let mut len = counts_len;
+    while len > SCAN_BLOCK as usize {
+        let next = (len / SCAN_BLOCK as usize).div_ceil(SCAN_BLOCK as usize) * SCAN_BLOCK as usize;
+        v.push(storage("scan level", 4 * next as u64));
+        len = next;
+    }
+    v.push(storage("scan total", 16));
+    v.push(other("step params", STEP_STRIDE * MAX_BATCH as u64));
+    v.push(other("diagnostics step params", STEP_STRIDE));
+    // A download maps one staging buffer per array read back, all at once.
+    let mut staging = vec![
+        ("staging disp", 16),
+        ("staging vel", 16),
+        ("staging dens", 8),
+        ("staging stress_a", 16),
+        ("staging stress_b", 16),
+        ("staging energy", 4),
+        ("staging disp_lo", 16),
+        ("staging stress_lo_a", 16),
+        ("staging stress_lo_b", 16),
+        ("staging perm", 4),
+    ];
+    if damage {
+        staging.push(("staging damage", 4));
+        staging.push(("staging plastic_strain", 8));
+    }
+    v.extend(staging.into_iter().map(|(name, per)| other(name, per * n)));
+    v
+}
+
+/// Bytes as GiB (or MiB below one GiB) for messages.
+pub fn gib(b: u64) -> String {
+    let g = b as f64 / (1u64 << 30) as f64;
+    if g >= 1.0 {
+        format!("{g:.2} GiB")
+    } else {
+        format!("{:.1} MiB", b as f64 / (1u64 << 20) as f64)
+    }
+}
+
+/// A GiB figure from an environment variable, if set.
+fn env_gib(name: &str) -> Result<Option<u64>, ResourceError> {
+    match std::env::var(name) {
+        Err(_) => Ok(None),
+        Ok(v) => match v.trim().parse::<f64>() {
+            Ok(g) if g.is_finite() && g > 0.0 => Ok(Some((g * (1u64 << 30) as f64) as u64)),
+            _ => Err(ResourceError(format!(
+                "{name} = '{v}' is not a positive number of GiB"
+            ))),
+        },
+    }
+}
+
+/// `MemAvailable` of a `/proc/meminfo` text, bytes.
+pub fn parse_meminfo(text: &str) -> Option<u64> {
+    let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
+    let mut it = line.split_whitespace().skip(1);
+    let kb: u64 = it.next()?.parse().ok()?;
+    Some(kb * 1024)
+}
+
+/// The host memory this process may still use: `ROCKSPH_HOST_MEMORY_GIB` when
+/// set, else the smaller of `MemAvailable` (`/proc/meminfo`) and the cgroup v2
+/// limit less its use (`/sys/fs/cgroup/memory.max`, `memory.current`); `None`
+/// where none of these can be read (no check then).
+pub fn host_available() -> Result<Option<Available>, ResourceError> {
+    if let Some(b) = env_gib(HOST_MEMORY_ENV)? {
+        return Ok(Some(Available {
+            bytes: b,
+            source: format!("stated by {HOST_MEMORY_ENV}"),
+        }));
+    }
+    let mut best: Option<Available> = std::fs::read_to_string("/proc/meminfo")
+        .ok()
+        .and_then(|t| parse_meminfo(&t))
+        .map(|b| Available {
+            bytes: b,
+            source: "MemAvailable in /proc/meminfo".into(),
+        });
+    let read_u64 =
+        |p: &str| -> Option<u64> { std::fs::read_to_string(p).ok()?.trim().parse().ok() };
+    if let Some(max) = read_u64("/sys/fs/cgroup/memory.max") {
+        let used = read_u64("/sys/fs/cgroup/memory.current").unwrap_or(0);
+        let left = max.saturating_sub(used);
+        if best.as_ref().is_none_or(|b| left < b.bytes) {
+            best = Some(Available {
+                bytes: left,
+                source: "the cgroup memory limit /sys/fs/cgroup/memory.max less its use".into(),
+            });
+        }
+    }
+    Ok(best)
+}
+
+/// What can be known of an adapter's memory: for a software adapter the host
+/// memory available, and the size stated by `ROCKSPH_GPU_MEMORY_GIB` if set.
+pub fn gpu_memory(software: bool) -> Result<GpuMemory, ResourceError> {
+    Ok(GpuMemory {
+        software_host: if software { host_available()? } else { None },
+        stated: env_gib(GPU_MEMORY_ENV)?,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn meminfo_is_parsed() {
+        let t = "MemTotal:  1000 kB\nMemFree: 10 kB\nMemAvailable:   2048 kB\n";
+        assert_eq!(parse_meminfo(t), Some(2048 * 1024));
+        assert_eq!(parse_meminfo("MemTotal: 5 kB\n"), None);
+    }
+
+    #[test]
+    fn state_bytes_match_the_fields() {
+        assert_eq!(state_bytes_per_particle(), 208);
+    }
+
+    #[test]
+    fn neighbour_counts() {
+        assert!((neighbours_per_particle(2, 1.0) - 12.566).abs() < 1e-3);
+        assert!((neighbours_per_particle(3, 1.2) - 57.9).abs() < 0.1);
+    }
+}
