@@ -213,6 +213,10 @@ pub enum SolverError {
     Gpu(String),
     #[error("scene does not fit the adapter: {0}")]
     Limits(String),
+    /// The GPU device was lost (driver reset, removed card, `destroy`): nothing
+    /// on it can be used any more.
+    #[error("the GPU device was lost ({0}); the state on it is gone")]
+    DeviceLost(String),
 }
 
 /// One solver: upload a state, advance steps under given boundary conditions,

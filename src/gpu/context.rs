@@ -1,8 +1,84 @@
 //! The wgpu context: instance, adapter selection (hardware first, then software),
 //! device with the adapter's own limits, queue. Built once and passed in, so that
 //! tests and tools share one adapter.
+//!
+//! Faults (issue 7): the device gets a device-lost callback and an
+//! uncaptured-error handler that record what happened in [`GpuHealth`] instead
+//! of wgpu's default (a panic); the stepper asks [`GpuContext::check`] after each
+//! submission and read-back, so a lost device, a validation error or an
+//! out-of-memory error becomes a [`SolverError`] from the stepper call.
 
 use crate::state::{BackendInfo, SolverError};
+use std::sync::{Arc, Mutex};
+
+/// What the device's callbacks recorded: whether it was lost, and the first
+/// error nobody captured (validation, out of memory) since the last check.
+#[derive(Debug, Default)]
+pub struct GpuHealth {
+    lost: Mutex<Option<String>>,
+    error: Mutex<Option<wgpu::Error>>,
+}
+
+/// One line of an error text (wgpu's are several, with a "Caused by" list).
+fn one_line(s: &str) -> String {
+    s.split('\n')
+        .map(str::trim)
+        .filter(|l| !l.is_empty())
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+impl GpuHealth {
+    fn set_lost(&self, reason: wgpu::DeviceLostReason, message: &str) {
+        let why = match reason {
+            wgpu::DeviceLostReason::Destroyed => "destroyed",
+            wgpu::DeviceLostReason::Unknown => "reason unknown",
+        };
+        let message = one_line(message);
+        let text = if message.is_empty() {
+            why.to_string()
+        } else {
+            format!("{why}: {message}")
+        };
+        if let Ok(mut l) = self.lost.lock() {
+            l.get_or_insert(text);
+        }
+    }
+
+    fn record(&self, e: wgpu::Error) {
+        if let Ok(mut slot) = self.error.lock() {
+            slot.get_or_insert(e);
+        }
+    }
+
+    /// The device's state as an error: lost (sticky), else the first uncaptured
+    /// error since the last check (taken).
+    pub fn check(&self) -> Result<(), SolverError> {
+        if let Some(l) = self.lost.lock().ok().and_then(|l| l.clone()) {
+            return Err(SolverError::DeviceLost(l));
+        }
+        let taken = self.error.lock().ok().and_then(|mut e| e.take());
+        match taken {
+            None => Ok(()),
+            Some(e @ wgpu::Error::OutOfMemory { .. }) => Err(SolverError::Gpu(format!(
+                "the GPU ran out of memory ({}); use a larger particles.spacing or --backend cpu",
+                one_line(&e.to_string())
+            ))),
+            // A submission to a device that is gone is reported as an error
+            // before (or instead of) the lost callback.
+            Some(e)
+                if e.to_string().to_lowercase().contains("device is lost")
+                    || e.to_string().to_lowercase().contains("device lost") =>
+            {
+                Err(SolverError::DeviceLost(one_line(&e.to_string())))
+            }
+            Some(e) => Err(SolverError::Gpu(format!(
+                "the GPU reported an error: {}",
+                one_line(&e.to_string())
+            ))),
+        }
+    }
+}
 
 /// A device and queue on one adapter, with what the log reports about it.
 #[derive(Debug, Clone)]
@@ -12,6 +88,8 @@ pub struct GpuContext {
     pub adapter_info: wgpu::AdapterInfo,
     pub limits: wgpu::Limits,
     pub features: wgpu::Features,
+    /// What the device-lost callback and the uncaptured-error handler recorded.
+    pub health: Arc<GpuHealth>,
 }
 
 /// Preference order of adapter types: discrete, integrated, virtual, other, then
@@ -61,13 +139,42 @@ impl GpuContext {
             })
             .await
             .map_err(|e| SolverError::Gpu(format!("requesting a device: {e}")))?;
+        let health = Arc::new(GpuHealth::default());
+        let h = health.clone();
+        device.set_device_lost_callback(move |reason, message| h.set_lost(reason, &message));
+        let h = health.clone();
+        device.on_uncaptured_error(Arc::new(move |e: wgpu::Error| h.record(e)));
         Ok(Some(GpuContext {
             device,
             queue,
             adapter_info: adapter.get_info(),
             limits,
             features,
+            health,
         }))
+    }
+
+    /// `Err` when the device was lost or reported an error since the last check
+    /// (see [`GpuHealth::check`]).
+    pub fn check(&self) -> Result<(), SolverError> {
+        self.health.check()
+    }
+
+    /// [`check`](Self::check) after letting the device run its callbacks
+    /// (a non-blocking poll), for calls that do not wait on the device.
+    pub fn poll_check(&self) -> Result<(), SolverError> {
+        let polled = self.device.poll(wgpu::PollType::Poll);
+        self.check()?;
+        polled
+            .map(|_| ())
+            .map_err(|e| SolverError::Gpu(format!("polling the device: {e}")))
+    }
+
+    /// Fault injection for tests: destroy the device, as a driver reset or a
+    /// removed card would lose it. Every later use of this context (and of every
+    /// stepper on it) fails with [`SolverError::DeviceLost`].
+    pub fn destroy_device_for_test(&self) {
+        self.device.destroy();
     }
 
     /// Adapter name, driver and API for the log and `summary.json`.

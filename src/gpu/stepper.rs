@@ -1098,6 +1098,13 @@ impl GpuStepper {
         &self.scene
     }
 
+    /// Fault injection for tests: destroy the device under this stepper (as a
+    /// driver reset would lose it); its next call fails with
+    /// [`SolverError::DeviceLost`]. Every stepper on the same context is lost too.
+    pub fn destroy_device_for_test(&self) {
+        self.ctx.destroy_device_for_test();
+    }
+
     /// The variant its pipelines are specialised to.
     pub fn variant(&self) -> Variant {
         self.variant
@@ -1199,15 +1206,18 @@ pub fn read_buffers(
         });
     }
     drop(tx);
-    device
-        .poll(wgpu::PollType::wait_indefinitely())
-        .map_err(|e| gpu_err("waiting for the device", e))?;
+    let polled = device.poll(wgpu::PollType::wait_indefinitely());
+    // A lost device or an error in the work just waited for: say so, rather
+    // than what it did to the mapping.
+    ctx.check()?;
+    polled.map_err(|e| gpu_err("waiting for the device", e))?;
     for _ in 0..stages.len() {
         let (_, r) = rx
             .recv()
             .map_err(|e| gpu_err("mapping a read-back buffer", e))?;
         r.map_err(|e| gpu_err("mapping a read-back buffer", e))?;
     }
+    ctx.check()?;
     let mut out = Vec::new();
     for st in &stages {
         let view = st
@@ -1231,6 +1241,7 @@ impl Stepper for GpuStepper {
     }
 
     fn upload(&mut self, s: &ParticleState) -> Result<(), SolverError> {
+        self.ctx.check()?;
         let n = s.len();
         self.check_limits(n)?;
         let b = self.create_buffers(s)?;
@@ -1345,10 +1356,12 @@ impl Stepper for GpuStepper {
         self.steps_done = 0;
         self.last_confinement = 0.0;
         self.last_speed = 0.0;
-        Ok(())
+        // An allocation or upload the device refused (out of memory, lost).
+        self.ctx.check()
     }
 
     fn advance(&mut self, steps: &[StepControl]) -> Result<(), SolverError> {
+        self.ctx.check()?;
         let t0 = Instant::now();
         let every = self.scene.numerics.shepard_every as u64;
         for chunk in steps.chunks(MAX_BATCH) {
@@ -1392,7 +1405,7 @@ impl Stepper for GpuStepper {
         }
         self.stats.steps += steps.len() as u64;
         self.stats.advance_time += t0.elapsed();
-        Ok(())
+        self.ctx.poll_check()
     }
 
     fn diagnostics(&mut self) -> Result<Diagnostics, SolverError> {
