@@ -103,6 +103,8 @@ impl HistoryRow {
 pub struct HistoryWriter {
     out: BufWriter<std::fs::File>,
     path: PathBuf,
+    /// Step of the last row written.
+    last: Option<u64>,
 }
 
 fn header(out: &mut dyn Write) -> std::io::Result<()> {
@@ -120,6 +122,7 @@ impl HistoryWriter {
         Ok(HistoryWriter {
             out,
             path: path.to_path_buf(),
+            last: None,
         })
     }
 
@@ -149,14 +152,21 @@ impl HistoryWriter {
             HistoryWriter {
                 out: BufWriter::new(f),
                 path: path.to_path_buf(),
+                last: rows.last().map(|r| r.step),
             },
             rows,
         ))
     }
 
     pub fn write(&mut self, row: &HistoryRow) -> std::io::Result<()> {
+        self.last = Some(row.step);
         writeln!(self.out, "{}", row.values().join(","))
             .map_err(|e| WriteError::new(&self.path, "appending a row", e).into())
+    }
+
+    /// Step of the last row written, if any.
+    pub fn last_step(&self) -> Option<u64> {
+        self.last
     }
 
     pub fn flush(&mut self) -> std::io::Result<()> {
