@@ -166,6 +166,8 @@ fn dispatch(cli: Cli) -> Result<()> {
                 _ => resources::Path::Gpu,
             };
             estimate.check_host(first, host.as_ref())?;
+            // A malformed ROCKSPH_GPU_MEMORY_GIB is an error, not a reason to fall back.
+            resources::gpu_memory(false)?;
             let mut stepper = make_stepper(backend, &scene, &estimate)?;
             if stepper.info().backend == "cpu" {
                 estimate.check_host(resources::Path::Cpu, host.as_ref())?;
