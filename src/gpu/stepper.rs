@@ -1173,6 +1173,13 @@ impl GpuStepper {
         &self.scene
     }
 
+    /// Fault injection for tests: destroy the device under this stepper (as a
+    /// driver reset would lose it); its next call fails with
+    /// [`SolverError::DeviceLost`]. Every stepper on the same context is lost too.
+    pub fn destroy_device_for_test(&self) {
+        self.ctx.destroy_device_for_test();
+    }
+
     /// The variant its pipelines are specialised to.
     pub fn variant(&self) -> Variant {
         self.variant
@@ -1274,15 +1281,18 @@ pub fn read_buffers(
         });
     }
     drop(tx);
-    device
-        .poll(wgpu::PollType::wait_indefinitely())
-        .map_err(|e| gpu_err("waiting for the device", e))?;
+    let polled = device.poll(wgpu::PollType::wait_indefinitely());
+    // A lost device or an error in the work just waited for: say so, rather
+    // than what it did to the mapping.
+    ctx.check()?;
+    polled.map_err(|e| gpu_err("waiting for the device", e))?;
     for _ in 0..stages.len() {
         let (_, r) = rx
             .recv()
             .map_err(|e| gpu_err("mapping a read-back buffer", e))?;
         r.map_err(|e| gpu_err("mapping a read-back buffer", e))?;
     }
+    ctx.check()?;
     let mut out = Vec::new();
     for st in &stages {
         let view = st
@@ -1306,6 +1316,7 @@ impl Stepper for GpuStepper {
     }
 
     fn upload(&mut self, s: &ParticleState) -> Result<(), SolverError> {
+        self.ctx.check()?;
         let n = s.len();
         self.check_limits(n)?;
         let b = self.create_buffers(s)?;
@@ -1422,13 +1433,15 @@ impl Stepper for GpuStepper {
         self.steps_done = 0;
         self.last_confinement = 0.0;
         self.last_speed = 0.0;
-        Ok(())
+        // An allocation or upload the device refused (out of memory, lost).
+        self.ctx.check()
     }
 
     /// Submissions of up to [`MAX_BATCH`] steps, each ending at a reordering (so
     /// a reordering, whose copies the guard cannot stop, never follows a guard
     /// trip in the same submission); the guard's record is read after each.
     fn advance(&mut self, steps: &[StepControl]) -> Result<(), SolverError> {
+        self.ctx.check()?;
         let t0 = Instant::now();
         let every = self.scene.numerics.shepard_every as u64;
         let mut start = 0;
@@ -1505,7 +1518,7 @@ impl Stepper for GpuStepper {
         }
         self.stats.steps += steps.len() as u64;
         self.stats.advance_time += t0.elapsed();
-        Ok(())
+        self.ctx.poll_check()
     }
 
     fn diagnostics(&mut self) -> Result<Diagnostics, SolverError> {
