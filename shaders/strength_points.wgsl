@@ -3,18 +3,27 @@
 // and tests/gpu_strength.rs. Composed as strength.wgsl + this file (no header).
 //   return_points: the pressure cutoff and return of each trial state
 //                  (`Strength::return_map`);
-//   path_points:   `steps` steps of `update_particle` from each state under a
-//                  constant velocity gradient (elastic trial + return, plane-stress
-//                  secant), every step's state written out.
+//   path_points:   steps `first .. first + count` (of `steps`) of
+//                  `update_particle` under a constant velocity gradient (elastic
+//                  trial + return, plane-stress ε̇_zz solve), every step's state
+//                  written out; step `first` starts from the state written by step
+//                  `first − 1` (or the point's, at 0). The host dispatches a path in
+//                  chunks: llvmpipe ends every loop of an invocation once the
+//                  invocation's loops have made 65535 iterations in all
+//                  (LP_MAX_TGSI_LOOP_ITERATIONS, one counter per SIMD vector, so the
+//                  other lanes of the vector stop too), and a plastic plane-stress
+//                  step costs up to ~2000 (40 returns of 30 bisection steps).
 
 const POINTS_WG: u32 = 64u;
 
 /// Rust: `PointsSetup`.
 struct PointsSetup {
     n: u32,
+    /// Steps of a path (the out stride).
     steps: u32,
-    _pad0: u32,
-    _pad1: u32,
+    /// path_points: the first step of this dispatch and how many it runs.
+    first: u32,
+    count: u32,
 }
 
 /// Rust: `PointGpu`. a = (Sxx, Syy, Szz, σm), b = (Sxy, Syz, Szx, D),
@@ -74,7 +83,15 @@ fn path_points(@builtin(global_invocation_id) gid: vec3<u32>) {
     var dev_d = p.a.xyz;
     var dev_o = p.b.xyz;
     var damage = p.b.w;
-    for (var k = 0u; k < setup.steps; k++) {
+    if setup.first > 0u {
+        let o = out[i * setup.steps + setup.first - 1u];
+        mean = o.a.w;
+        dev_d = o.a.xyz;
+        dev_o = o.b.xyz;
+        damage = o.b.w;
+    }
+    let end = min(setup.first + setup.count, setup.steps);
+    for (var k = setup.first; k < end; k++) {
         let r = utss_update(p.flags.x != 0u, p.flags.y != 0u, p.flags.z != 0u,
             mean, dev_d, dev_o, damage, p.l0.xyz, p.l1.xyz, p.l2.xyz,
             p.c.y, p.c.x, p.c.z, p.c.w, st);

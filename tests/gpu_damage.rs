@@ -3,9 +3,8 @@
 //! acceptance figures: peak stress within 2 % and the pre-peak stress_avg(strain)
 //! curve within 1 % RMS (of the CPU peak |stress_avg|).
 //!
-//! Plane-strain and 3-D scenes only: the WGSL twin's plane-stress ε̇_zz solve is
-//! still the older secant (the CPU's is bracketed), a known open gap
-//! (tests/gpu_strength.rs).
+//! Plane strain, 3-D and plane stress (the WGSL twin has the CPU's bracketed
+//! plane-stress ε̇_zz solve; its stress-point parity: tests/gpu_strength.rs).
 //!
 //! Measured on lavapipe (llvmpipe, Mesa 22.3.6): the 2-D plane-strain block runs
 //! to the post-peak stop at the same step on both paths (4420), peak +5.4e-7,
@@ -97,7 +96,9 @@ fn curve_rms(cpu: &RunResult, gpu: &RunResult, whole: bool) -> (f64, usize) {
 }
 
 /// `post_peak`: the CPU run must reach the post-peak stop (else the step cap).
-fn check(json: &str, sets: &[&str], post_peak: bool) {
+/// `peak_damage`: particles must be damaged at the peak (else only by the end: a
+/// homogeneous plane-stress specimen damages none before its peak).
+fn check(json: &str, sets: &[&str], post_peak: bool, peak_damage: bool) {
     let Some(ctx) = gpu() else { return };
     let c = case(json, sets);
     let (rc, rg) = run_both(&ctx, &c);
@@ -153,7 +154,7 @@ fn check(json: &str, sets: &[&str], post_peak: bool) {
         );
     }
     assert!(
-        at_peak(&rc).0 > 0 && last(&rg).0 > 0,
+        (at_peak(&rc).0 > 0 || !peak_damage) && last(&rc).0 > 0 && last(&rg).0 > 0,
         "the runs damage particles"
     );
     assert!(
@@ -168,6 +169,20 @@ fn check(json: &str, sets: &[&str], post_peak: bool) {
     );
 }
 
+/// The thesis' chapter-8 plane-stress UCS specimen (cases/ucs-2d.json, 50 x 30 mm),
+/// coarsened to dx = 1 mm (1500 specimen particles, 1700 with platens), 10 /s.
+const UCS_2D_PLANE_STRESS: &str = include_str!("../cases/ucs-2d.json");
+/// The same with Weibull model I strength factors, m = 5 (cases/ucs-2d-weibull-m5.json).
+const UCS_2D_PLANE_STRESS_M5: &str = include_str!("../cases/ucs-2d-weibull-m5.json");
+/// Weibull m = 3 (cases/ucs-2d-weibull-m3.json).
+const UCS_2D_PLANE_STRESS_M3: &str = include_str!("../cases/ucs-2d-weibull-m3.json");
+/// Coarse, no VTK, and a step cap well above the post-peak stop.
+const COARSE: [&str; 3] = [
+    "particles.spacing=1e-3",
+    "output.vtk_every=0",
+    "run.max_steps=10000",
+];
+
 /// The GPU stepper no longer refuses utss-damage, and builds its damage pipelines.
 #[test]
 fn utss_damage_is_accepted() {
@@ -180,11 +195,42 @@ fn utss_damage_is_accepted() {
 
 #[test]
 fn ucs_2d_plane_strain_weibull_m10_10_per_s() {
-    check(UCS_2D, &["run.max_steps=16000"], true);
+    check(UCS_2D, &["run.max_steps=16000"], true, true);
 }
 
 #[test]
 fn ucs_3d_weibull_m10_10_per_s() {
     // Pre-peak only (the step cap): a post-peak 3-D run costs minutes on lavapipe.
-    check(UCS_3D, &["run.max_steps=4000"], false);
+    check(UCS_3D, &["run.max_steps=4000"], false, true);
+}
+
+/// Plane-stress UCS, homogeneous, 10 /s, to 70 % after the peak: the GPU against
+/// the CPU reference (f64) run through the same driver, peak stress within 2 % and
+/// the pre-peak stress_avg(strain) curve within 1 % RMS of the peak (the issue's
+/// acceptance figures, the scientific bar for the GPU path, not a measure of
+/// rounding: the two paths differ by f32 rounding only, stress points within 1e-5
+/// (tests/gpu_strength.rs), and the measured differences are ~1e-7, VALIDATION.md).
+/// No particle is damaged before the peak; then the whole specimen fails within a
+/// few hundred steps (the Table 3-2 softening modulus exceeds 3G at low
+/// confinement, MODEL.md 5.6), so the damage counts are checked at the end only.
+#[test]
+fn ucs_2d_plane_stress_homogeneous_10_per_s() {
+    check(UCS_2D_PLANE_STRESS, &COARSE, true, false);
+}
+
+/// Plane-stress UCS, Weibull m = 5 (seed 1), 10 /s, to 70 % after the peak: as the
+/// homogeneous test (peak within 2 %, pre-peak RMS within 1 % of the peak, the
+/// issue's figures). With strength factors the weak particles damage well before
+/// the peak, so the plastic plane-stress solve runs in some lanes next to elastic
+/// ones: the mixed-lane case on the real constitutive pass.
+#[test]
+fn ucs_2d_plane_stress_weibull_m5_10_per_s() {
+    check(UCS_2D_PLANE_STRESS_M5, &COARSE, true, true);
+}
+
+/// Plane-stress UCS, Weibull m = 3 (seed 1, the widest strength scatter of the
+/// thesis' m = 3, 5, 10), 10 /s, to 70 % after the peak; as the m = 5 test.
+#[test]
+fn ucs_2d_plane_stress_weibull_m3_10_per_s() {
+    check(UCS_2D_PLANE_STRESS_M3, &COARSE, true, true);
 }

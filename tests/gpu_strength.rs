@@ -8,7 +8,7 @@
 //!     snippet of its doc compose into the constitutive pass of every variant, and
 //!     the host structs match naga's layout.
 //! (b) the cutoff + return of many trial states against `Strength::return_map`.
-//! (c) strain paths (elastic trial + return, plane-stress secant) against
+//! (c) strain paths (elastic trial + return, plane-stress ε̇_zz solve) against
 //!     `update_particle` stepped on the CPU; the intact surface is reached at the
 //!     same stress (166.3 MPa, MODEL.md 5.6).
 //!
@@ -22,7 +22,9 @@
 //! a wrong Lode angle on the meridians (acos in f32: 1e-4, seen), a missing
 //! strength factor or a wrong shape (1e-3 and more).
 //! Measured on lavapipe: return 2.0e-6 of |σ|, D 4.4e-6; paths 6.2e-6 of the peak,
-//! D 8.1e-6 (3-D, 2 MPa steps, through D = 1).
+//! D 8.1e-6 (3-D, 2 MPa steps, through D = 1), except the plane-stress paths that
+//! soften through steps without a plane-stress root (2.0e-5, D 3.6e-5: an unstable
+//! update amplifies the f32 accumulation; see `uniaxial_paths_match_cpu`).
 
 mod gpu_common;
 
@@ -34,12 +36,15 @@ use rocksph::gpu::strength_points::{
     host_layouts, points_source, rounded, run_paths, run_return_map, StrainPath, StressPoint,
     POINTS_WG, STRENGTH_WGSL,
 };
-use rocksph::physics::elastic::Elastic;
+use rocksph::physics::elastic::{elastic_step, strain_rate, Elastic};
 use rocksph::physics::strength::{j2, lode_angle, Returned, Strength};
 use rocksph::physics::tensor::Mat3;
 use rocksph::state::Sym6;
 
 const TOL: f64 = 1e-5;
+/// Free-running plane-stress paths that soften through steps where σ_zz(ε̇_zz) has
+/// no root (see `uniaxial_paths_match_cpu`).
+const PATH_TOL_SOFTENING: f64 = 1e-4;
 
 fn granite() -> MaterialProperties {
     MaterialProperties::from_constants(&MaterialPreset::Granite.constants())
@@ -440,21 +445,39 @@ fn cpu_path(p: &StrainPath, steps: u32) -> Vec<Returned> {
 
 /// (c) Uniaxial compression paths of a homogeneous stress point, 3-D, plane stress
 /// and plane strain, b ∈ {0, 0.6, 1}: from rest in 2 MPa steps, and from an elastic
-/// uniaxial 160 MPa in 0.1 MPa steps, 240 steps. The GPU state after every step
-/// against the CPU's (`update_particle` stepped in f64): stress within 1e-5 of the
-/// path's peak stress magnitude (f32 accumulation over ~100 steps: a few 1e-6), D
-/// within 1e-5; the same yield step, and there the axial stress within 1e-5
-/// relative. MODEL.md 5.6: the intact surface is reached at 166.3 MPa (CPU, b =
-/// 0.6, uniaxial 3-D and plane stress) within 0.5 % plus one load step.
+/// uniaxial 160 MPa in 0.1 MPa steps, 240 steps, all through yield and (but the
+/// 3-D ones from 160 MPa) to D = 1; plus non-uniaxial paths. All in one dispatch,
+/// mixed, so that lanes of different dimensions share SIMD vectors. Every path is
+/// compared over all its steps, plane stress included (the WGSL twin has the CPU's
+/// bracketed ε̇_zz solve), in two ways:
 ///
-/// Plane stress is compared over its elastic part only (up to the first yield of
-/// either side): the CPU's plane-stress ε̇_zz solve became a bracketed regula
-/// falsi that never accepts a trial beyond the tensile cutoff as a root (the
-/// earlier secant could stop on a non-converged iterate, or fail a compressed
-/// particle in tension); the WGSL twin in shaders/shared/strength.wgsl still has
-/// that secant. Porting the bracketed solve is open work (issue 4): a first port
-/// gave wrong results for other lanes of the same dispatch on llvmpipe and was
-/// backed out.
+/// - Free-running (each side stepped from its own state): stress within 1e-5 of the
+///   path's peak stress magnitude (f32 accumulation over ~100 steps: a few 1e-6), D
+///   within 1e-5; the same yield step, and there the axial stress within 1e-5 of
+///   the larger of the stress before and after it. Exception, physically required:
+///   the plane-stress paths from 160 MPa soften for a few steps in which σ_zz(ε̇_zz)
+///   has no root (σ_zz peaks below zero at the elastic-plastic kink, so both sides
+///   keep the predictor state, |σ_zz| up to 0.4 MPa). There the update is unstable:
+///   D grows ×3 per step (0.0003, 0.0014, 0.0046, 0.0125, then 1) and so does any
+///   difference in the state entering it, here the f32 accumulation of the elastic
+///   part (1e-6 of the peak at the yield step): measured D 1.7e-6, 5.6e-6, 1.5e-5,
+///   3.6e-5 over those steps. Those paths (the ones with a step where either side's
+///   solve left |σ_zz| > 1e-6 σc) are held to PATH_TOL_SOFTENING = 1e-4.
+///   Measured on lavapipe: 2.0e-5 of the peak, D 3.6e-5 (b = 0.6); every other path
+///   6.2e-6, D 8.1e-6.
+/// - One step: every GPU step against the CPU's step taken from the GPU's previous
+///   state (its f32 numbers in f64), which removes what the path accumulates. Within
+///   1e-5 (stress; D 2e-5), or within twice what the CPU's own step moves when one
+///   component of its input moves by one f32 ulp, where that is larger: at those
+///   unstable softening steps a one-ulp change of the input moves the CPU's result
+///   by up to 1.6e-4 of the peak (and on the exact meridian states of the 3-D
+///   paths, where θ is not differentiable, by 3.9e-4), i.e. an f32 state does not
+///   determine the step to 1e-5. Measured: worst 3.96e-5 of the peak where the
+///   CPU's one-ulp spread is 3.65e-5 (0.61 of the bound); elsewhere at most 7.0e-6
+/// (D 1.1e-5).
+///
+/// MODEL.md 5.6: the intact surface is reached at 166.3 MPa (CPU, b = 0.6,
+/// uniaxial 3-D and plane stress) within 0.5 % plus one load step.
 #[test]
 fn uniaxial_paths_match_cpu() {
     let Some(ctx) = gpu() else { return };
@@ -541,6 +564,8 @@ fn uniaxial_paths_match_cpu() {
     let steps = 240;
     let gpu_paths = run_paths(&ctx, &paths, steps).expect("GPU paths");
     let mut worst = (0.0f64, 0.0f64, 0.0f64);
+    let mut worst_one = (0.0f64, 0.0f64);
+    let mut worst_soft = (0.0f64, 0.0f64);
     let mut bad = Vec::new();
     for ((p, g), &(step, uniaxial)) in paths.iter().zip(&gpu_paths).zip(&load_steps) {
         let c = cpu_path(p, steps);
@@ -571,51 +596,120 @@ fn uniaxial_paths_match_cpu() {
             bad.push(format!("{label}: no yield"));
             continue;
         };
-        // Plane stress: the elastic part, up to the first yield of either. The
-        // CPU's plane-stress ε̇_zz
-        // solve is now a bracketed regula falsi (src/cpu/constitutive.rs); the
-        // WGSL twin still has the earlier secant, whose post-yield states differ
-        // (a port of the bracketed solve miscompiled on llvmpipe and is not in
-        // yet: a known gap, recorded in issue 4's note). Plane strain and 3-D are
-        // compared over the whole path.
-        let compared = if plane_stress { kc.min(kg) } else { c.len() };
-        assert!(compared >= kc, "{label}");
+        // Every path is compared over all its steps (plane stress included: the
+        // WGSL twin has the CPU's bracketed ε̇_zz solve).
+        let compared = c.len();
+        // Plane-stress steps where the solve found no sign change and kept the
+        // predictor state (|σ_zz| > 1e-6 σc left), on the CPU and on the GPU.
+        let left = |v: Vec<f64>| {
+            let over: Vec<f64> = v.into_iter().filter(|&z| z > tol_zz).collect();
+            (over.len(), over.iter().fold(0.0f64, |m, &z| m.max(z)) / 1e6)
+        };
+        let lc = left(c[kc..].iter().map(szz).collect());
+        let lg = left(g[kg..].iter().map(|r| szz(&r.returned)).collect());
         if plane_stress {
-            // What the CPU's secant left (reported, not asserted).
-            let left: Vec<f64> = c[kc..].iter().map(szz).filter(|&z| z > tol_zz).collect();
             eprintln!(
-                "{label}: CPU secant left |σ_zz| > 1e-6 σc in {} of {} steps from the yield step, \
-                 up to {:.3} MPa",
-                left.len(),
+                "{label}: |σ_zz| > 1e-6 σc left in {} (CPU) / {} (GPU) of {} steps from the \
+                 yield step, up to {:.3} / {:.3} MPa",
+                lc.0,
+                lg.0,
                 c.len() - kc,
-                left.iter().fold(0.0f64, |m, &z| m.max(z)) / 1e6
+                lc.1,
+                lg.1
             );
         }
         let peak = c
             .iter()
             .map(|r| magnitude(r.mean, &r.dev))
             .fold(0.0, f64::max);
+        let diff = |a: &Returned, b: &Returned| {
+            let mut d = (a.mean - b.mean).abs();
+            for i in 0..6 {
+                d = d.max((a.dev[i] - b.dev[i]).abs());
+            }
+            (d / peak, (a.damage - b.damage).abs())
+        };
+        // Free-running: each side stepped from its own previous state.
         let (mut es, mut ed) = (0.0f64, 0.0f64);
         for (gk, ck) in g.iter().zip(&c).take(compared) {
-            let gr = &gk.returned;
-            let mut d = (gr.mean - ck.mean).abs();
-            for i in 0..6 {
-                d = d.max((gr.dev[i] - ck.dev[i]).abs());
-            }
-            es = es.max(d / peak);
-            ed = ed.max((gr.damage - ck.damage).abs());
+            let (s, d) = diff(&gk.returned, ck);
+            es = es.max(s);
+            ed = ed.max(d);
         }
+        // One step: every GPU step against the CPU's step from the GPU's previous
+        // state (the f32 numbers, in f64), which isolates the step's own error
+        // from what the path accumulates.
+        let (mut e1s, mut e1d, mut e1_ratio, mut spread_max) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+        let mut unresolved = 0;
+        for k in 0..g.len() {
+            let (mean, dev, damage) = if k == 0 {
+                let r = |x: f64| x as f32 as f64;
+                (r(p.mean), p.dev.map(r), r(p.damage))
+            } else {
+                let r = &g[k - 1].returned;
+                (r.mean, r.dev, r.damage)
+            };
+            let step_of = |mean: f64, dev: &Sym6| {
+                update_particle(
+                    p.dimension,
+                    p.elastic,
+                    Some(&p.strength),
+                    mean,
+                    dev,
+                    damage,
+                    &p.l,
+                    p.dt,
+                    p.rotation,
+                )
+            };
+            let c1 = step_of(mean, &dev);
+            // How far the CPU's own step moves when one component of its input moves
+            // by one f32 ulp (2^-24 relative): what an f32 state cannot resolve.
+            let mut spread = 0.0f64;
+            for comp in 0..7 {
+                for sign in [-1.0, 1.0] {
+                    let bump = |x: f64| x + sign * x.abs() * 2f64.powi(-24);
+                    let (mut m1, mut d1) = (mean, dev);
+                    if comp == 6 {
+                        m1 = bump(m1);
+                    } else {
+                        d1[comp] = bump(d1[comp]);
+                    }
+                    spread = spread.max(diff(&step_of(m1, &d1), &c1).0);
+                }
+            }
+            let (s, d) = diff(&g[k].returned, &c1);
+            // Stress within TOL or twice the spread; D likewise (D moves with the
+            // stress as Δεp/εpf: ~2 times its relative error, measured).
+            e1_ratio = e1_ratio.max(s / TOL.max(2.0 * spread));
+            e1_ratio = e1_ratio.max(d / (2.0 * TOL).max(4.0 * spread));
+            e1s = e1s.max(s);
+            e1d = e1d.max(d);
+            spread_max = spread_max.max(spread);
+            if spread > TOL {
+                unresolved += 1;
+            }
+        }
+        // The free-running bound: TOL, but PATH_TOL_SOFTENING on plane-stress paths
+        // that soften through steps without a plane-stress root (see the doc).
+        let path_tol = if plane_stress && lc.0 > 0 {
+            PATH_TOL_SOFTENING
+        } else {
+            TOL
+        };
         let before = if kc > 0 { axial(&c[kc - 1]) } else { 0.0 };
         let (yc, yg) = (axial(&c[kc]), axial(&g[kg].returned));
-        let ey = if plane_stress {
-            0.0
-        } else {
-            (yg / yc - 1.0).abs()
-        };
+        // Relative to the larger of the stress before and after the yield step: a
+        // plane-stress point that fails within its yield step keeps a residual
+        // (0.07 MPa from 166 MPa) that is a difference of f32 terms of ~166 MPa.
+        let ey = (yg - yc).abs() / yc.abs().max(before.abs());
         eprintln!(
             "{label}: yield step {kc} (gpu {kg}), elastic to {:.4} MPa, then cpu {:.4} / gpu \
              {:.4} MPa ({ey:.1e}); {compared} steps compared: max stress diff {es:.2e} of \
-             peak, D {ed:.2e}; final D cpu {:.4} gpu {:.4}",
+             peak, D {ed:.2e} (bound {path_tol:.0e}); one step from the GPU's state: \
+             {e1s:.2e}, D {e1d:.2e}, {unresolved} steps where a 1-ulp input change moves the \
+             CPU's step by more than 1e-5 (up to {spread_max:.1e}), worst diff/bound \
+             {e1_ratio:.2}; final D cpu {:.4} gpu {:.4}",
             before / 1e6,
             yc / 1e6,
             yg / 1e6,
@@ -623,8 +717,11 @@ fn uniaxial_paths_match_cpu() {
             g[g.len() - 1].returned.damage
         );
         worst = (worst.0.max(es), worst.1.max(ed), worst.2.max(ey));
-        // (Plane stress: the yield step itself depends on the ε̇_zz solve, see above.)
-        if (!plane_stress && kc != kg) || ey > TOL || es > TOL || ed > TOL {
+        worst_one = (worst_one.0.max(e1s), worst_one.1.max(e1d));
+        if plane_stress && lc.0 > 0 {
+            worst_soft = (worst_soft.0.max(es), worst_soft.1.max(ed));
+        }
+        if kc != kg || ey > TOL || es > path_tol || ed > path_tol || e1_ratio > 1.0 {
             bad.push(format!("{label}: off"));
         }
         if uniaxial && p.strength.b == 0.6 && p.dimension != Dimension::PlaneStrain {
@@ -635,7 +732,9 @@ fn uniaxial_paths_match_cpu() {
                 lo < 166.3e6 * 1.005 + step && hi > 166.3e6 * 0.995 - step,
                 "{label}: yield between {lo} and {hi}"
             );
-            if !plane_stress {
+            // The stress after the yield step, where the point has not failed in it
+            // (the plane-stress path from rest by 2 MPa fails within its yield step).
+            if c[kc].damage < 1.0 {
                 assert!(
                     (yc / 166.3e6 - 1.0).abs() < 0.005 + step / 166.3e6,
                     "{label}: {yc}"
@@ -644,8 +743,9 @@ fn uniaxial_paths_match_cpu() {
         }
     }
     eprintln!(
-        "paths: max stress diff {:.2e} of peak, D {:.2e}, yield stress {:.2e}",
-        worst.0, worst.1, worst.2
+        "paths: max stress diff {:.2e} of peak, D {:.2e}, yield stress {:.2e}; plane-stress \
+         paths softening without a root: {:.2e}, D {:.2e}; one step: {:.2e}, D {:.2e}",
+        worst.0, worst.1, worst.2, worst_soft.0, worst_soft.1, worst_one.0, worst_one.1
     );
     assert!(bad.is_empty(), "{}", bad.join("\n"));
 }

@@ -36,7 +36,7 @@ fn strength_update(i: u32, l0: vec3<f32>, l1: vec3<f32>, l2: vec3<f32>, mat: Mat
     if !r.inelastic {
         return false;
     }
-    // Cutoff, return or plane-stress secant: the CPU keeps this state.
+    // Cutoff, return or plane-stress ε̇_zz solve: the CPU keeps this state.
     stress_a[i] = vec4<f32>(r.dev_d, r.mean);
     stress_b[i] = vec4<f32>(r.dev_o, 0.0);
     stress_lo_a[i] = vec4<f32>(0.0);

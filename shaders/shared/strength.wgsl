@@ -2,7 +2,7 @@
 // CPU twin: src/physics/strength.rs (`Strength`, `j2`, `j3`, `lode_angle`, `shape`,
 // `meridians`, `rc`, `radius`, `fracture_strain`, `return_map`) and
 // src/cpu/constitutive.rs (`update_particle`: elastic trial + return, with the
-// plane-stress secant on ε̇_zz). Host twin of `Strength`: `StrengthGpu` in
+// plane-stress ε̇_zz solve of `plane_stress_solve`). Host twin of `Strength`: `StrengthGpu` in
 // src/gpu/strength_points.rs (layout checked against naga by tests/gpu_strength.rs).
 // GPU/CPU agreement is tested through the entry points of
 // shaders/strength_points.wgsl (tests/gpu_strength.rs).
@@ -33,8 +33,19 @@
 // - The fractured-surface branch (still outside at D = 1) scales S by r(1)/σeff,
 //   which is (σeff − 3GΔ)/σeff without its cancellation.
 // - θb = atan((2/rtc − 1)/√3) and rtc·sin 60° come from the host (f64).
+// - The plane-stress ε̇_zz solve is one fixed-count loop with a state machine
+//   (`utss_update`), not the CPU's two loops with early returns.
 // Measured on lavapipe (tests/gpu_strength.rs): stress within 2e-6 of |σ|, D within
 // 5e-6, θ within 1.4e-7 rad of the f64 CPU over 4860 trial states.
+//
+// llvmpipe (lavapipe) ends every loop of an invocation once the invocation's loops
+// have made 65535 iterations in all (LP_MAX_TGSI_LOOP_ITERATIONS in Mesa's gallivm,
+// one counter per SIMD vector, so the other lanes of the vector stop with it). One
+// plastic plane-stress update makes up to ~40 × 31 iterations (40 returns of 30
+// bisection steps, plus the solve's own): fine for one step per invocation (the
+// SPH pass), not for hundreds of steps in one invocation (strength_points.wgsl
+// dispatches its paths in chunks). This limit, not a miscompile, is what gave wrong
+// results for other lanes in a first port of the bracketed solve.
 
 //
 // How constitutive.wgsl calls it for material.model = "utss-damage"
@@ -69,7 +80,7 @@
 //                              sa.w, sa.xyz, sb, damage[i], l0, l1, l2,
 //                              mat.bulk, mat.shear, mat.lambda, S.dt, st);
 //          if r.inelastic {
-//              // Cutoff, return or plane-stress secant: the CPU keeps this state.
+//              // Cutoff, return or plane-stress solve: the CPU keeps this state.
 //              stress_a[i] = vec4<f32>(r.dev_d, r.mean);
 //              stress_b[i] = vec4<f32>(r.dev_o, 0.0);
 //              stress_lo_a[i] = vec4<f32>(0.0);
@@ -84,8 +95,9 @@
 //    `utss_update` is `update_particle` of src/cpu/constitutive.rs: it recomputes
 //    the elastic trial exactly as constitutive.wgsl does (strain rate with the
 //    plane-strain / plane-stress ε̇_zz, σm += Δt K tr ε̇, S += Δt (2G dev ε̇ + ΩS − SΩ))
-//    and, in plane stress with plastic flow, corrects ε̇_zz by secant steps until
-//    |σ_zz| < 1e-6 σc (UTSS_PLANE_STRESS_ITERATIONS, as the CPU's 6).
+//    and, in plane stress with plastic flow, solves σ_zz(ε̇_zz) = 0 as the CPU's
+//    `plane_stress_solve` (bracket, then Illinois regula falsi to |σ_zz| < 1e-6 σc;
+//    UTSS_PLANE_STRESS_ITERATIONS = the CPU's PLANE_STRESS_ITERATIONS = 8).
 // 4. The return alone (an SPH code with its own trial): `utss_return_map(st, G,
 //    mean, dev_d, dev_o, D)`.
 
@@ -97,8 +109,9 @@ const UTSS_THIRD_PI: f32 = 1.0471975511965976;
 /// Bisection steps of the return: the bracket [0, (1 − D) εpf] shrinks to 2^-30 of
 /// εpf, below f32 resolution (the CPU's f64 uses 50).
 const UTSS_RETURN_ITERATIONS: u32 = 30u;
-/// Secant corrections of ε̇_zz in plane stress (the CPU's PLANE_STRESS_ITERATIONS).
-const UTSS_PLANE_STRESS_ITERATIONS: u32 = 6u;
+/// Bracket expansions of the plane-stress ε̇_zz solve (the CPU's
+/// PLANE_STRESS_ITERATIONS); the regula falsi takes at most four times as many.
+const UTSS_PLANE_STRESS_ITERATIONS: u32 = 8u;
 /// Floor of the plastic strain to fracture (as `fracture_strain`).
 const UTSS_MIN_FRACTURE_STRAIN: f32 = 1e-12;
 
@@ -139,7 +152,7 @@ struct UtssReturned {
     /// The pressure cutoff failed the particle.
     failed: bool,
     /// The state is not the plain elastic trial: cutoff, return, or (utss_update)
-    /// the plane-stress secant changed it.
+    /// the plane-stress ε̇_zz solve changed it.
     inelastic: bool,
 }
 
@@ -420,10 +433,49 @@ fn utss_elastic_trial(mean: f32, dev_d: vec3<f32>, dev_o: vec3<f32>, dd: vec3<f3
     return UtssTrial(mean + dt * bulk * tr, dev_d + dt * rd, dev_o + dt * ro);
 }
 
+/// Phases of the plane-stress ε̇_zz solve in `utss_update` (its state machine).
+/// Bracketing: steps of the elastic slope from the predictor, doubling.
+const UTSS_PS_BRACKET: u32 = 0u;
+/// Illinois regula falsi inside the bracket.
+const UTSS_PS_FALSI: u32 = 1u;
+/// Converged, or the regula falsi's steps spent: keep its last iterate.
+const UTSS_PS_DONE: u32 = 2u;
+/// No sign change within the bracket expansions (or the predictor already has
+/// |σ_zz| < tol): keep the elastic-predictor state.
+const UTSS_PS_NONE: u32 = 3u;
+
+/// `t` if `c`, else `f`, field by field (`select` takes no structs).
+fn utss_pick(f: UtssReturned, t: UtssReturned, c: bool) -> UtssReturned {
+    return UtssReturned(select(f.mean, t.mean, c), select(f.dev_d, t.dev_d, c),
+        select(f.dev_o, t.dev_o, c), select(f.damage, t.damage, c),
+        select(f.plastic, t.plastic, c), select(f.failed, t.failed, c),
+        select(f.inelastic, t.inelastic, c));
+}
+
 /// One particle's update (`update_particle` of src/cpu/constitutive.rs): strain
 /// rate from L (plane strain ε̇_zz = 0; plane stress ε̇_zz that keeps σ_zz = 0
-/// elastically), elastic trial, cutoff and return; in plane stress with plastic
-/// flow, secant corrections of ε̇_zz on σ_zz(ε̇_zz) until |σ_zz| < 1e-6 σc.
+/// elastically), elastic trial, cutoff and return (MODEL.md 4, 5).
+///
+/// Plane stress with plastic flow: σ_zz(ε̇_zz) = 0 is solved as the CPU's
+/// `plane_stress_solve` does (MODEL.md 4). σ_zz(x) is the returned σm + S_zz, or
+/// for a trial beyond the tensile cutoff the trial's (a failed state's σ_zz is
+/// zero trivially and is never taken for a root). From the predictor x0, g0:
+/// bracket the root by steps of the elastic slope, x = a + s with s = −g0/((λ+2G)Δt)
+/// doubling, moving a along while the sign does not change, at most
+/// UTSS_PLANE_STRESS_ITERATIONS (8) evaluations, else keep the predictor state;
+/// then at most 4 × 8 Illinois regula-falsi steps to |σ_zz| < 1e-6 σc, keeping the
+/// last iterate. The same steps, comparisons and tolerance as the CPU's, in f32:
+/// tol = 1e-6 σc (≈ 166 Pa for granite, w = 1) is ~20 ulp of σc in f32 and well
+/// above the few-ulp rounding noise of σm + S_zz (each ~σc/3), so it is kept as is.
+///
+/// Structure (for llvmpipe, which miscompiled an earlier port with nested
+/// data-dependent loops and returns from inside them, corrupting other lanes): one
+/// loop of a fixed trip count (8 + 32 evaluations) whose body is a state machine
+/// (`phase`: UTSS_PS_BRACKET, UTSS_PS_FALSI, UTSS_PS_DONE, UTSS_PS_NONE) with all
+/// state in locals updated by `select`, no `break`, `continue` or `return` inside
+/// it, and one call site of `utss_elastic_trial` and `utss_return_map`. After the
+/// solve has finished the remaining evaluations are discarded (their cost is the
+/// price of the flat structure; only plastic plane-stress particles pay it).
 fn utss_update(plane_stress: bool, plane_strain: bool, rotation: bool,
     mean: f32, dev_d: vec3<f32>, dev_o: vec3<f32>, damage: f32,
     l0: vec3<f32>, l1: vec3<f32>, l2: vec3<f32>,
@@ -437,31 +489,75 @@ fn utss_update(plane_stress: bool, plane_strain: bool, rotation: bool,
         let sigma_zz = mean + dev_d.z;
         dd.z = -(lambda * (dd.x + dd.y) + sigma_zz / dt) / (lambda + 2.0 * shear);
     }
-    var t = utss_elastic_trial(mean, dev_d, dev_o, dd, doff, l0, l1, l2, bulk, shear, dt, rotation);
+    let t = utss_elastic_trial(mean, dev_d, dev_o, dd, doff, l0, l1, l2, bulk, shear, dt, rotation);
     var r = utss_return_map(st, shear, t.mean, t.dev_d, t.dev_o, damage);
     if plane_stress && r.plastic > 0.0 {
         let tol = 1e-6 * st.sigma_c;
-        var x0 = dd.z;
-        var g0 = r.mean + r.dev_d.z;
-        var x1 = x0 - g0 / ((lambda + 2.0 * shear) * dt);
-        for (var it = 0u; it < UTSS_PLANE_STRESS_ITERATIONS; it++) {
-            if abs(g0) < tol {
-                break;
-            }
-            var d1 = dd;
-            d1.z = x1;
-            t = utss_elastic_trial(mean, dev_d, dev_o, d1, doff, l0, l1, l2, bulk, shear, dt, rotation);
-            r = utss_return_map(st, shear, t.mean, t.dev_d, t.dev_o, damage);
-            let g1 = r.mean + r.dev_d.z;
-            if abs(g1) < tol || g1 == g0 {
-                break;
-            }
-            let x2 = x1 - g1 * (x1 - x0) / (g1 - g0);
-            x0 = x1;
-            g0 = g1;
-            x1 = x2;
+        // The predictor was not cut (its Δεp > 0): σ_zz is the returned one.
+        let g0 = r.mean + r.dev_d.z;
+        var phase = select(UTSS_PS_BRACKET, UTSS_PS_NONE, abs(g0) < tol);
+        // Bracket [a, b] with σ_zz values ga, gb (Illinois halves them).
+        var a = dd.z;
+        var ga = g0;
+        var b = dd.z;
+        var gb = g0;
+        var step = -g0 / ((lambda + 2.0 * shear) * dt);
+        // Bracket evaluations made; regula-falsi steps made; the side the last
+        // regula-falsi step moved (1: b, −1: a, 0: none yet).
+        var expansions = 0u;
+        var falsi_steps = 0u;
+        var side = 0i;
+        var best = r;
+        for (var it = 0u; it < UTSS_PLANE_STRESS_ITERATIONS * 5u; it++) {
+            let bracketing = phase == UTSS_PS_BRACKET;
+            let falsi = phase == UTSS_PS_FALSI;
+            let live = bracketing || falsi;
+            // This iteration's ε̇_zz (inactive: any finite value, discarded).
+            let x = select(select(a, (a * gb - b * ga) / (gb - ga), falsi), a + step, bracketing);
+            var dx = dd;
+            dx.z = x;
+            let tx = utss_elastic_trial(mean, dev_d, dev_o, dx, doff, l0, l1, l2, bulk, shear, dt, rotation);
+            let rx = utss_return_map(st, shear, tx.mean, tx.dev_d, tx.dev_o, damage);
+            let gx = select(rx.mean + rx.dev_d.z, tx.mean + tx.dev_d.z, rx.failed);
+            let conv = abs(gx) < tol;
+            // Bracketing: the sign changed against a's; regula falsi: x is on b's side.
+            let flip = (gx < 0.0) != (ga < 0.0);
+            let same_b = (gx < 0.0) == (gb < 0.0);
+            // The CPU keeps the root found while bracketing and every regula-falsi
+            // iterate (the last one is returned).
+            best = utss_pick(best, rx, live);
+            // Bracketing, no sign change yet: a moves to x, the step doubles.
+            let extend = bracketing && !conv && !flip;
+            // Bracketing, sign change: b = x, then the regula falsi.
+            let found = bracketing && !conv && flip;
+            // Regula falsi, not converged: x replaces b (same side) or a.
+            let move_b = falsi && !conv && same_b;
+            let move_a = falsi && !conv && !same_b;
+            let expansions_next = expansions + select(0u, 1u, extend);
+            let falsi_next = falsi_steps + select(0u, 1u, falsi);
+            // Illinois: halve the value at the end that stayed twice in a row.
+            let ga_next = select(select(ga, 0.5 * ga, move_b && side == 1i), gx, extend || move_a);
+            let gb_next = select(select(gb, 0.5 * gb, move_a && side == -1i), gx, found || move_b);
+            a = select(a, x, extend || move_a);
+            b = select(b, x, found || move_b);
+            ga = ga_next;
+            gb = gb_next;
+            side = select(select(side, -1i, move_a), 1i, move_b);
+            step = select(step, 2.0 * step, extend);
+            expansions = expansions_next;
+            falsi_steps = falsi_next;
+            // Next phase.
+            var next = phase;
+            next = select(next, UTSS_PS_DONE, live && conv);
+            next = select(next, UTSS_PS_FALSI, found);
+            next = select(next, UTSS_PS_NONE, extend && expansions_next >= UTSS_PLANE_STRESS_ITERATIONS);
+            next = select(next, UTSS_PS_DONE,
+                falsi && !conv && falsi_next >= 4u * UTSS_PLANE_STRESS_ITERATIONS);
+            phase = next;
         }
-        // Even when the last iterate is elastic (the CPU keeps it too).
+        // UTSS_PS_NONE: the predictor's return (already in r), as the CPU's
+        // `unwrap_or(r)`. Either way the state is not the plain elastic trial.
+        r = utss_pick(best, r, phase == UTSS_PS_NONE);
         r.inelastic = true;
     }
     return r;

@@ -202,18 +202,6 @@ pub fn hash_strides(x: &[[f64; 3]], cell: f64) -> (u32, u32) {
 impl GpuStepper {
     /// Build the pipelines of `scene` on `ctx` (no particles yet: see `upload`).
     pub fn new(ctx: &GpuContext, scene: &Scene) -> Result<GpuStepper, SolverError> {
-        if scene.case.material.model == crate::case::MaterialModel::UtssDamage
-            && scene.dimension == crate::case::Dimension::PlaneStress
-        {
-            // The WGSL twin's plane-stress ε̇_zz solve is still the earlier secant,
-            // which the CPU replaced by a bracketed solve (it could fail compressed
-            // particles in tension): refuse rather than run a known-different model.
-            return Err(SolverError::Gpu(
-                "utss-damage in 2d-plane-stress is not on the GPU path yet (its plane-stress \
-                 solve differs from the CPU reference's); use --backend cpu, or 2d-plane-strain / 3d"
-                    .into(),
-            ));
-        }
         let device = &ctx.device;
         let variant = Variant::of(scene);
         let step_bgl = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {

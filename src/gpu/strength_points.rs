@@ -5,7 +5,8 @@
 //! `cpu::constitutive::update_particle`):
 //! - [`run_return_map`]: the pressure cutoff and radial return of trial states;
 //! - [`run_paths`]: strain paths, `update_particle` stepped under a constant
-//!   velocity gradient (elastic trial, return, plane-stress secant).
+//!   velocity gradient (elastic trial, return, plane-stress ε̇_zz solve), in
+//!   chunks of [`POINTS_STEPS_PER_DISPATCH`] steps per dispatch.
 //!
 //! Strength constants are derived on the host in f64 ([`StrengthGpu::from_strength`])
 //! from the same [`Strength`] the CPU uses (`particle_strength(m, w)`).
@@ -26,6 +27,14 @@ pub const STRENGTH_WGSL: &str = include_str!("../../shaders/shared/strength.wgsl
 pub const POINTS_WGSL: &str = include_str!("../../shaders/strength_points.wgsl");
 /// Workgroup size of the entry points (`POINTS_WG` in the WGSL).
 pub const POINTS_WG: u32 = 64;
+/// Path steps per dispatch of `path_points`. llvmpipe (lavapipe) ends every loop of
+/// an invocation once its loops have made 65535 iterations in all
+/// (`LP_MAX_TGSI_LOOP_ITERATIONS`, one counter per SIMD vector, so the vector's
+/// other lanes stop too); a plastic plane-stress step makes up to ~2000 (40 returns
+/// of 30 bisection steps). Measured: 240 steps in one dispatch left all lanes of a
+/// vector with a plastic plane-stress path unwritten from step 148 on. A pass of
+/// an SPH run makes one step per invocation.
+pub const POINTS_STEPS_PER_DISPATCH: u32 = 8;
 
 /// The composed source of the test entry points: strength.wgsl + strength_points.wgsl.
 pub fn points_source() -> String {
@@ -86,9 +95,11 @@ impl StrengthGpu {
 #[derive(Debug, Clone, Copy, Pod, Zeroable, PartialEq)]
 pub struct PointsSetup {
     pub n: u32,
+    /// Steps of a path (the out stride).
     pub steps: u32,
-    pub _pad0: u32,
-    pub _pad1: u32,
+    /// path_points: the first step of this dispatch and how many it runs.
+    pub first: u32,
+    pub count: u32,
 }
 
 /// WGSL `PointGpu`: a = (Sxx, Syy, Szz, σm), b = (Sxy, Syz, Szx, D),
@@ -145,8 +156,8 @@ pub fn host_layouts() -> Vec<(&'static str, usize, Vec<(&'static str, usize)>)> 
             vec![
                 ("n", offset_of!(PointsSetup, n)),
                 ("steps", offset_of!(PointsSetup, steps)),
-                ("_pad0", offset_of!(PointsSetup, _pad0)),
-                ("_pad1", offset_of!(PointsSetup, _pad1)),
+                ("first", offset_of!(PointsSetup, first)),
+                ("count", offset_of!(PointsSetup, count)),
             ],
         ),
         (
@@ -306,18 +317,7 @@ fn dispatch(
         compilation_options: Default::default(),
         cache: None,
     });
-    let setup = PointsSetup {
-        n: n as u32,
-        steps,
-        _pad0: 0,
-        _pad1: 0,
-    };
     let usage = wgpu::BufferUsages::STORAGE;
-    let setup_buf = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-        label: Some("points setup"),
-        contents: bytemuck::bytes_of(&setup),
-        usage: wgpu::BufferUsages::UNIFORM,
-    });
     let point_buf = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
         label: Some("points"),
         contents: bytemuck::cast_slice(points),
@@ -336,32 +336,50 @@ fn dispatch(
         mapped_at_creation: false,
     });
     let bgl = pipeline.get_bind_group_layout(0);
-    let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-        label: Some("strength points"),
-        layout: &bgl,
-        entries: &[
-            wgpu::BindGroupEntry {
-                binding: 0,
-                resource: setup_buf.as_entire_binding(),
-            },
-            wgpu::BindGroupEntry {
-                binding: 1,
-                resource: point_buf.as_entire_binding(),
-            },
-            wgpu::BindGroupEntry {
-                binding: 2,
-                resource: strength_buf.as_entire_binding(),
-            },
-            wgpu::BindGroupEntry {
-                binding: 3,
-                resource: out_buf.as_entire_binding(),
-            },
-        ],
-    });
     let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
         label: Some("strength points"),
     });
-    {
+    // One compute pass per chunk of steps (path_points; return_points: one).
+    let chunk = if entry == "path_points" {
+        POINTS_STEPS_PER_DISPATCH
+    } else {
+        steps.max(1)
+    };
+    let mut first = 0;
+    while first < steps.max(1) {
+        let setup = PointsSetup {
+            n: n as u32,
+            steps,
+            first,
+            count: chunk,
+        };
+        let setup_buf = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("points setup"),
+            contents: bytemuck::bytes_of(&setup),
+            usage: wgpu::BufferUsages::UNIFORM,
+        });
+        let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("strength points"),
+            layout: &bgl,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: setup_buf.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: point_buf.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: strength_buf.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 3,
+                    resource: out_buf.as_entire_binding(),
+                },
+            ],
+        });
         let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
             label: Some(entry),
             timestamp_writes: None,
@@ -369,6 +387,8 @@ fn dispatch(
         pass.set_pipeline(&pipeline);
         pass.set_bind_group(0, &group, &[]);
         pass.dispatch_workgroups(groups, 1, 1);
+        drop(pass);
+        first += chunk;
     }
     ctx.queue.submit([enc.finish()]);
     if let Some(e) = pollster::block_on(scope.pop()) {
