@@ -36,7 +36,7 @@ use rocksph::gpu::strength_points::{
     host_layouts, points_source, rounded, run_paths, run_return_map, StrainPath, StressPoint,
     POINTS_WG, STRENGTH_WGSL,
 };
-use rocksph::physics::elastic::{elastic_step, strain_rate, Elastic};
+use rocksph::physics::elastic::Elastic;
 use rocksph::physics::strength::{j2, lode_angle, Returned, Strength};
 use rocksph::physics::tensor::Mat3;
 use rocksph::state::Sym6;
@@ -474,7 +474,7 @@ fn cpu_path(p: &StrainPath, steps: u32) -> Vec<Returned> {
 ///   paths, where θ is not differentiable, by 3.9e-4), i.e. an f32 state does not
 ///   determine the step to 1e-5. Measured: worst 3.96e-5 of the peak where the
 ///   CPU's one-ulp spread is 3.65e-5 (0.61 of the bound); elsewhere at most 7.0e-6
-/// (D 1.1e-5).
+///   (D 1.1e-5).
 ///
 /// MODEL.md 5.6: the intact surface is reached at 166.3 MPa (CPU, b = 0.6,
 /// uniaxial 3-D and plane stress) within 0.5 % plus one load step.

@@ -129,7 +129,7 @@ pub struct PointOut {
 
 /// (struct name in WGSL, size of the Rust twin, (field, Rust offset) list), for the
 /// layout test against naga (as `gpu::layout::host_layouts`).
-pub fn host_layouts() -> Vec<(&'static str, usize, Vec<(&'static str, usize)>)> {
+pub fn host_layouts() -> Vec<crate::gpu::layout::HostLayout> {
     use std::mem::{offset_of, size_of};
     vec![
         (
