@@ -465,17 +465,25 @@ fn utss_pick(f: UtssReturned, t: UtssReturned, c: bool) -> UtssReturned {
 /// UTSS_PLANE_STRESS_ITERATIONS (8) evaluations, else keep the predictor state;
 /// then at most 4 × 8 Illinois regula-falsi steps to |σ_zz| < 1e-6 σc, keeping the
 /// last iterate. The same steps, comparisons and tolerance as the CPU's, in f32:
-/// tol = 1e-6 σc (≈ 166 Pa for granite, w = 1) is ~20 ulp of σc in f32 and well
-/// above the few-ulp rounding noise of σm + S_zz (each ~σc/3), so it is kept as is.
+/// tol = 1e-6 σc (157 Pa for granite at w = 1; it scales with w as the stresses
+/// do) is ~10 f32 ulp of σc (16 Pa) and ~40 of σm and S_zz at uniaxial failure
+/// (~σc/3, ulp 4 Pa), above the few-ulp rounding noise of σm + S_zz, so it is kept
+/// as is. Where it is not (|σ| ≳ 1 GPa, ulp 64 Pa: over six times σc) the regula
+/// falsi may end on its last iterate after 32 steps, as the CPU's does when it
+/// does not converge, with σ_zz zero to f32 resolution.
 ///
-/// Structure (for llvmpipe, which miscompiled an earlier port with nested
-/// data-dependent loops and returns from inside them, corrupting other lanes): one
-/// loop of a fixed trip count (8 + 32 evaluations) whose body is a state machine
-/// (`phase`: UTSS_PS_BRACKET, UTSS_PS_FALSI, UTSS_PS_DONE, UTSS_PS_NONE) with all
-/// state in locals updated by `select`, no `break`, `continue` or `return` inside
-/// it, and one call site of `utss_elastic_trial` and `utss_return_map`. After the
-/// solve has finished the remaining evaluations are discarded (their cost is the
-/// price of the flat structure; only plastic plane-stress particles pay it).
+/// Structure: one loop of a fixed trip count (8 + 32 evaluations) whose body is a
+/// state machine (`phase`: UTSS_PS_BRACKET, UTSS_PS_FALSI, UTSS_PS_DONE,
+/// UTSS_PS_NONE) with all state in locals updated by `select`, no `break`,
+/// `continue` or `return` inside it, and one call site of `utss_elastic_trial`
+/// and `utss_return_map`: uniform control flow for the lanes of a vector, whatever
+/// phase each is in. (An earlier port with the CPU's loops gave wrong results for
+/// other lanes on llvmpipe; the cause was llvmpipe's loop-iteration limit, see the
+/// file's head, not the structure, but the flat form is kept.) After the solve has
+/// finished the remaining evaluations are discarded; only plastic plane-stress
+/// particles pay them, and on lavapipe a plane-stress damage run steps as fast as
+/// the same scene in plane strain (1.03e5 particle-steps/s both, Weibull m = 3 UCS
+/// at dx = 1 mm).
 fn utss_update(plane_stress: bool, plane_strain: bool, rotation: bool,
     mean: f32, dev_d: vec3<f32>, dev_o: vec3<f32>, damage: f32,
     l0: vec3<f32>, l1: vec3<f32>, l2: vec3<f32>,
@@ -502,8 +510,9 @@ fn utss_update(plane_stress: bool, plane_strain: bool, rotation: bool,
         var b = dd.z;
         var gb = g0;
         var step = -g0 / ((lambda + 2.0 * shear) * dt);
-        // Bracket evaluations made; regula-falsi steps made; the side the last
-        // regula-falsi step moved (1: b, −1: a, 0: none yet).
+        // Bracket expansions (same-side evaluations: the CPU's k); regula-falsi
+        // steps made; the side the last regula-falsi step moved (1: b, −1: a,
+        // 0: none yet).
         var expansions = 0u;
         var falsi_steps = 0u;
         var side = 0i;
