@@ -102,8 +102,10 @@ fn compare_exit_status_follows_the_tolerance() {
 /// refused with the limit's name and by how much; one that fits passes.
 #[test]
 fn limits_are_checked_up_front() {
-    let mut l = wgpu::Limits::default();
-    l.max_storage_buffer_binding_size = 1 << 20; // 1 MiB
+    let l = wgpu::Limits {
+        max_storage_buffer_binding_size: 1 << 20, // 1 MiB
+        ..Default::default()
+    };
     assert!(check_limits(&l, 1000).is_ok());
     // 100 000 particles: B and L take 48 bytes each per particle = 4.8 MB.
     let e = check_limits(&l, 100_000)
@@ -114,8 +116,10 @@ fn limits_are_checked_up_front() {
         e.contains(&format!("by {} bytes", 4_800_000 - (1 << 20))),
         "{e}"
     );
-    let mut l = wgpu::Limits::default();
-    l.max_compute_workgroups_per_dimension = 10;
+    let l = wgpu::Limits {
+        max_compute_workgroups_per_dimension: 10,
+        ..Default::default()
+    };
     let e = check_limits(&l, 100_000)
         .expect_err("too many workgroups")
         .to_string();

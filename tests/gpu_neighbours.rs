@@ -4,6 +4,9 @@
 //! large enough for a three-level scan and not a workgroup multiple; and
 //! particles flung far outside the initial box still found, with nothing lost.
 
+// Index loops over tensor components and lattice axes mirror the equations.
+#![allow(clippy::needless_range_loop)]
+
 mod gpu_common;
 
 use gpu_common::{case, gpu, perturb, rel_max, Lcg, BLOCK_2D, BLOCK_3D};

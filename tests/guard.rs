@@ -20,7 +20,7 @@ use rocksph::state::{
     BackendInfo, Diagnostics, ParticleState, Scene, SolverError, StepControl, Stepper,
 };
 use serde_json::Value;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// Injects `what` into the state after `at` steps.
 struct Inject<'a> {
@@ -63,10 +63,10 @@ fn out_dir(name: &str) -> PathBuf {
 
 /// Run `stepper` on the scene, expecting a failure; returns the one-line error
 /// and the parsed report.
-fn failing_run(scene: &Scene, stepper: &mut dyn Stepper, dir: &PathBuf) -> (String, Value) {
+fn failing_run(scene: &Scene, stepper: &mut dyn Stepper, dir: &Path) -> (String, Value) {
     let state = rocksph::setup::build(&scene.case);
     let opts = RunOptions {
-        out_dir: Some(dir.clone()),
+        out_dir: Some(dir.to_path_buf()),
         progress: false,
     };
     let Err(err) = run_from(scene, state, stepper, &opts) else {
@@ -120,7 +120,7 @@ fn injected(
     scene: &Scene,
     inner: &mut dyn Stepper,
     what: fn(&mut ParticleState, usize),
-    dir: &PathBuf,
+    dir: &Path,
 ) -> String {
     let bad = middle(scene);
     let mut st = Inject {

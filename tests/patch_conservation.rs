@@ -1,6 +1,9 @@
 //! Patch test of the velocity gradient and conservation of a free body (issue 2),
 //! on the CPU reference path.
 
+// Index loops over tensor components mirror the equations.
+#![allow(clippy::needless_range_loop)]
+
 mod common;
 use common::*;
 use rocksph::cpu::{correction, neighbours, velocity_gradient, CpuStepper};

@@ -908,6 +908,10 @@ fn nearest_spacing(x: &[[f64; 3]]) -> f64 {
 
 const PLATEN: RGBColor = RGBColor(120, 140, 170);
 
+/// A particle as drawn: (u, v) now and in the reference configuration, mm, and
+/// its damage (−1: a platen particle).
+type Drawn = ((f64, f64), (f64, f64), f64);
+
 fn damage_map_of(
     info: &RunInfo,
     rows: &[HistoryRow],
@@ -939,9 +943,8 @@ fn damage_map_of(
     let xc = 0.5 * (xmin + xmax);
     // Drawn: (u, v) now and in the reference configuration, mm, and damage.
     let reference = p.x0.as_ref().unwrap_or(&p.x);
-    let mut drawn: Vec<((f64, f64), (f64, f64), f64)> = Vec::with_capacity(n);
-    for i in 0..n {
-        let (x, r) = (p.x[i], reference[i]);
+    let mut drawn: Vec<Drawn> = Vec::with_capacity(n);
+    for (i, (&x, &r)) in p.x.iter().zip(reference.iter()).enumerate().take(n) {
         if !(x.iter().chain(r.iter()).all(|c| c.is_finite())) {
             continue;
         }
@@ -959,7 +962,7 @@ fn damage_map_of(
         bail!("no particles to draw (all positions non-finite, or none near the mid-plane)");
     }
     let side = spacing * 1e3;
-    let extent = |f: &dyn Fn(&((f64, f64), (f64, f64), f64)) -> f64| {
+    let extent = |f: &dyn Fn(&Drawn) -> f64| {
         drawn
             .iter()
             .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), q| {
