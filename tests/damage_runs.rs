@@ -1,0 +1,233 @@
+//! Whole runs of the UTSS damage model on the chapter 8 scenes (issue 4), coarse
+//! for CI (dx = 2 mm: the 50 x 30 mm UCS specimen 25 x 15 particles, the
+//! D = 50 mm disc 489), CPU reference:
+//!
+//! - invariants in every step of a damage run, on both backends: D in [0, 1] and
+//!   never decreasing per particle, the plastic strain never decreasing, every
+//!   field finite (MODEL.md 5.4: damage is irreversible, Δεp ≥ 0);
+//! - trend tests against the thesis' findings (Table 8-4, chapter 8): the UCS
+//!   and the Brazilian strength increase from 1 /s to 120 /s, and a more
+//!   homogeneous specimen (Weibull m = 10) is stronger than a less homogeneous one
+//!   (m = 3) at the same rate and seed.
+//!
+//! The trend tests use Weibull specimens (m = 5, the thesis' middle modulus), as
+//! the thesis' own specimens are heterogeneous: a homogeneous UCS specimen has
+//! almost no rate effect in this model (VALIDATION.md, strain-rate series: a few
+//! per cent between 1 and 120 /s, not always upward), so it is not asserted.
+//! The margins (10 % for the rate effect, 20 % for m) sit well below the effects
+//! measured here (UCS x1.28, Brazilian x1.61, m = 10 over m = 3 x2.44), and the
+//! runs are deterministic (f64, fixed seed): the tests fail only if the trend
+//! itself goes.
+
+mod gpu_common;
+
+use gpu_common::{case, gpu};
+use rocksph::cpu::CpuStepper;
+use rocksph::driver::{run_from, RunOptions, RunResult};
+use rocksph::gpu::GpuStepper;
+use rocksph::state::{
+    BackendInfo, Diagnostics, ParticleState, Scene, SolverError, StepControl, Stepper,
+};
+
+const UCS: &str = include_str!("../cases/ucs-2d.json");
+const BRAZILIAN: &str = include_str!("../cases/brazilian-2d.json");
+
+/// The strength-relevant sets for a coarse scene at `rate` (1/s); `length` is the
+/// loaded length (m), v0 = rate L / 2.
+fn coarse(rate: f64, length: f64, weibull: Option<u32>) -> Vec<String> {
+    let mut s = vec![
+        "particles.spacing=2e-3".to_string(),
+        format!("loading.v0={}", rate * length / 2.0),
+        format!("run.end_time={}", 0.02 / rate + 1e-4),
+        "output.history_every=10".into(),
+        "output.vtk_every=0".into(),
+    ];
+    if let Some(m) = weibull {
+        s.push(format!(
+            r#"heterogeneity={{"kind":"weibull","shape":{m},"seed":1}}"#
+        ));
+    }
+    s
+}
+
+fn run(json: &str, sets: &[String]) -> RunResult {
+    let refs: Vec<&str> = sets.iter().map(|s| s.as_str()).collect();
+    let c = case(json, &refs);
+    let scene = Scene::new(&c);
+    let mut st = CpuStepper::new(&scene);
+    run_from(
+        &scene,
+        rocksph::setup::build(&c),
+        &mut st,
+        &RunOptions::default(),
+    )
+    .expect("damage run")
+}
+
+/// Checks the invariants after every `advance` of the wrapped stepper.
+struct Invariants<'a> {
+    inner: &'a mut dyn Stepper,
+    last: Option<ParticleState>,
+    checks: usize,
+    max_damaged: usize,
+}
+
+impl Invariants<'_> {
+    fn check(&mut self) -> Result<(), SolverError> {
+        let s = self.inner.download()?;
+        for i in 0..s.len() {
+            let (d, e) = (s.damage[i], s.plastic_strain[i]);
+            assert!((0.0..=1.0).contains(&d), "particle {i}: D = {d}");
+            assert!(e.is_finite() && e >= 0.0, "particle {i}: εp = {e}");
+            assert!(
+                s.v[i]
+                    .iter()
+                    .chain(&s.x[i])
+                    .chain(&s.dev_stress[i])
+                    .all(|c| c.is_finite())
+                    && s.mean_stress[i].is_finite()
+                    && s.rho[i].is_finite(),
+                "particle {i}: a non-finite field"
+            );
+            if let Some(p) = &self.last {
+                assert!(
+                    d >= p.damage[i],
+                    "particle {i}: D fell from {} to {d}",
+                    p.damage[i]
+                );
+                assert!(
+                    e >= p.plastic_strain[i],
+                    "particle {i}: εp fell from {} to {e}",
+                    p.plastic_strain[i]
+                );
+            }
+        }
+        self.max_damaged = self
+            .max_damaged
+            .max(s.damage.iter().filter(|d| **d > 0.0).count());
+        self.checks += 1;
+        self.last = Some(s);
+        Ok(())
+    }
+}
+
+impl Stepper for Invariants<'_> {
+    fn info(&self) -> BackendInfo {
+        self.inner.info()
+    }
+    fn upload(&mut self, s: &ParticleState) -> Result<(), SolverError> {
+        self.inner.upload(s)
+    }
+    fn advance(&mut self, steps: &[StepControl]) -> Result<(), SolverError> {
+        // One step at a time, so that every step's result is checked.
+        for c in steps {
+            self.inner.advance(std::slice::from_ref(c))?;
+            self.check()?;
+        }
+        Ok(())
+    }
+    fn diagnostics(&mut self) -> Result<Diagnostics, SolverError> {
+        self.inner.diagnostics()
+    }
+    fn download(&mut self) -> Result<ParticleState, SolverError> {
+        self.inner.download()
+    }
+}
+
+/// The invariants through a whole Weibull m = 5 UCS run at 10 /s, to 70 % of the
+/// peak after it: every step on the CPU; on the GPU (lavapipe) too, where D and
+/// εp are f32 (εp compensated).
+#[test]
+fn damage_invariants_hold_in_every_step() {
+    let sets = coarse(10.0, 0.03, Some(5));
+    let refs: Vec<&str> = sets.iter().map(|s| s.as_str()).collect();
+    let c = case(UCS, &refs);
+    let scene = Scene::new(&c);
+    let mut backends: Vec<Box<dyn Stepper>> = vec![Box::new(CpuStepper::new(&scene))];
+    if let Some(ctx) = gpu() {
+        backends.push(Box::new(
+            GpuStepper::new(&ctx, &scene).expect("GPU stepper"),
+        ));
+    }
+    for mut inner in backends {
+        let name = inner.info().backend;
+        let mut st = Invariants {
+            inner: inner.as_mut(),
+            last: None,
+            checks: 0,
+            max_damaged: 0,
+        };
+        let r = run_from(
+            &scene,
+            rocksph::setup::build(&c),
+            &mut st,
+            &RunOptions::default(),
+        )
+        .expect("damage run");
+        eprintln!(
+            "{name}: {} steps checked, peak {:.2} MPa, up to {} damaged particles, stop: {}",
+            st.checks,
+            r.summary.peak_stress / 1e6,
+            st.max_damaged,
+            r.summary.stop_reason
+        );
+        assert!(
+            r.summary.stop_reason.contains("peak"),
+            "{}",
+            r.summary.stop_reason
+        );
+        assert!(st.max_damaged > 50, "the run must damage the specimen");
+        assert_eq!(st.checks as u64, r.summary.steps);
+    }
+}
+
+/// UCS (peak average platen stress), Weibull m = 5: 120 /s at least 10 % above
+/// 1 /s (thesis Table 8-4: 243.94 / 165.75 = 1.47; VALIDATION.md has this
+/// model's figures at the thesis resolution).
+#[test]
+fn ucs_increases_with_strain_rate() {
+    let slow = run(UCS, &coarse(1.0, 0.03, Some(5))).summary.peak_stress;
+    let fast = run(UCS, &coarse(120.0, 0.03, Some(5))).summary.peak_stress;
+    eprintln!(
+        "UCS m = 5, dx = 2 mm: {:.2} MPa at 1 /s, {:.2} MPa at 120 /s ({:.3})",
+        slow / 1e6,
+        fast / 1e6,
+        fast / slow
+    );
+    assert!(fast > 1.1 * slow, "{fast} vs {slow}");
+}
+
+/// Brazilian tensile strength 2 P_max / (π D t), Weibull m = 5: 120 /s at least
+/// 10 % above 1 /s (thesis Table 8-4: 28.51 / 8.26 = 3.45).
+#[test]
+fn brazilian_strength_increases_with_strain_rate() {
+    let st = |rate: f64| {
+        run(BRAZILIAN, &coarse(rate, 0.05, Some(5)))
+            .summary
+            .tensile_strength
+            .expect("a disc has a Brazilian strength")
+    };
+    let (slow, fast) = (st(1.0), st(120.0));
+    eprintln!(
+        "Brazilian m = 5, dx = 2 mm: {:.3} MPa at 1 /s, {:.3} MPa at 120 /s ({:.3})",
+        slow / 1e6,
+        fast / 1e6,
+        fast / slow
+    );
+    assert!(fast > 1.1 * slow, "{fast} vs {slow}");
+}
+
+/// At 10 /s and seed 1, the m = 10 UCS specimen at least 20 % stronger than the
+/// m = 3 one (a narrower strength scatter leaves fewer weak particles to start the
+/// failure; thesis chapter 8).
+#[test]
+fn more_homogeneous_specimen_is_stronger() {
+    let m3 = run(UCS, &coarse(10.0, 0.03, Some(3))).summary.peak_stress;
+    let m10 = run(UCS, &coarse(10.0, 0.03, Some(10))).summary.peak_stress;
+    eprintln!(
+        "UCS 10 /s, dx = 2 mm: m = 3 {:.2} MPa, m = 10 {:.2} MPa",
+        m3 / 1e6,
+        m10 / 1e6
+    );
+    assert!(m10 > 1.2 * m3, "{m10} vs {m3}");
+}
