@@ -65,6 +65,11 @@ pub fn print_check(case: &Case) {
         "  steps to end time  {:.0}",
         (case.run.end_time / dt).ceil()
     );
+    let g = &scene.guard;
+    println!(
+        "  guard              |v| <= {:.4e} m/s, rho/rho0 in [{}, {}], dt >= {:.4e} s (run.limits)",
+        g.max_speed, g.density_ratio[0], g.density_ratio[1], g.min_dt
+    );
     println!(
         "  specimen length    {:.6e} m, cross-section {:.6e} m^2",
         scene.specimen_length, scene.cross_section
