@@ -294,21 +294,33 @@ trait Picture {
         DB::ErrorType: 'static;
 }
 
-/// Draw `pic` onto a PNG or SVG file chosen by the path's extension.
+/// Draw `pic` onto a PNG or SVG file chosen by the path's extension, atomically
+/// (issue 7): drawn into `.NAME.tmp.EXT` beside it (the extension picks the
+/// encoder), then renamed over `path`; the temporary file is removed on failure.
 fn render<P: Picture>(path: &Path, size: (u32, u32), pic: &P) -> Result<()> {
-    match path.extension().and_then(|e| e.to_str()) {
-        Some("svg") => {
-            let root = SVGBackend::new(path, size).into_drawing_area();
+    let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("png");
+    let stem = path.file_stem().and_then(|s| s.to_str()).unwrap_or("plot");
+    let tmp = path.with_file_name(format!(".{stem}.tmp.{ext}"));
+    let drawn = (|| -> Result<()> {
+        if ext == "svg" {
+            let root = SVGBackend::new(&tmp, size).into_drawing_area();
+            pic.draw(&root)?;
+            root.present().map_err(de)?;
+        } else {
+            let root = BitMapBackend::new(&tmp, size).into_drawing_area();
             pic.draw(&root)?;
             root.present().map_err(de)?;
         }
-        _ => {
-            let root = BitMapBackend::new(path, size).into_drawing_area();
-            pic.draw(&root)?;
-            root.present().map_err(de)?;
-        }
+        Ok(())
+    })();
+    let done = drawn.and_then(|()| {
+        std::fs::rename(&tmp, path)
+            .with_context(|| format!("renaming {} to {}", tmp.display(), path.display()))
+    });
+    if done.is_err() {
+        let _ = std::fs::remove_file(&tmp);
     }
-    Ok(())
+    done.with_context(|| format!("writing {}", path.display()))
 }
 
 impl Picture for Curves {
