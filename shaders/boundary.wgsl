@@ -3,7 +3,10 @@
 // boundary_stress (after correction, before momentum): a platen particle takes
 // the stress extrapolated from its specimen neighbours, σ_w = Σ_f σ_f W_wf / Σ_f W_wf
 // (zero beyond every specimen particle's support); its compensation terms are
-// reset (the stress is set, not accumulated). Reads specimen stresses only.
+// reset (the stress is set, not accumulated). A laterally free platen mirrors the
+// face shear (the components pairing LOAD_AXIS with a lateral axis): no shear
+// traction on a frictionless face (CPU twin: cpu::boundary::boundary_stress).
+// Reads specimen stresses only.
 // boundary_velocity (after integrate_velocity): a platen particle's velocity in
 // the sums is the ghost velocity v_w = 2 v_platen − ṽ, ṽ = Σ_f v_f W_wf / Σ_f W_wf
 // over its specimen neighbours f, along the load axis and (LATERAL_FIXED)
@@ -122,6 +125,12 @@ fn boundary_stress(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_w
     } else {
         sa = vec4<f32>(0.0);
         sb = vec4<f32>(0.0);
+    }
+    if !LATERAL_FIXED {
+        // Shear order (xy, yz, zx): a component pairs the load axis with a
+        // lateral one unless it is the lateral-lateral pair.
+        let face = vec3<bool>(LOAD_AXIS != 2u, LOAD_AXIS != 0u, LOAD_AXIS != 1u);
+        sb = vec4<f32>(select(sb.xyz, -sb.xyz, face), 0.0);
     }
     stress_a[i] = sa;
     stress_b[i] = vec4<f32>(sb.xyz, 0.0);

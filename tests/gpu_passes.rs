@@ -122,7 +122,7 @@ fn twin(json: &str, sets: &[&str], seed: u64) {
             .collect()
     };
     if scene.platens {
-        boundary::boundary_stress(&mut s, &nb);
+        boundary::boundary_stress(&mut s, &nb, scene.load_axis, scene.lateral_fixed);
         list.push(("boundary", "boundary_stress"));
         let gs = run_gpu(&list);
         check("boundary_stress stress", &gpu_stress(&gs), &stress(&s));

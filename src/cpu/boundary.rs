@@ -6,7 +6,14 @@
 //! * `boundary_stress` (before `momentum`): a platen particle takes the stress
 //!   extrapolated from its specimen neighbours,
 //!   `σ_w = Σ_f σ_f W_wf / Σ_f W_wf`, so the traction is continuous across the
-//!   face (a rigid platen has no strain of its own to compute a stress from).
+//!   face (a rigid platen has no strain of its own to compute a stress from). For
+//!   a laterally free (frictionless) platen the shear components on the face
+//!   (those that pair the load axis with a lateral axis) are mirrored, `σ_w,an =
+//!   −σ̄_an`: the stress is extended oddly across the face, so the face carries no
+//!   shear traction. Copied evenly they would be transmitted: a frictionless
+//!   platen would then push a specimen that is not mirror-symmetric (Weibull,
+//!   minerals) sideways as a whole (measured on a quartz/biotite block: 1.7 m/s,
+//!   140 v0, by the end of a slow compression).
 //! * `boundary_velocity` (after `integrate_velocity`): a platen particle's
 //!   velocity in the sums is the ghost velocity that puts the prescribed motion on
 //!   the platen's *face* rather than on its first particle row:
@@ -59,8 +66,16 @@ fn specimen_mean<const K: usize>(
     (wsum > 0.0 && wsum > NEGLIGIBLE_WEIGHT * wmax).then(|| acc.map(|a| a / wsum))
 }
 
-/// Platen stress from the specimen (zero beyond every specimen particle's support).
-pub fn boundary_stress(s: &mut ParticleState, nb: &Neighbours) {
+/// The components of a `Sym6` shear `[xy, yz, zx]` (indices 3, 4, 5) that pair the
+/// load axis `axis` with a lateral axis.
+pub fn face_shear(axis: usize) -> [bool; 3] {
+    [axis != 2, axis != 0, axis != 1]
+}
+
+/// Platen stress from the specimen (zero beyond every specimen particle's
+/// support); with `lateral_fixed` false, the face shear mirrored (free slip).
+pub fn boundary_stress(s: &mut ParticleState, nb: &Neighbours, axis: usize, lateral_fixed: bool) {
+    let flip = face_shear(axis).map(|f| if f && !lateral_fixed { -1.0 } else { 1.0 });
     let updates: Vec<(usize, [f64; 7])> = (0..s.len())
         .into_par_iter()
         .filter(|&i| s.group[i].is_prescribed())
@@ -74,7 +89,14 @@ pub fn boundary_stress(s: &mut ParticleState, nb: &Neighbours) {
         .collect();
     for (i, m) in updates {
         s.mean_stress[i] = m[0];
-        let d: Sym6 = [m[1], m[2], m[3], m[4], m[5], m[6]];
+        let d: Sym6 = [
+            m[1],
+            m[2],
+            m[3],
+            flip[0] * m[4],
+            flip[1] * m[5],
+            flip[2] * m[6],
+        ];
         s.dev_stress[i] = d;
     }
 }

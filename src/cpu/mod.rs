@@ -118,7 +118,7 @@ impl CpuStepper {
             lap(&mut self.times, "correction");
         }
         if sc.platens {
-            boundary::boundary_stress(&mut self.state, &nb);
+            boundary::boundary_stress(&mut self.state, &nb, sc.load_axis, sc.lateral_fixed);
             lap(&mut self.times, "boundary_stress");
         }
         momentum::momentum(
