@@ -174,7 +174,7 @@ fn dispatch(cli: Cli) -> Result<()> {
             }
             let state = match &resume {
                 Some(_) => None,
-                None => Some(rocksph::setup::build(&case)),
+                None => Some(rocksph::setup::try_build(&case).map_err(anyhow::Error::msg)?),
             };
             let info = stepper.info();
             eprintln!(
@@ -247,8 +247,7 @@ fn dispatch(cli: Cli) -> Result<()> {
         }
         Command::Check { case, sets } => {
             let case = load_case(&case, &sets)?;
-            rocksph::report::print_check(&case);
-            Ok(())
+            rocksph::report::print_check(&case).map_err(anyhow::Error::msg)
         }
         Command::Plot {
             out_dir,

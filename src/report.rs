@@ -4,7 +4,10 @@ use crate::case::Case;
 use crate::driver::time_step;
 use crate::state::{Diagnostics, Group, Scene};
 
-pub fn print_check(case: &Case) {
+///
+/// Errors where the particles cannot be built (a Voronoi mineral draw that cannot
+/// meet its fraction tolerance).
+pub fn print_check(case: &Case) -> Result<(), String> {
     let scene = Scene::new(case);
     let particles = crate::setup::particle_count(case);
     let estimate = crate::resources::MemoryEstimate::of(&scene, particles);
@@ -15,9 +18,10 @@ pub fn print_check(case: &Case) {
         .map(|a| estimate.check_host(crate::resources::Path::Gpu, Some(&a)));
     let state = match &fits {
         Some(Err(_)) => None,
-        _ => Some(crate::setup::build(case)),
+        _ => Some(crate::setup::try_build(case)?),
     };
     let mat = case.material_properties();
+    let materials = &scene.materials;
     let count = |g: Group| {
         state
             .as_ref()
@@ -36,6 +40,22 @@ pub fn print_check(case: &Case) {
     println!("resolved material constants:");
     if let Ok(s) = serde_json::to_string_pretty(&mat) {
         println!("{s}");
+    }
+    if let crate::case::Heterogeneity::Voronoi { minerals, .. } = &case.heterogeneity {
+        for (k, (m, props)) in minerals.iter().zip(materials).enumerate() {
+            println!("mineral {k} ({}), resolved:", m.mineral.name());
+            if let Ok(s) = serde_json::to_string_pretty(props) {
+                println!("{s}");
+            }
+        }
+        if let Some(s) = &state {
+            let f = crate::setup::microstructure::realised_fractions(
+                &s.material,
+                &s.group,
+                materials.len(),
+            );
+            println!("  mineral fractions  {f:?} (realised, specimen particles)");
+        }
     }
     println!("derived:");
     println!(
@@ -56,7 +76,10 @@ pub fn print_check(case: &Case) {
         "  smoothing h        {:.6e} m (h/dx = {})",
         scene.h, case.particles.h_over_dx
     );
-    println!("  sound speed c      {:.6e} m/s", mat.sound_speed);
+    println!(
+        "  sound speed c      {:.6e} m/s (largest of the materials)",
+        scene.max_sound_speed()
+    );
     println!(
         "  time step dt       {:.6e} s (cfl {} at rest)",
         dt, case.numerics.cfl
@@ -81,4 +104,5 @@ pub fn print_check(case: &Case) {
             2.0 * v0 / scene.specimen_length
         );
     }
+    Ok(())
 }

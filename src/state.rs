@@ -141,7 +141,7 @@ impl Scene {
             dx,
             h,
             kernel: CubicSpline::new(dims, h),
-            materials: vec![case.material_properties()],
+            materials: case.materials(),
             numerics: case.numerics.clone(),
             correction: case.numerics.kernel_correction == KernelCorrection::Full,
             load_axis: case.dimension.load_axis(),

@@ -10,7 +10,7 @@
 mod presets;
 mod validate;
 
-pub use presets::{MaterialPreset, MaterialProperties};
+pub use presets::{MaterialOverrides, MaterialPreset, MaterialProperties, Mineral};
 pub use validate::CaseError;
 
 use serde::{Deserialize, Serialize};
@@ -154,6 +154,46 @@ pub enum Heterogeneity {
         #[serde(default)]
         normalisation: WeibullNormalisation,
     },
+    /// Model II: a polycrystalline mineral microstructure (MODEL.md 10.2): grains
+    /// are the Voronoi cells of a jittered lattice of generator points, each grain
+    /// one mineral with its own elastic constants, density and Weibull shape
+    /// (`setup::microstructure`).
+    Voronoi {
+        /// Lattice edge a of the generator lattice, m (thesis 3-D: 4 mm).
+        grain_size: f64,
+        /// Jitter δ: each generator coordinate moves uniformly within ±δ, m
+        /// (thesis 3-D: 1 mm); δ < a/2.
+        jitter: f64,
+        /// Seed of the ChaCha8 streams (generators, mineral draw, strengths).
+        #[serde(default)]
+        seed: u64,
+        /// Largest allowed |realised − target| of every mineral's particle-count
+        /// fraction (MODEL.md 10.2: e.g. 1 %).
+        #[serde(default = "default_fraction_tolerance")]
+        fraction_tolerance: f64,
+        /// The minerals, each at most once; fractions sum to 1.
+        minerals: Vec<MineralSpec>,
+    },
+}
+
+fn default_fraction_tolerance() -> f64 {
+    0.01
+}
+
+/// One mineral of a Voronoi microstructure: a preset, its target volume fraction,
+/// its Weibull shape, and any constants overridden.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct MineralSpec {
+    /// Mineral preset (`feldspar`, `quartz`, `biotite`; presets.rs).
+    pub mineral: Mineral,
+    /// Target volume fraction ∈ (0, 1].
+    pub fraction: f64,
+    /// Weibull shape m of the strength factors of this mineral's particles.
+    pub weibull_shape: f64,
+    /// Any material constant may be overridden here (SI units).
+    #[serde(flatten)]
+    pub overrides: presets::MaterialOverrides,
 }
 
 /// Scale of the Weibull strength factors.
@@ -450,6 +490,31 @@ impl Case {
     /// The resolved material constants (preset, then overrides).
     pub fn material_properties(&self) -> MaterialProperties {
         self.material.resolve()
+    }
+
+    /// One resolved material per particle `material` index: the `material` block
+    /// alone, or for a Voronoi microstructure one per mineral, in the order of
+    /// `heterogeneity.minerals`. A mineral's constants are, by priority: its
+    /// entry's overrides, then the mineral preset (density, E, ν from the handbook
+    /// K, G, ρ), then the `material` block (preset and overrides). The mineral
+    /// presets carry no strength constants, so until the per-mineral strength
+    /// calibration of MODEL.md 10.2 exists every mineral takes the `material`
+    /// block's σc, σt and UTSS constants (the granite preset's) unless its entry
+    /// overrides them.
+    pub fn materials(&self) -> Vec<MaterialProperties> {
+        match &self.heterogeneity {
+            Heterogeneity::Voronoi { minerals, .. } => minerals
+                .iter()
+                .map(|m| MaterialProperties::from_constants(&self.mineral_constants(m)))
+                .collect(),
+            _ => vec![self.material_properties()],
+        }
+    }
+
+    /// The merged constants of one mineral entry (see [`Case::materials`]).
+    pub fn mineral_constants(&self, m: &MineralSpec) -> MaterialOverrides {
+        m.overrides
+            .over(&m.mineral.constants().over(&self.material.merged()))
     }
 
     /// Smoothing length h, m.

@@ -13,6 +13,54 @@ pub enum MaterialPreset {
     Granite,
 }
 
+/// Single-mineral presets of the Voronoi microstructure (MODEL.md 10.2). Elastic
+/// constants and densities from Mavko, Mukerji & Dvorkin, *The Rock Physics
+/// Handbook* (Cambridge University Press; its appendix table of the moduli and
+/// densities of common minerals), as MODEL.md 10.2 quotes them: quartz
+/// K = 37 GPa, G = 44 GPa, ρ = 2650 kg/m³; orthoclase feldspar K = 46.8 GPa,
+/// G = 27.3 GPa, ρ = 2570 kg/m³; biotite K = 41.1 GPa, G = 12.4 GPa,
+/// ρ = 3050 kg/m³. They carry no strength constants (see `Case::materials`).
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq, PartialOrd, Ord)]
+#[serde(rename_all = "kebab-case")]
+pub enum Mineral {
+    /// Orthoclase feldspar.
+    Feldspar,
+    Quartz,
+    Biotite,
+}
+
+impl Mineral {
+    /// Preset name as written in a case.
+    pub fn name(self) -> &'static str {
+        match self {
+            Mineral::Feldspar => "feldspar",
+            Mineral::Quartz => "quartz",
+            Mineral::Biotite => "biotite",
+        }
+    }
+
+    /// Handbook (K, G, ρ) in Pa, Pa, kg/m³ (Mavko, Mukerji & Dvorkin).
+    pub fn handbook(self) -> (f64, f64, f64) {
+        match self {
+            Mineral::Feldspar => (46.8e9, 27.3e9, 2570.0),
+            Mineral::Quartz => (37.0e9, 44.0e9, 2650.0),
+            Mineral::Biotite => (41.1e9, 12.4e9, 3050.0),
+        }
+    }
+
+    /// ρ, E = 9KG/(3K + G) and ν = (3K − 2G)/(2(3K + G)) from the handbook
+    /// values; every other constant unset.
+    pub fn constants(self) -> MaterialOverrides {
+        let (k, g, rho) = self.handbook();
+        MaterialOverrides {
+            density: Some(rho),
+            youngs_modulus: Some(9.0 * k * g / (3.0 * k + g)),
+            poisson_ratio: Some((3.0 * k - 2.0 * g) / (2.0 * (3.0 * k + g))),
+            ..Default::default()
+        }
+    }
+}
+
 /// Material constants a case may override (all SI). Names of the strength-model
 /// coefficients follow the thesis (MODEL.md 5).
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq, Default)]

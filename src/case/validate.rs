@@ -184,6 +184,7 @@ impl Case {
         if let super::Heterogeneity::Weibull { shape, .. } = self.heterogeneity {
             check_range("heterogeneity.shape", shape, 0.5, 1000.0, false)?;
         }
+        self.validate_voronoi()?;
         self.validate_loading()?;
         self.validate_initial()?;
         let n = &self.numerics;
@@ -248,24 +249,32 @@ impl Case {
     }
 
     fn validate_material(&self) -> Result<(), CaseError> {
-        let c = self.material.merged();
+        self.validate_constants("material", &self.material.merged())
+    }
+
+    /// Check one set of merged constants; errors name `prefix.field`.
+    fn validate_constants(
+        &self,
+        prefix: &str,
+        c: &super::MaterialOverrides,
+    ) -> Result<(), CaseError> {
         let need = |name: &str, v: Option<f64>| -> Result<f64, CaseError> {
             v.ok_or_else(|| {
                 field(
-                    &format!("material.{name}"),
+                    &format!("{prefix}.{name}"),
                     "missing: give it or a \"preset\" (allowed presets: granite)",
                 )
             })
         };
-        positive("material.density", need("density", c.density)?)?;
+        positive(&format!("{prefix}.density"), need("density", c.density)?)?;
         positive(
-            "material.youngs_modulus",
+            &format!("{prefix}.youngs_modulus"),
             need("youngs_modulus", c.youngs_modulus)?,
         )?;
         let nu = need("poisson_ratio", c.poisson_ratio)?;
         if !nu.is_finite() || nu <= -1.0 || nu >= 0.5 {
             return Err(field(
-                "material.poisson_ratio",
+                &format!("{prefix}.poisson_ratio"),
                 format!("value {nu} is outside the allowed range (-1, 0.5)"),
             ));
         }
@@ -274,7 +283,7 @@ impl Case {
             ("compressive_strength", c.compressive_strength),
         ] {
             if let Some(v) = v {
-                positive(&format!("material.{name}"), v)?;
+                positive(&format!("{prefix}.{name}"), v)?;
             }
         }
         if self.material.model == MaterialModel::UtssDamage {
@@ -299,8 +308,94 @@ impl Case {
             ];
             for (name, v, lo, hi, open) in checks {
                 let v = need(name, v)?;
-                check_range(&format!("material.{name}"), v, lo, hi, open)?;
+                check_range(&format!("{prefix}.{name}"), v, lo, hi, open)?;
             }
+        }
+        Ok(())
+    }
+
+    /// Voronoi microstructure (MODEL.md 10.2): positive sizes, δ < a/2, a known
+    /// mineral at most once each, fractions in (0, 1] summing to 1 within 1e-6,
+    /// every mineral's merged constants valid.
+    fn validate_voronoi(&self) -> Result<(), CaseError> {
+        let super::Heterogeneity::Voronoi {
+            grain_size,
+            jitter,
+            fraction_tolerance,
+            minerals,
+            ..
+        } = &self.heterogeneity
+        else {
+            return Ok(());
+        };
+        let a = *grain_size;
+        positive("heterogeneity.grain_size", a)?;
+        let dx = self.particles.spacing;
+        if a < dx {
+            return Err(field(
+                "heterogeneity.grain_size",
+                format!(
+                    "value {a} m is smaller than the particle spacing {dx} m; allowed:                      at least the spacing (is it in m?)"
+                ),
+            ));
+        }
+        check_range("heterogeneity.jitter", *jitter, 0.0, 0.5 * a, false)?;
+        if *jitter >= 0.5 * a {
+            return Err(field(
+                "heterogeneity.jitter",
+                format!(
+                    "value {jitter} m must be below grain_size / 2 = {} m",
+                    0.5 * a
+                ),
+            ));
+        }
+        check_range(
+            "heterogeneity.fraction_tolerance",
+            *fraction_tolerance,
+            0.0,
+            1.0,
+            true,
+        )?;
+        if minerals.is_empty() {
+            return Err(field(
+                "heterogeneity.minerals",
+                "empty; give at least one {\"mineral\", \"fraction\", \"weibull_shape\"}",
+            ));
+        }
+        if minerals.len() > 255 {
+            return Err(field(
+                "heterogeneity.minerals",
+                format!("{} minerals; allowed: at most 255", minerals.len()),
+            ));
+        }
+        let mut sum = 0.0;
+        for (k, m) in minerals.iter().enumerate() {
+            let p = format!("heterogeneity.minerals[{k}]");
+            if minerals[..k].iter().any(|o| o.mineral == m.mineral) {
+                return Err(field(
+                    &format!("{p}.mineral"),
+                    format!(
+                        "'{}' is listed twice; give each mineral once (add the fractions)",
+                        m.mineral.name()
+                    ),
+                ));
+            }
+            check_range(&format!("{p}.fraction"), m.fraction, 0.0, 1.0, true)?;
+            check_range(
+                &format!("{p}.weibull_shape"),
+                m.weibull_shape,
+                0.5,
+                1000.0,
+                false,
+            )?;
+            sum += m.fraction;
+            self.validate_constants(&p, &self.mineral_constants(m))?;
+        }
+        if (sum - 1.0).abs() > 1e-6 {
+            return Err(field(
+                "heterogeneity.minerals",
+                format!("the fractions sum to {sum}; allowed: 1 within 1e-6"),
+            ));
         }
         Ok(())
     }

@@ -56,7 +56,7 @@ pub fn check_output_dir(dir: &std::path::Path, force: bool) -> Result<()> {
 /// Run a case to its stop criterion on `stepper`, writing outputs per `opts`.
 pub fn run(case: &Case, stepper: &mut dyn Stepper, opts: &RunOptions) -> Result<RunResult> {
     let scene = Scene::new(case);
-    let state = crate::setup::build(case);
+    let state = crate::setup::try_build(case).map_err(anyhow::Error::msg)?;
     run_from(&scene, state, stepper, opts)
 }
 
@@ -411,6 +411,7 @@ fn drive(
         spacing: scene.dx,
         smoothing_length: scene.h,
         sound_speed: scene.max_sound_speed(),
+        mineral_fractions: crate::setup::microstructure::mineral_fractions(case, &final_state),
         ..Default::default()
     };
     summary.backend_info(&info);

@@ -34,8 +34,12 @@ pub struct Summary {
     pub spacing: f64,
     /// m
     pub smoothing_length: f64,
-    /// m/s, longitudinal wave speed of the (first) material
+    /// m/s, the largest longitudinal wave speed of the materials
     pub sound_speed: f64,
+    /// Voronoi microstructure only: realised fraction of each mineral by specimen
+    /// particle count, by mineral name
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub mineral_fractions: Option<std::collections::BTreeMap<String, f64>>,
 }
 
 impl Summary {

@@ -3,6 +3,7 @@
 
 pub mod heterogeneity;
 mod lattice;
+pub mod microstructure;
 
 pub use lattice::fill_shape;
 
@@ -10,11 +11,20 @@ use crate::case::{Case, Geometry, Loading};
 use crate::state::{Group, ParticleState, Vec3};
 
 /// Build the initial particle state of a case (all stresses zero, ρ = ρ0).
+///
+/// Panics where [`try_build`] fails (a Voronoi mineral draw that cannot meet its
+/// fraction tolerance).
 pub fn build(case: &Case) -> ParticleState {
+    try_build(case).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// Build the initial particle state of a case; the error says why a Voronoi
+/// microstructure could not be drawn.
+pub fn try_build(case: &Case) -> Result<ParticleState, String> {
     let dims = case.dimension.dims();
     let dx = case.particles.spacing;
     let axis = case.dimension.load_axis();
-    let mat = case.material_properties();
+    let materials = case.materials();
     let specimen = fill_shape(&case.geometry, dims, dx);
     let mut groups = vec![Group::Specimen; specimen.len()];
     let mut points = specimen;
@@ -55,21 +65,54 @@ pub fn build(case: &Case) -> ParticleState {
 
     let n = points.len();
     let thickness = case.thickness_2d();
-    let mass = mat.density * dx.powi(dims as i32) * thickness;
+    let volume = dx.powi(dims as i32) * thickness;
+    let micro = match &case.heterogeneity {
+        crate::case::Heterogeneity::Voronoi {
+            grain_size,
+            jitter,
+            seed,
+            fraction_tolerance,
+            minerals,
+        } => {
+            let p = microstructure::VoronoiParams {
+                grain_size: *grain_size,
+                jitter: *jitter,
+                seed: *seed,
+                fraction_tolerance: *fraction_tolerance,
+                fractions: minerals.iter().map(|m| m.fraction).collect(),
+                weibull_shapes: minerals.iter().map(|m| m.weibull_shape).collect(),
+            };
+            Some(
+                microstructure::build(&points, &groups, dims, &p)
+                    .map_err(|e| format!("heterogeneity (voronoi): {e}"))?,
+            )
+        }
+        _ => None,
+    };
+    let material = micro
+        .as_ref()
+        .map(|m| m.material.clone())
+        .unwrap_or_else(|| vec![0; n]);
+    let rho0: Vec<f64> = material
+        .iter()
+        .map(|k| materials[*k as usize].density)
+        .collect();
     let mut state = ParticleState {
         x0: points.clone(),
         x: points,
         v: vec![[0.0; 3]; n],
-        rho: vec![mat.density; n],
-        mass: vec![mass; n],
+        mass: rho0.iter().map(|r| r * volume).collect(),
+        rho: rho0,
         energy: vec![0.0; n],
         mean_stress: vec![0.0; n],
         dev_stress: vec![[0.0; 6]; n],
         group: groups,
-        material: vec![0; n],
+        material,
         damage: vec![0.0; n],
         plastic_strain: vec![0.0; n],
-        strength_factor: vec![1.0; n],
+        strength_factor: micro
+            .map(|m| m.strength_factor)
+            .unwrap_or_else(|| vec![1.0; n]),
         surface: vec![[0.0; 3]; n],
     };
     if let Loading::Platens { confinement, .. } = case.loading {
@@ -86,7 +129,7 @@ pub fn build(case: &Case) -> ParticleState {
     {
         heterogeneity::weibull_strength(&mut state, shape, seed, normalisation);
     }
-    state
+    Ok(state)
 }
 
 /// The number of particles [`build`] makes for `case`, without building them
