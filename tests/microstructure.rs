@@ -272,17 +272,17 @@ fn same_microstructure_on_both_backends() {
 /// stretch of a pair within one mineral (the heterogeneous elastic field alone
 /// stretches pairs by a few times the strain; a gap of even 1 % of dx would be a
 /// stretch of 1e-2, ~50 times the strain here), and no specimen particle moves
-/// faster than 5 v0 relative to the specimen's mean velocity (measured 3 v0; a
-/// particle torn off an interface would move at a fraction of c, 1e5 v0, and the
-/// guard allows c). The mean velocity
-/// itself is not checked: with laterally free platens the specimen drifts
-/// sideways as a rigid body (measured ~1.7 m/s by the end, 140 v0), because the
-/// platen particles take the specimen's extrapolated shear stress
-/// (`cpu::boundary`), so a non-symmetric specimen gets a net lateral traction
-/// from a nominally frictionless platen; a homogeneous block is symmetric and
-/// does not drift. That is a property of the platen model, not of the
-/// microstructure (left for the platen model's owner); the non-uniform part of
-/// the drift is in the 3 v0.
+/// faster than 5 v0 relative to the specimen's mean velocity (a particle torn off
+/// an interface would move at a fraction of c, 1e5 v0, and the guard allows c).
+/// Frictionless platens must not push the block sideways: its lateral rigid-body
+/// velocity (mass-weighted mean) stays below v0 / 4. Before the platens mirrored
+/// the face shear (`cpu::boundary`) the block drifted at 1.7 m/s = 140 v0 by the
+/// end: the free platens transmitted the extrapolated shear of a specimen that is
+/// not mirror-symmetric. Measured after: 0.0021 m/s = 0.17 v0, a discretisation
+/// residual (a specimen particle's own shear differs from the mirrored mean of
+/// its neighbours, and the viscosity acts against the platens' single ghost
+/// velocity); the bound v0 / 4 was set after that measurement, 500 times below
+/// the old drift.
 #[test]
 fn bimaterial_block_between_voigt_and_reuss() {
     let json = r#"{
@@ -367,8 +367,8 @@ fn bimaterial_block_between_voigt_and_reuss() {
             }
         }
     }
-    // The specimen's rigid-body velocity (mass-weighted mean), removed before the
-    // speed check: see the test's doc.
+    // The specimen's rigid-body velocity (mass-weighted mean), checked and removed
+    // before the speed check: see the test's doc.
     let mtot: f64 = spec.iter().map(|&i| s.mass[i]).sum();
     let vbar: Vec<f64> = (0..2)
         .map(|d| spec.iter().map(|&i| s.mass[i] * s.v[i][d]).sum::<f64>() / mtot)
@@ -395,6 +395,11 @@ fn bimaterial_block_between_voigt_and_reuss() {
         "interface pair stretched by {across} (within a mineral {within})"
     );
     assert!(vmax < 5.0 * c.loading.v0(), "max |v - v_mean| {vmax}");
+    assert!(
+        vbar[0].abs() < 0.25 * c.loading.v0(),
+        "lateral drift {} m/s",
+        vbar[0]
+    );
 }
 
 /// Case validation of the `voronoi` block: each error names the field (an unknown
