@@ -15,7 +15,7 @@
 //! almost no rate effect in this model (VALIDATION.md, strain-rate series: a few
 //! per cent between 1 and 120 /s, not always upward), so it is not asserted.
 //! The margins (10 % for the rate effect, 20 % for m) sit well below the effects
-//! measured here (UCS x1.28, Brazilian x1.61, m = 10 over m = 3 x2.44), and the
+//! measured here (UCS x1.28, Brazilian x1.61, m = 10 over m = 3 x2.49), and the
 //! runs are deterministic (f64, fixed seed): the tests fail only if the trend
 //! itself goes.
 
