@@ -7,9 +7,9 @@
 //! plane-stress ε̇_zz solve; its stress-point parity: tests/gpu_strength.rs).
 //!
 //! Measured on lavapipe (llvmpipe, Mesa 22.3.6): the 2-D plane-strain block runs
-//! to the post-peak stop at the same step on both paths (4420), peak +5.4e-7,
-//! pre-peak RMS 5.8e-8, damaged/failed 52/28 at the peak and 492/365 at the end on
-//! both; the 3-D prism (step cap 4000, before the peak, 1 damaged particle) peak
+//! to the post-peak stop at the same step on both paths (4420), peak +8.5e-7,
+//! pre-peak RMS 6.6e-8, damaged/failed 51/28 at the peak on both and 512 (CPU) /
+//! 513 (GPU) / 363 at the end; the 3-D prism (step cap 4000, before the peak, 1 damaged particle) peak
 //! within 1e-7, RMS 5.7e-8 (the GPU peak varied by ~4e-8 between two runs).
 
 mod gpu_common;
@@ -210,7 +210,8 @@ fn ucs_3d_weibull_m10_10_per_s() {
 /// acceptance figures, the scientific bar for the GPU path, not a measure of
 /// rounding: the two paths differ by f32 rounding only, stress points within 1e-5
 /// (tests/gpu_strength.rs), and the measured differences are ~1e-7, VALIDATION.md).
-/// No particle is damaged before the peak; then the whole specimen fails within a
+/// Almost no particle is damaged before the peak (4, at the platen corners); then
+/// the whole specimen fails within a
 /// few hundred steps (the Table 3-2 softening modulus exceeds 3G at low
 /// confinement, MODEL.md 5.6), so the damage counts are checked at the end only.
 #[test]
