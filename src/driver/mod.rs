@@ -242,13 +242,7 @@ fn drive(
         let elapsed: f64 = controls.iter().map(|c| c.dt).sum();
         tr.step += controls.len() as u64;
         if let Some((particle, reason)) = fault {
-            let ctx = FaultContext {
-                scene,
-                opts,
-                tr: &tr,
-                dt,
-                last_saved: &last_saved,
-            };
+            let ctx = FaultContext::new(scene, opts, &tr, dt, &last_saved);
             return Err(ctx.stop(
                 stepper,
                 history_file.as_mut(),
@@ -286,13 +280,7 @@ fn drive(
             if !row.stress_avg.is_finite() || !row.kinetic_energy.is_finite() {
                 // A backstop: the per-step guard normally stops the run first.
                 history.push(row);
-                let ctx = FaultContext {
-                    scene,
-                    opts,
-                    tr: &tr,
-                    dt,
-                    last_saved: &last_saved,
-                };
+                let ctx = FaultContext::new(scene, opts, &tr, dt, &last_saved);
                 return Err(ctx.stop(
                     stepper,
                     history_file.as_mut(),
@@ -336,13 +324,7 @@ fn drive(
         if need_dt {
             dt = time_step(scene, &diag);
             if dt < scene.guard.min_dt {
-                let ctx = FaultContext {
-                    scene,
-                    opts,
-                    tr: &tr,
-                    dt,
-                    last_saved: &last_saved,
-                };
+                let ctx = FaultContext::new(scene, opts, &tr, dt, &last_saved);
                 let reason = format!(
                     "time step collapse: Δt = {dt:.6e} s, below run.limits.min_dt_fraction of the at-rest Δt ({:.6e} s)",
                     scene.guard.min_dt
@@ -450,7 +432,23 @@ struct FaultContext<'a> {
     last_saved: &'a Option<u64>,
 }
 
-impl FaultContext<'_> {
+impl<'a> FaultContext<'a> {
+    fn new(
+        scene: &'a Scene,
+        opts: &'a RunOptions,
+        tr: &'a Tracker,
+        dt: f64,
+        last_saved: &'a Option<u64>,
+    ) -> Self {
+        FaultContext {
+            scene,
+            opts,
+            tr,
+            dt,
+            last_saved,
+        }
+    }
+
     /// Stop the run on a numerical failure (issue 7): a last history row and
     /// snapshot at the failing step, `failure_report.json` naming the particle
     /// (`particle`, else the first that breaks a guard limit, else the fastest),
