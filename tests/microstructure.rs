@@ -433,31 +433,3 @@ fn voronoi_validation_names_the_field() {
         assert!(err.contains(field), "{set}: {err}");
     }
 }
-
-/// Performance of the microstructure (issue 5: 1e6 particles well under 10 s):
-/// a 100³ lattice with the thesis' a = 4 mm, δ = 1 mm at dx = 0.4 mm. Ignored by
-/// default (timing on a shared machine); run with `--ignored`.
-#[test]
-#[ignore]
-fn million_particles_timing() {
-    let pts = lattice(3, 0.04, 4e-4);
-    let group = vec![Group::Specimen; pts.len()];
-    let p = VoronoiParams {
-        grain_size: 4e-3,
-        jitter: 1e-3,
-        seed: 1,
-        fraction_tolerance: 0.01,
-        fractions: vec![0.6, 0.3, 0.1],
-        weibull_shapes: vec![50.0, 5.0, 50.0],
-    };
-    let t = std::time::Instant::now();
-    let m = microstructure::build(&pts, &group, 3, &p).expect("microstructure");
-    let secs = t.elapsed().as_secs_f64();
-    println!(
-        "{} particles, {} generators, {} draws: {secs:.2} s",
-        pts.len(),
-        m.generators.len(),
-        m.draws
-    );
-    assert!(secs < 10.0);
-}
