@@ -21,7 +21,10 @@
 //! other jobs it measures the work done, where the wall time also counts the
 //! time other processes held the cores.
 
+pub mod features;
 pub mod microstructure;
+
+pub use features::{feature_scenes, feature_summary, feature_table, FeatureRow};
 
 use crate::case::Case;
 use crate::cpu::CpuStepper;
@@ -111,7 +114,7 @@ pub struct BenchScene {
 
 /// Case JSON of an elastic granite specimen under platen compression at a
 /// nominal strain rate of 10 /s (v0 = 0.15 m/s over L = 30 mm).
-fn bench_case_json(name: &str, dims: usize, dx: f64) -> String {
+pub(crate) fn bench_case_json(name: &str, dims: usize, dx: f64) -> String {
     let (dimension, geometry) = if dims == 2 {
         (
             "2d-plane-stress",
@@ -169,113 +172,6 @@ pub fn scenes(which: Option<usize>) -> Result<Vec<BenchScene>, BenchError> {
         .collect()
 }
 
-/// The physics options of the feature matrix (issue 6 item 4: switched-off
-/// physics must cost nothing): (label, `--set` overrides of the bench case).
-/// The damage scenes run before any particle yields (the bench's first steps
-/// from rest), so they time the pre-peak cost of the strength model: the
-/// elastic trial and the yield check of every particle.
-const FEATURES: &[(&str, &[&str])] = &[
-    ("elastic", &[]),
-    ("elastic+energy", &["numerics.energy=true"]),
-    (
-        "elastic+weibull",
-        &[r#"heterogeneity={"kind": "weibull", "shape": 5, "seed": 1}"#],
-    ),
-    ("elastic-nocorr", &["numerics.kernel_correction=none"]),
-    ("damage", &["material.model=utss-damage"]),
-    (
-        "damage+weibull",
-        &[
-            "material.model=utss-damage",
-            r#"heterogeneity={"kind": "weibull", "shape": 5, "seed": 1}"#,
-        ],
-    ),
-    (
-        "damage+moduli",
-        &[
-            "material.model=utss-damage",
-            r#"heterogeneity={"kind": "weibull", "shape": 5, "seed": 1, "moduli": {"shape": 5}}"#,
-        ],
-    ),
-    (
-        "damage+voronoi",
-        &[
-            "material.model=utss-damage",
-            r#"heterogeneity={"kind": "voronoi", "grain_size": 0.004, "jitter": 0.001, "seed": 1,
-              "minerals": [{"mineral": "feldspar", "fraction": 0.6, "weibull_shape": 50},
-                           {"mineral": "quartz", "fraction": 0.3, "weibull_shape": 5},
-                           {"mineral": "biotite", "fraction": 0.1, "weibull_shape": 50}]}"#,
-        ],
-    ),
-];
-
-/// The feature matrix (`rocksph bench --features`): the smallest ladder scene
-/// of each dimension (the 2-D block at dx = 0.4 mm, the 3-D cylinder at
-/// dx = 1.6 mm) with each option of [`FEATURES`]; `which` filters by dimension.
-pub fn feature_scenes(which: Option<usize>) -> Result<Vec<BenchScene>, BenchError> {
-    let mut out = Vec::new();
-    for (dims, dx) in [(2usize, 4.0e-4), (3, 1.6e-3)] {
-        if which.is_some_and(|w| w != dims) {
-            continue;
-        }
-        for (name, sets) in FEATURES {
-            let label = format!("{dims}d-{name}");
-            let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
-            let case =
-                Case::from_json(&bench_case_json(&label, dims, dx), &sets).map_err(|source| {
-                    BenchError::Case {
-                        scene: label.clone(),
-                        source,
-                    }
-                })?;
-            out.push(BenchScene { label, dims, case });
-        }
-    }
-    Ok(out)
-}
-
-/// The feature matrix as a table: each row's cost per particle-step (wall and
-/// process CPU time) relative to the plain elastic scene of the same backend and
-/// dimension (1.00 = costs nothing more).
-pub fn feature_table(rows: &[BenchRow]) -> String {
-    let mut t = format!(
-        "{:<7} {:<20} {:>9} {:>12} {:>10} {:>10} {:>12} {:>10}\n",
-        "backend",
-        "scene",
-        "particles",
-        "p-steps/s",
-        "ns/p-step",
-        "x elastic",
-        "cpu-ns/p-st",
-        "x elastic"
-    );
-    let cpu_ns = |r: &BenchRow| {
-        r.cpu_seconds_per_step
-            .map(|c| c * 1e9 / r.particles.max(1) as f64)
-    };
-    for r in rows {
-        let base = rows.iter().find(|b| {
-            b.backend == r.backend && b.dims == r.dims && b.scene == format!("{}d-elastic", r.dims)
-        });
-        let ratio = |f: &dyn Fn(&BenchRow) -> Option<f64>| match (base.and_then(f), f(r)) {
-            (Some(b), Some(v)) if b > 0.0 => format!("{:.2}", v / b),
-            _ => "-".into(),
-        };
-        t.push_str(&format!(
-            "{:<7} {:<20} {:>9} {:>12.3e} {:>10.1} {:>10} {:>12} {:>10}\n",
-            r.backend,
-            r.scene,
-            r.particles,
-            r.particle_steps_per_second,
-            r.ns_per_particle_step,
-            ratio(&|b: &BenchRow| Some(b.ns_per_particle_step)),
-            cpu_ns(r).map_or("-".into(), |c| format!("{c:.1}")),
-            ratio(&cpu_ns),
-        ));
-    }
-    t
-}
-
 /// Time per step of one pass.
 #[derive(Debug, Clone, Serialize)]
 pub struct PassTime {
@@ -299,6 +195,9 @@ pub struct BenchRow {
     /// Timed steps (after the warm-up).
     pub steps: u32,
     pub warmup_steps: u32,
+    /// Which repeat of the whole set of scenes this row is from (0-based; see
+    /// `--repeat`).
+    pub round: u32,
     /// s, the timed steps.
     pub wall_seconds: f64,
     pub seconds_per_step: f64,
@@ -351,6 +250,8 @@ pub struct BenchReport {
     pub scaling: Vec<ScalingStep>,
     /// Voronoi microstructure generation for the 10^6-particle granite prism.
     pub microstructure: Vec<microstructure::MicrostructureRow>,
+    /// The feature matrix (`--features`), summarised over the rounds.
+    pub features: Vec<FeatureRow>,
 }
 
 /// How many steps a scene of `n` particles runs by default: about 6 million
@@ -455,6 +356,7 @@ pub fn bench_stepper(
         particles: n,
         steps,
         warmup_steps: warmup,
+        round: 0,
         wall_seconds: wall,
         seconds_per_step: per_step,
         particle_steps_per_second: n as f64 / per_step,
@@ -694,9 +596,10 @@ pub fn utc_date() -> String {
     format!("{y:04}-{m:02}-{d:02}")
 }
 
-/// Assemble the report of a set of rows.
+/// Assemble the report of a set of rows (all rounds); the scaling is taken
+/// between the median rounds ([`median_rows`]).
 pub fn report(rows: Vec<BenchRow>) -> BenchReport {
-    let scaling = scaling(&rows);
+    let scaling = scaling(&median_rows(&rows));
     BenchReport {
         date: utc_date(),
         machine: machine_name(),
@@ -704,6 +607,55 @@ pub fn report(rows: Vec<BenchRow>) -> BenchReport {
         rows,
         scaling,
         microstructure: Vec::new(),
+        features: Vec::new(),
+    }
+}
+
+/// One row per (backend, scene), in first-seen order: the round with the median
+/// wall time per step (the lower middle one of an even count). With one round
+/// this is `rows` itself.
+pub fn median_rows(rows: &[BenchRow]) -> Vec<BenchRow> {
+    let mut out: Vec<BenchRow> = Vec::new();
+    for r in rows {
+        if out
+            .iter()
+            .any(|o| o.backend == r.backend && o.scene == r.scene)
+        {
+            continue;
+        }
+        let mut same: Vec<&BenchRow> = rows
+            .iter()
+            .filter(|o| o.backend == r.backend && o.scene == r.scene)
+            .collect();
+        same.sort_by(|a, b| a.seconds_per_step.total_cmp(&b.seconds_per_step));
+        out.push(same[(same.len() - 1) / 2].clone());
+    }
+    out
+}
+
+/// A CPU row of `n` particles at `t` s per step (wall and CPU), for tests.
+#[cfg(test)]
+pub(crate) fn test_row(scene: &str, n: usize, t: f64) -> BenchRow {
+    BenchRow {
+        backend: "cpu".into(),
+        adapter: String::new(),
+        scene: scene.into(),
+        dims: 2,
+        particles: n,
+        steps: 1,
+        warmup_steps: 0,
+        round: 0,
+        wall_seconds: t,
+        seconds_per_step: t,
+        particle_steps_per_second: n as f64 / t,
+        ns_per_particle_step: t / n.max(1) as f64 * 1e9,
+        cpu_seconds_per_step: Some(t),
+        mean_neighbours: None,
+        candidates_per_particle: None,
+        passes: vec![],
+        pass_timer: "host timers".into(),
+        passes_per_step: None,
+        bytes_per_particle_step: None,
     }
 }
 
@@ -751,26 +703,7 @@ mod tests {
     /// The exponent of the scaling is 1 for a linear cost and 2 for a quadratic.
     #[test]
     fn scaling_exponent() {
-        let row = |n: usize, t: f64| BenchRow {
-            backend: "cpu".into(),
-            adapter: String::new(),
-            scene: format!("n{n}"),
-            dims: 2,
-            particles: n,
-            steps: 1,
-            warmup_steps: 0,
-            wall_seconds: t,
-            seconds_per_step: t,
-            particle_steps_per_second: n as f64 / t,
-            ns_per_particle_step: 0.0,
-            cpu_seconds_per_step: Some(t),
-            mean_neighbours: None,
-            candidates_per_particle: None,
-            passes: vec![],
-            pass_timer: "host timers".into(),
-            passes_per_step: None,
-            bytes_per_particle_step: None,
-        };
+        let row = |n: usize, t: f64| test_row(&format!("n{n}"), n, t);
         let s = scaling(&[row(100, 1.0), row(400, 4.0), row(1600, 64.0)]);
         assert_eq!(s.len(), 2);
         assert!((s[0].exponent - 1.0).abs() < 1e-12);
@@ -778,26 +711,33 @@ mod tests {
         assert!(s[1].cpu_exponent.is_some_and(|e| (e - 2.0).abs() < 1e-12));
     }
 
+    /// The median round is picked per (backend, scene), first-seen order kept.
+    #[test]
+    fn median_rows_pick_the_middle_round() {
+        let mk = |scene: &str, round: u32, t: f64| {
+            let mut r = test_row(scene, 100, t);
+            r.round = round;
+            r
+        };
+        let rows = vec![
+            mk("a", 0, 3.0),
+            mk("b", 0, 1.0),
+            mk("a", 1, 1.0),
+            mk("b", 1, 5.0),
+            mk("a", 2, 2.0),
+            mk("b", 2, 4.0),
+            mk("a", 3, 9.0),
+        ];
+        let m = median_rows(&rows);
+        assert_eq!(m.len(), 2);
+        assert_eq!((m[0].scene.as_str(), m[0].round), ("a", 2));
+        assert_eq!((m[1].scene.as_str(), m[1].round), ("b", 2));
+    }
+
     #[test]
     fn date_format() {
         let d = utc_date();
         assert_eq!(d.len(), 10);
         assert!(d.starts_with("20"));
-    }
-
-    /// The feature matrix: every option parses and validates in 2-D and 3-D, each
-    /// dimension has its plain elastic baseline, and the options change what they
-    /// name (the damage scenes are utss-damage, the others elastic).
-    #[test]
-    fn feature_matrix_is_valid() {
-        let f = feature_scenes(None).expect("feature scenes");
-        assert_eq!(f.len(), 2 * FEATURES.len());
-        for dims in [2, 3] {
-            assert!(f.iter().any(|s| s.label == format!("{dims}d-elastic")));
-        }
-        for s in &f {
-            let damage = s.case.material.model == crate::case::MaterialModel::UtssDamage;
-            assert_eq!(damage, s.label.contains("damage"), "{}", s.label);
-        }
     }
 }

@@ -175,6 +175,10 @@ enum Command {
         /// correction switched on and off, each relative to the plain elastic one.
         #[arg(long)]
         features: bool,
+        /// Run every scene this many times, round after round, and report medians
+        /// (the feature matrix: medians of per-round ratios to the elastic scene).
+        #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=100))]
+        repeat: u32,
     },
 }
 
@@ -501,7 +505,8 @@ fn dispatch(cli: Cli) -> Result<()> {
             steps,
             dims,
             features,
-        } => bench(backend, json, steps, dims, features),
+            repeat,
+        } => bench(backend, json, steps, dims, features, repeat),
         Command::Sweep {
             case,
             rates,
@@ -779,6 +784,7 @@ fn bench(
     steps: Option<u32>,
     dims: Option<u8>,
     features: bool,
+    repeat: u32,
 ) -> Result<()> {
     use rocksph::bench;
     use rocksph::gpu::{GpuContext, GpuStepper};
@@ -823,29 +829,54 @@ fn bench(
         )
     };
     let mut rows = Vec::new();
-    // Scene by scene, both backends in turn, so a long ladder reports early.
-    for s in &scenes {
-        let one = std::slice::from_ref(s);
-        if run_cpu {
-            rows.extend(bench::bench_cpu(one, steps, progress)?);
+    // Round after round, and within a round scene by scene with both backends
+    // in turn, so a long ladder reports early and a slow spell of the machine
+    // hits every scene of a round alike. Each round starts one scene later
+    // than the one before, so no scene always runs first (cold caches) or
+    // always right after the same neighbour.
+    for round in 0..repeat {
+        if repeat > 1 {
+            eprintln!("round {} of {repeat}", round + 1);
         }
-        if let Some(ctx) = &ctx {
-            rows.extend(bench::bench_with(
-                one,
-                steps,
-                |sc| Ok(Box::new(GpuStepper::new(ctx, sc)?) as Box<dyn bench::Benchable>),
-                progress,
-            )?);
+        let start = round as usize % scenes.len().max(1);
+        for s in scenes[start..].iter().chain(&scenes[..start]) {
+            let one = std::slice::from_ref(s);
+            let mut measured = Vec::new();
+            if run_cpu {
+                measured.extend(bench::bench_cpu(one, steps, progress)?);
+            }
+            if let Some(ctx) = &ctx {
+                measured.extend(bench::bench_with(
+                    one,
+                    steps,
+                    |sc| Ok(Box::new(GpuStepper::new(ctx, sc)?) as Box<dyn bench::Benchable>),
+                    progress,
+                )?);
+            }
+            rows.extend(measured.into_iter().map(|mut r| {
+                r.round = round;
+                r
+            }));
         }
     }
     let mut report = bench::report(rows);
+    let typical = bench::median_rows(&report.rows);
     if features {
+        report.features = bench::feature_summary(&report.rows);
         println!();
-        print!("{}", bench::feature_table(&report.rows));
+        if repeat > 1 {
+            println!(
+                "feature matrix, {repeat} rounds: ratios to the elastic scene of the same round"
+            );
+        }
+        print!("{}", bench::feature_table(&report.features));
         println!();
     }
-    bench::print_table(&report.rows, &report.scaling);
-    rocksph::gpu::bench::print_work(&report.rows);
+    if repeat > 1 {
+        println!("the median round of each scene:");
+    }
+    bench::print_table(&typical, &report.scaling);
+    rocksph::gpu::bench::print_work(&typical);
     report.microstructure = bench::microstructure::bench(6.25e-4).map_err(anyhow::Error::msg)?;
     bench::microstructure::print(&report.microstructure);
     if let Some(path) = json {
