@@ -19,10 +19,13 @@ use serde::Serialize;
 /// steps from rest), so they time the pre-peak cost of the strength model: the
 /// elastic trial and the yield check of every particle.
 ///
-/// Rows that should cost what `elastic` costs, because the option is unused by
-/// the scene's model: `elastic+weibull` (the elastic model never reads strength
-/// factors). Rows that add work on purpose: energy (an extra pass), damage (the
-/// strength model), moduli and Voronoi (a per-particle material lookup).
+/// Rows that should cost what their baseline costs, because the option adds no
+/// work to the scene's model: `elastic+weibull` (the elastic model never reads
+/// strength factors), `damage+weibull` and `damage+voronoi` (the damage model
+/// reads a strength factor and a material index per particle in any case). Rows
+/// that add work on purpose: energy (an extra pass), damage (the strength
+/// model), moduli (a modulus factor per particle); `elastic-nocorr` removes the
+/// kernel-correction pass.
 const FEATURES: &[(&str, &[&str])] = &[
     ("elastic", &[]),
     ("elastic+energy", &["numerics.energy=true"]),
@@ -227,6 +230,40 @@ mod tests {
         for s in &f {
             let damage = s.case.material.model == crate::case::MaterialModel::UtssDamage;
             assert_eq!(damage, s.label.contains("damage"), "{}", s.label);
+        }
+    }
+
+    /// What "costs nothing" rests on, independent of any timing: the GPU path
+    /// composes its shaders per scene from [`Variant`], so a scene whose option
+    /// its model does not use runs exactly the pipelines of the scene without
+    /// it, and an option in use selects a variant of its own.
+    ///
+    /// [`Variant`]: crate::gpu::shaders::Variant
+    #[test]
+    fn unused_options_select_the_same_gpu_variant() {
+        use crate::gpu::shaders::Variant;
+        use crate::state::Scene;
+        let f = feature_scenes(None).expect("feature scenes");
+        for dims in [2, 3] {
+            let variant = |name: &str| {
+                let s = f
+                    .iter()
+                    .find(|s| s.label == format!("{dims}d-{name}"))
+                    .expect("scene");
+                Variant::of(&Scene::new(&s.case))
+            };
+            // Weibull strengths are not read by the elastic model; the damage
+            // model reads a strength factor and a material index per particle
+            // either way, so Weibull and Voronoi strengths add no work to it.
+            assert_eq!(variant("elastic+weibull"), variant("elastic"));
+            assert_eq!(variant("damage+weibull"), variant("damage"));
+            assert_eq!(variant("damage+voronoi"), variant("damage"));
+            // Options that are used change the variant.
+            for used in ["elastic+energy", "elastic-nocorr", "damage"] {
+                assert_ne!(variant(used), variant("elastic"), "{used}");
+            }
+            // A modulus factor per particle is a buffer and a lookup of its own.
+            assert_ne!(variant("damage+moduli"), variant("damage"));
         }
     }
 
