@@ -334,6 +334,59 @@ fn run_default_case_on_cpu_writes_outputs() {
     }
 }
 
+/// `rocksph bench --features --repeat 2` runs the 2-D feature matrix twice and
+/// writes every round's rows and one summary row per scene with its per-round
+/// ratios to the elastic scene (exactly 1 for the elastic scene itself). No
+/// timing is asserted.
+#[test]
+fn bench_features_repeat_summarises_rounds() {
+    let dir = scratch("bench-features");
+    let json = dir.join("features.json");
+    let out = rocksph(&[
+        "bench",
+        "--features",
+        "--backend",
+        "cpu",
+        "--dims",
+        "2",
+        "--steps",
+        "1",
+        "--repeat",
+        "2",
+        "--json",
+        &json.to_string_lossy(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let report: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(&json).expect("features.json")).expect("JSON");
+    let rows = report["rows"].as_array().expect("rows");
+    let features = report["features"].as_array().expect("features");
+    assert_eq!(rows.len(), 2 * features.len(), "two rounds of every scene");
+    assert!(features.len() >= 6, "{} scenes", features.len());
+    for round in [0, 1] {
+        assert!(rows
+            .iter()
+            .any(|r| r["round"] == round && r["scene"] == "2d-elastic"));
+    }
+    for f in features {
+        assert_eq!(f["rounds"], 2, "{f}");
+        assert!(f["wall_ratio"]["median"].as_f64().is_some_and(|v| v > 0.0));
+    }
+    let elastic = features
+        .iter()
+        .find(|f| f["scene"] == "2d-elastic")
+        .expect("baseline");
+    assert_eq!(elastic["wall_ratio"]["median"].as_f64(), Some(1.0));
+    // Out-of-range repeat counts are refused by the argument parser.
+    let bad = rocksph(&["bench", "--repeat", "0"]);
+    assert!(!bad.status.success());
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("--repeat"));
+}
+
 /// `rocksph bench --backend cpu` runs the 2-D ladder (one timed step each, to
 /// keep the suite fast) and writes JSON with one row per size, work counts, pass
 /// times and the scaling between sizes. No timing is asserted.
