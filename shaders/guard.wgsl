@@ -1,7 +1,8 @@
 // The per-step guard (issue 7); CPU twin src/cpu/guard.rs. After each step, a
 // particle with a non-finite field (tested on the bits: the compiler may assume
 // finite floats), a speed over run.limits.max_speed or a density ratio ρ/ρ0
-// outside run.limits.density_ratio trips the guard: the step number within the
+// outside run.limits.density_ratio (a failed particle, D = 1, only above it: it
+// carries no tension, and separating fragments thin out) trips the guard: the step number within the
 // submission (0: the check of the state the submission starts from), the lowest original index of a bad particle and the kinds found are
 // recorded, and every indirect dispatch argument is zeroed, so the remaining
 // steps of the submission do nothing and the state stays that of the bad step.
@@ -46,7 +47,8 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) 
         kinds |= 2u;
     }
     let ratio = (d.x + d.y) / materials[material_of(i)].density;
-    if ratio < P.density_lo || ratio > P.density_hi {
+    let failed = damage_of(i) >= 1.0;
+    if (ratio < P.density_lo && !failed) || ratio > P.density_hi {
         kinds |= 4u;
     }
     if kinds == 0u {

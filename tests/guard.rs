@@ -95,13 +95,12 @@ fn block_scene(sets: &[&str]) -> Scene {
 /// A specimen particle in the middle of the block.
 fn middle(scene: &Scene) -> usize {
     let s = rocksph::setup::build(&scene.case);
-    let c = [0.0046, 0.0094];
-    (0..s.len())
-        .min_by(|&a, &b| {
-            let d = |i: usize| (s.x0[i][0] - c[0]).powi(2) + (s.x0[i][1] - c[1]).powi(2);
-            d(a).total_cmp(&d(b))
-        })
-        .expect("particles")
+    let d = |i: usize| s.x0[i][0].powi(2) + s.x0[i][1].powi(2);
+    let i = (0..s.len())
+        .min_by(|&a, &b| d(a).total_cmp(&d(b)))
+        .expect("particles");
+    assert_eq!(s.group[i], rocksph::state::Group::Specimen);
+    i
 }
 
 fn nan_velocity(s: &mut ParticleState, i: usize) {
@@ -255,4 +254,85 @@ fn time_step_collapse_is_reported() {
         .expect("neighbours")
         .iter()
         .all(|n| n["speed"].as_f64().expect("speed") <= v));
+}
+
+/// A failed particle (D = 1) is held only to the upper density bound: it carries
+/// no tension (MODEL.md 5.5), so separating fragments thin out without any fault
+/// (the 300 m/s impact's spall at dx = 0.25 mm fell to 0.1 ρ0 while flying apart
+/// at constant velocity). On a damage-model block (bounds [0.5, 2]), each backend:
+/// - a failed particle thinned to 0.3 ρ0 at step 30 lets the run go on to its
+///   60 steps;
+/// - the same thinning of a damaged but unfailed particle (D = 0.9) stops the run
+///   at step 30, naming it;
+/// - a failed particle compressed to 2.5 ρ0 stops the run at step 30.
+#[test]
+fn failed_particles_are_held_only_to_the_upper_density_bound() {
+    let scene = block_scene(&["material.model=utss-damage", "run.max_steps=60"]);
+    let mut backends: Vec<Box<dyn Stepper>> = vec![Box::new(CpuStepper::new(&scene))];
+    let ctx = gpu();
+    if let Some(ctx) = &ctx {
+        backends.push(Box::new(GpuStepper::new(ctx, &scene).expect("GPU stepper")));
+    }
+    for stepper in &mut backends {
+        let name = stepper.info().backend;
+        let mut st = Inject {
+            inner: stepper.as_mut(),
+            at: 30,
+            done: 0,
+            what: thin_failed,
+            particle: middle(&scene),
+        };
+        let state = rocksph::setup::build(&scene.case);
+        let opts = RunOptions {
+            out_dir: Some(out_dir(&format!("guard-thin-failed-{name}"))),
+            progress: false,
+        };
+        let r = run_from(&scene, state, &mut st, &opts)
+            .unwrap_or_else(|e| panic!("{name}: a thinned failed particle stopped the run: {e:#}"));
+        assert_eq!(r.summary.steps, 60, "{name}");
+        let s = stepper.download().expect("download");
+        let ratio = s.rho[middle(&scene)] / 2670.0;
+        eprintln!("{name}: failed particle at rho/rho0 = {ratio:.3} after 60 steps");
+        assert!(
+            ratio < 0.5,
+            "{name}: the test must leave it below the bound"
+        );
+    }
+    let mut cpu = CpuStepper::new(&scene);
+    let msg = injected(
+        &scene,
+        &mut cpu,
+        thin_unfailed,
+        &out_dir("guard-thin-d09-cpu"),
+    );
+    assert!(msg.contains("density ratio ρ/ρ0 = 0.3"), "{msg}");
+    let mut cpu = CpuStepper::new(&scene);
+    let msg = injected(&scene, &mut cpu, dense_failed, &out_dir("guard-dense-cpu"));
+    assert!(msg.contains("density ratio ρ/ρ0 = 2.5"), "{msg}");
+    if let Some(ctx) = &ctx {
+        let cases: [(fn(&mut ParticleState, usize), &str); 2] = [
+            (thin_unfailed, "guard-thin-d09-gpu"),
+            (dense_failed, "guard-dense-gpu"),
+        ];
+        for (what, dir) in cases {
+            let mut g = GpuStepper::new(ctx, &scene).expect("GPU stepper");
+            let msg = injected(&scene, &mut g, what, &out_dir(dir));
+            assert!(msg.contains("density ratio"), "{msg}");
+        }
+    }
+}
+
+fn thin_failed(s: &mut ParticleState, i: usize) {
+    s.damage[i] = 1.0;
+    s.rho[i] *= 0.3;
+}
+
+fn thin_unfailed(s: &mut ParticleState, i: usize) {
+    s.damage[i] = 0.9;
+    s.rho[i] *= 0.3;
+}
+
+fn dense_failed(s: &mut ParticleState, i: usize) {
+    s.damage[i] = 1.0;
+    s.rho[i] *= 2.5;
 }

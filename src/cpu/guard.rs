@@ -1,7 +1,12 @@
 //! The per-step guard (issue 7, failure detection): after every step, the first
 //! particle (lowest index) with a non-finite field, a speed over
 //! `run.limits.max_speed`, or a density ratio `ρ/ρ0` outside
-//! `run.limits.density_ratio`. GPU twin: `shaders/guard.wgsl` (same tests, same
+//! `run.limits.density_ratio`. A failed particle (D = 1) is held only to the
+//! upper density bound: it carries no tension (MODEL.md 5.5), so when failed
+//! particles separate (fragments, spall, an opening crack) their continuity
+//! density falls with the growing distance between them; that is kinematics,
+//! not a numerical fault, and it stops once they are out of each other's reach
+//! (2h). GPU twin: `shaders/guard.wgsl` (same tests, same
 //! order; it reports the lowest original index). [`violation`] also describes a
 //! GPU-reported particle from the downloaded state, so both backends name the
 //! fault in the same words.
@@ -62,7 +67,8 @@ pub fn violation(scene: &Scene, s: &ParticleState, i: usize) -> Option<Violation
         return Some(Violation::Speed(speed));
     }
     let ratio = s.rho[i] / scene.materials[s.material[i] as usize].density;
-    if ratio < l.density_ratio[0] || ratio > l.density_ratio[1] {
+    let failed = s.damage[i] >= 1.0;
+    if (ratio < l.density_ratio[0] && !failed) || ratio > l.density_ratio[1] {
         return Some(Violation::Density(ratio));
     }
     None
