@@ -18,7 +18,9 @@ fn make(ctx: &GpuContext) -> impl Fn(&Scene) -> Box<dyn Stepper> + '_ {
     }
 }
 
-/// Wave speed within 3 % of sqrt((K + 4G/3)/ρ), first platen stress within 2 % of ρ c v0.
+/// Wave speed within 0.5 % of sqrt((K + 4G/3)/ρ) (as on the CPU: ten times the
+/// fit's scatter; the GPU measures +0.047 %, the CPU's figure), first platen
+/// stress within 2 % of ρ c v0.
 #[test]
 fn gpu_elastic_wave() {
     let Some(ctx) = gpu_common::gpu() else { return };
@@ -28,7 +30,7 @@ fn gpu_elastic_wave() {
     let w = wave(&make(&ctx), &json);
     let rcv = m.density * m.sound_speed * c.loading.v0();
     println!("GPU: wave speed {:.1} m/s (analytic {:.1}), first platen stress {:.4e} Pa (rho c v0 {rcv:.4e})", w.speed, m.sound_speed, w.first_stress);
-    assert!((w.speed / m.sound_speed - 1.0).abs() < 0.03);
+    assert!((w.speed / m.sound_speed - 1.0).abs() < 0.005);
     assert!((w.first_stress / rcv - 1.0).abs() < 0.02);
 }
 

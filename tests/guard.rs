@@ -22,12 +22,15 @@ use rocksph::state::{
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 
+/// A change made to one particle of a running state.
+type Injection = fn(&mut ParticleState, usize);
+
 /// Injects `what` into the state after `at` steps.
 struct Inject<'a> {
     inner: &'a mut dyn Stepper,
     at: u64,
     done: u64,
-    what: fn(&mut ParticleState, usize),
+    what: Injection,
     particle: usize,
 }
 
@@ -115,12 +118,7 @@ fn runaway_velocity(s: &mut ParticleState, i: usize) {
 /// step 31 would start from), naming exactly the injected particle with the
 /// limit it breaks, with a last snapshot and a history row of step 30. Returns
 /// the message.
-fn injected(
-    scene: &Scene,
-    inner: &mut dyn Stepper,
-    what: fn(&mut ParticleState, usize),
-    dir: &Path,
-) -> String {
+fn injected(scene: &Scene, inner: &mut dyn Stepper, what: Injection, dir: &Path) -> String {
     let bad = middle(scene);
     let mut st = Inject {
         inner,
@@ -310,7 +308,7 @@ fn failed_particles_are_held_only_to_the_upper_density_bound() {
     let msg = injected(&scene, &mut cpu, dense_failed, &out_dir("guard-dense-cpu"));
     assert!(msg.contains("density ratio ρ/ρ0 = 2.5"), "{msg}");
     if let Some(ctx) = &ctx {
-        let cases: [(fn(&mut ParticleState, usize), &str); 2] = [
+        let cases: [(Injection, &str); 2] = [
             (thin_unfailed, "guard-thin-d09-gpu"),
             (dense_failed, "guard-dense-gpu"),
         ];

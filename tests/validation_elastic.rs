@@ -14,9 +14,13 @@ fn cpu(scene: &Scene) -> Box<dyn Stepper> {
 }
 
 /// Elastic wave (issue 2): the front speed against `c = sqrt((K + 4G/3)/ρ)` within
-/// 3 % (the front is smeared over a few h; timing its middle at two depths
-/// cancels the smearing to first order), and the first platen stress against
-/// `ρ c v0` within 2 %.
+/// 0.5 %, and the first platen stress against `ρ c v0` within 2 %. The speed is
+/// the fit of the front's middle (v0/2) crossing times over every lattice row from
+/// L/8 to 3L/8 (`study::benchmarks::wave`); measured +0.047 % here and 0.007-0.12 %
+/// at dx = 0.35-1 mm in the convergence study (VALIDATION.md), so 0.5 % is ten
+/// times the measurement's scatter and well under the 1.3 % bias of the
+/// uncorrected kernel, which this test would therefore catch. The stress keeps 2 %:
+/// the platen's first plateau rings (measured −1.0 %).
 #[test]
 fn elastic_wave_speed_and_platen_stress() {
     let json = case_file("elastic-wave-2d.json");
@@ -28,7 +32,7 @@ fn elastic_wave_speed_and_platen_stress() {
     let rcv = mat.density * c_l * c.loading.v0();
     println!("wave speed {:.1} m/s (analytic {c_l:.1}), first platen stress {:.4e} Pa (rho c v0 = {rcv:.4e})", w.speed, w.first_stress);
     assert!(
-        (w.speed / c_l - 1.0).abs() < 0.03,
+        (w.speed / c_l - 1.0).abs() < 0.005,
         "wave speed {} vs {c_l}",
         w.speed
     );

@@ -221,12 +221,16 @@ pub struct Wave {
 }
 
 /// Run the wave scene (platens starting at once at v0): time the middle of the
-/// front (axial particle speed crossing v0/2) at interior probes on the centre
-/// line at depths L/4 and L/2 − 4 dx below the top face, and average `stress_avg`
-/// over t ∈ [0.3, 0.8] L/c, before the opposite front arrives at t = L/c. The
-/// speed is the probes' distance over their crossing times' difference (timing
-/// the front's middle at two depths cancels its smearing over a few h to first
-/// order).
+/// front (axial particle speed crossing v0/2) at every lattice row on the centre
+/// line from L/8 to 3L/8 below the top face, and average `stress_avg` over
+/// t ∈ [0.3, 0.8] L/c, before the opposite front arrives at t = L/c. The speed
+/// is the inverse least-squares slope of crossing time against depth (timing the
+/// front's middle cancels its smearing over a few h to first order; the fit over
+/// all rows averages the lattice's row-to-row scatter). The deepest probe stays
+/// L/4 ahead of the front coming from the bottom platen, which by then is at
+/// 5L/8: a probe near the centre (an earlier version used L/2 − 4 dx) sees that
+/// front's precursor, which slows the measured crossing more the finer the
+/// lattice, so the error grew under refinement.
 pub fn wave(make: Make, case: &Case) -> Result<Wave> {
     let scene = Scene::new(case);
     let mut boxed = make(&scene).context("creating the stepper")?;
@@ -238,28 +242,42 @@ pub fn wave(make: Make, case: &Case) -> Result<Wave> {
     let c_l = scene.materials[0].sound_speed;
     let ax = scene.load_axis;
     let top = l / 2.0;
-    let depths = [l / 4.0, l / 2.0 - 4.0 * dx];
-    // Probes: specimen particles within half a spacing of the centre line at each depth.
-    let probes: Vec<Vec<usize>> = depths
-        .iter()
-        .map(|d| {
-            select(&state, |x| {
-                x[0].abs() < 2.0 * dx && (x[ax] - (top - d)).abs() < 0.51 * dx
-            })
-        })
-        .collect();
-    if probes.iter().any(|p| p.is_empty()) {
-        bail!("the wave scene has no particles at the probe depths");
+    // Probes: the specimen particles of one lattice row within 2 dx of the centre
+    // line, for every row between the depths L/8 and 3L/8.
+    let mut depths: Vec<f64> = Vec::new();
+    let mut probes: Vec<Vec<usize>> = Vec::new();
+    for i in 0..state.len() {
+        let x = state.x0[i];
+        let d = top - x[ax];
+        if state.group[i] != Group::Specimen || x[0].abs() >= 2.0 * dx {
+            continue;
+        }
+        if !(l / 8.0..=3.0 * l / 8.0).contains(&d) {
+            continue;
+        }
+        match depths.iter().position(|&e| (e - d).abs() < 0.49 * dx) {
+            Some(k) => probes[k].push(i),
+            None => {
+                depths.push(d);
+                probes.push(vec![i]);
+            }
+        }
+    }
+    if depths.len() < 2 {
+        bail!(
+            "the wave scene has {} lattice rows between L/8 and 3L/8 below the top face;              at least 2 are needed (refine particles.spacing)",
+            depths.len()
+        );
     }
     let start = Instant::now();
     stepper.upload(&state)?;
     let dt = scene.numerics.cfl * scene.h / c_l;
-    let mut crossing = [f64::NAN; 2];
-    let mut prev = [0.0f64; 2];
+    let mut crossing = vec![f64::NAN; depths.len()];
+    let mut prev = vec![0.0f64; depths.len()];
     let (mut s_sum, mut s_n) = (0.0, 0.0);
     let steps = march(stepper, dt, 0.9 * l / c_l, v0, 1, |t, st| {
         let s = st.download()?;
-        for k in 0..2 {
+        for k in 0..depths.len() {
             let v = -mean_of(&probes[k], |i| s.v[i][ax]);
             if crossing[k].is_nan() && v >= 0.5 * v0 {
                 // Linear interpolation of the crossing time within the step.
@@ -274,8 +292,14 @@ pub fn wave(make: Make, case: &Case) -> Result<Wave> {
         }
         Ok(())
     })?;
+    if let Some(k) = crossing.iter().position(|c| c.is_nan()) {
+        bail!(
+            "the wave front never reached the probe {:.3e} m below the top face",
+            depths[k]
+        );
+    }
     Ok(Wave {
-        speed: (depths[1] - depths[0]) / (crossing[1] - crossing[0]),
+        speed: 1.0 / slope(&depths, &crossing),
         first_stress: s_sum / s_n,
         cost: cost(start, state.len(), steps),
     })
