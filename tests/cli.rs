@@ -334,35 +334,39 @@ fn run_default_case_on_cpu_writes_outputs() {
     }
 }
 
+/// Run `rocksph bench --backend cpu ARGS --json FILE` in a scratch folder named
+/// `name`; the parsed JSON and the standard output.
+fn bench_json_and_stdout(name: &str, args: &[&str]) -> (serde_json::Value, String) {
+    let dir = scratch(name);
+    let json = dir.join("bench.json");
+    let json_arg = json.to_string_lossy();
+    let mut all = vec!["bench", "--backend", "cpu"];
+    all.extend_from_slice(args);
+    all.extend_from_slice(&["--json", &json_arg]);
+    let out = rocksph(&all);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let report = serde_json::from_slice(&std::fs::read(&json).expect("bench.json")).expect("JSON");
+    (report, String::from_utf8_lossy(&out.stdout).into_owned())
+}
+
+fn bench_json(name: &str, args: &[&str]) -> serde_json::Value {
+    bench_json_and_stdout(name, args).0
+}
+
 /// `rocksph bench --features --repeat 2` runs the 2-D feature matrix twice and
 /// writes every round's rows and one summary row per scene with its per-round
 /// ratios to the elastic scene (exactly 1 for the elastic scene itself). No
 /// timing is asserted.
 #[test]
 fn bench_features_repeat_summarises_rounds() {
-    let dir = scratch("bench-features");
-    let json = dir.join("features.json");
-    let out = rocksph(&[
-        "bench",
-        "--features",
-        "--backend",
-        "cpu",
-        "--dims",
-        "2",
-        "--steps",
-        "1",
-        "--repeat",
-        "2",
-        "--json",
-        &json.to_string_lossy(),
-    ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let report = bench_json(
+        "bench-features",
+        &["--features", "--dims", "2", "--steps", "1", "--repeat", "2"],
     );
-    let report: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(&json).expect("features.json")).expect("JSON");
     let rows = report["rows"].as_array().expect("rows");
     let features = report["features"].as_array().expect("features");
     assert_eq!(rows.len(), 2 * features.len(), "two rounds of every scene");
@@ -392,31 +396,11 @@ fn bench_features_repeat_summarises_rounds() {
 /// times and the scaling between sizes. No timing is asserted.
 #[test]
 fn bench_writes_json_rows() {
-    let dir = scratch("bench");
-    let json = dir.join("bench.json");
-    let out = rocksph(&[
-        "bench",
-        "--backend",
-        "cpu",
-        "--dims",
-        "2",
-        "--steps",
-        "1",
-        "--json",
-        &json.to_string_lossy(),
-    ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let stdout = String::from_utf8_lossy(&out.stdout);
+    let (report, stdout) = bench_json_and_stdout("bench", &["--dims", "2", "--steps", "1"]);
     assert!(
         stdout.contains("particles") && stdout.contains("exponent"),
         "{stdout}"
     );
-    let report: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(&json).expect("bench.json")).expect("JSON");
     let rows = report["rows"].as_array().expect("rows");
     assert_eq!(rows.len(), 3, "three 2-D sizes");
     let mut last = 0;
