@@ -31,6 +31,7 @@ mod damage_map;
 mod field_map;
 mod histogram;
 mod mineral_map;
+mod units;
 
 pub use damage_map::damage_color;
 pub use histogram::weibull_pdf;

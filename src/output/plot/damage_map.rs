@@ -56,6 +56,7 @@ pub(super) fn damage_map_of(
     };
     let panels = field_map::panels(p, spacing, false, &paint)?;
     let planar = panels.len() == 1;
+    let (lf, lu) = field_map::length_unit(p.x0.as_ref().unwrap_or(&p.x));
     let row = rows.iter().min_by(|a, b| {
         (a.time - snap.time)
             .abs()
@@ -71,9 +72,12 @@ pub(super) fn damage_map_of(
     let damaged = specimen.iter().filter(|d| **d > 0.0).count();
     let failed = specimen.iter().filter(|d| **d >= 1.0).count();
     let title = format!("{}: damage at step {}", info.title_case(), snap.step);
+    // One time unit for all the maps of a run: that of its last history time.
+    let t_end = rows.last().map_or(snap.time, |r| r.time.max(snap.time));
+    let (tf, tu) = super::units::readable(t_end, "s");
     let mut line = format!(
-        "t = {:.2} µs{strain}; {damaged} of {} particles damaged, {failed} failed",
-        snap.time * 1e6,
+        "t = {:.2} {tu}{strain}; {damaged} of {} particles damaged, {failed} failed",
+        snap.time * tf,
         specimen.len()
     );
     let outside: usize = panels.iter().map(|q| q.outside).sum();
@@ -85,8 +89,8 @@ pub(super) fn damage_map_of(
         subtitle[0].push_str(" (whole specimen)");
         subtitle.push(format!(
             "3-D: mid-plane slices normal to x, y and z, one particle layer each \
-             (|r − layer| < dx/4, dx = {:.2} mm), at the current positions",
-            spacing * 1e3
+             (|r − layer| < dx/4, dx = {:.2} {lu}), at the current positions",
+            spacing * lf
         ));
     }
     let platens = panels

@@ -53,15 +53,15 @@ impl View {
         }
     }
 
-    /// The axis labels: the load axis (y in 2-D, z in 3-D) says so.
-    fn descs(self) -> (String, String) {
+    /// The axis labels in `unit`: the load axis (y in 2-D, z in 3-D) says so.
+    fn descs(self, unit: &str) -> (String, String) {
         let (u, v) = self.axes();
         let load = if self == View::Plane { 1 } else { 2 };
         let desc = |a: usize| {
             if a == load {
-                format!("{} (mm), load axis", AXIS[a])
+                format!("{} ({unit}), load axis", AXIS[a])
             } else {
-                format!("{} (mm)", AXIS[a])
+                format!("{} ({unit})", AXIS[a])
             }
         };
         (desc(u), desc(v))
@@ -74,14 +74,15 @@ pub(super) struct Panel {
     pub caption: String,
     pub x_desc: String,
     pub y_desc: String,
-    /// mm
+    /// In the panel's length unit (`units::readable` of the specimen's extent,
+    /// mm for a rock specimen).
     pub xr: (f64, f64),
     pub yr: (f64, f64),
     /// plotting area, pixels
     pub px: (u32, u32),
-    /// side of a particle's square, mm
+    /// side of a particle's square, in the length unit
     pub side: f64,
-    /// (u, v) mm and colour, in drawing order
+    /// (u, v) in the length unit and colour, in drawing order
     pub points: Vec<(f64, f64, RGBColor)>,
     /// particles of the plane that fell outside the frame
     pub outside: usize,
@@ -149,7 +150,7 @@ impl FieldMap {
 /// or `None` to leave it out.
 pub(super) type Paint<'a> = &'a dyn Fn(usize) -> Option<(RGBColor, f64)>;
 
-/// A particle as drawn: (u, v) now and in the reference configuration, mm, its
+/// A particle as drawn: (u, v) now and in the reference configuration, in the length unit, its
 /// colour and order.
 type Drawn = ((f64, f64), (f64, f64), RGBColor, f64);
 
@@ -180,6 +181,18 @@ pub(super) fn select(reference: &[[f64; 3]], spacing: f64, view: View) -> (Vec<u
     (chosen, layer)
 }
 
+/// The length unit of the pictures of a specimen whose reference positions are
+/// `refs`: a readable prefix of its largest coordinate (mm for a rock
+/// specimen). (factor from m, label)
+pub(super) fn length_unit(refs: &[[f64; 3]]) -> (f64, String) {
+    let max = refs
+        .iter()
+        .flat_map(|x| x.iter())
+        .filter(|c| c.is_finite())
+        .fold(0.0f64, |m, c| m.max(c.abs()));
+    super::units::readable(max, "m")
+}
+
 /// The panels of `p` (one per view), coloured by `paint`, at one common pixel
 /// scale. `reference`: draw the particles where they started (a map of the
 /// initial microstructure), else where they are now, framed on the specimen (no
@@ -194,7 +207,8 @@ pub(super) fn panels(
     let planar = p.x.iter().all(|x| x[2].abs() <= 1e-12);
     let refs = p.x0.as_ref().unwrap_or(&p.x);
     let views = View::of(planar);
-    let side = spacing * 1e3;
+    let (lf, lu) = length_unit(refs);
+    let side = spacing * lf;
     // Per view: the frame, and the particles drawn.
     let mut framed = Vec::new();
     for &view in &views {
@@ -207,12 +221,7 @@ pub(super) fn panels(
                 let (color, order) = paint(i)?;
                 let r = refs[i];
                 let x = if reference { r } else { p.x[i] };
-                Some((
-                    (x[u] * 1e3, x[v] * 1e3),
-                    (r[u] * 1e3, r[v] * 1e3),
-                    color,
-                    order,
-                ))
+                Some(((x[u] * lf, x[v] * lf), (r[u] * lf, r[v] * lf), color, order))
             })
             .collect();
         if drawn.is_empty() {
@@ -259,16 +268,16 @@ pub(super) fn panels(
                 let half = 0.5 * px as f64 / scale;
                 (c - half, c + half)
             };
-            let (x_desc, y_desc) = view.descs();
+            let (x_desc, y_desc) = view.descs(&lu);
             let caption = match view {
                 View::Plane => String::new(),
                 View::Slice(a) => {
                     let (u, v) = view.axes();
                     format!(
-                        "normal to {}: {} = {:.1} mm, the {}-{} plane",
+                        "normal to {}: {} = {:.1} {lu}, the {}-{} plane",
                         AXIS[a],
                         AXIS[a],
-                        layer * 1e3,
+                        layer * lf,
                         AXIS[u],
                         AXIS[v]
                     )

@@ -67,6 +67,7 @@ pub(super) fn mineral_map_of(
         })
     };
     let panels = field_map::panels(p, spacing, true, &paint)?;
+    let (lf, lu) = field_map::length_unit(p.x0.as_ref().unwrap_or(&p.x));
     let planar = panels.len() == 1;
     let mut items: Vec<(RGBColor, String)> = counts
         .iter()
@@ -99,8 +100,8 @@ pub(super) fn mineral_map_of(
     if !planar {
         subtitle.push(format!(
             "3-D: slices through the centre normal to x, y and z, one particle layer each \
-             (|r − layer| < dx/4, dx = {:.2} mm)",
-            spacing * 1e3
+             (|r − layer| < dx/4, dx = {:.2} {lu})",
+            spacing * lf
         ));
     }
     let legend = Legend::Swatches {
