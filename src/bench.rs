@@ -114,7 +114,7 @@ pub struct BenchScene {
 
 /// Case JSON of an elastic granite specimen under platen compression at a
 /// nominal strain rate of 10 /s (v0 = 0.15 m/s over L = 30 mm).
-pub(crate) fn bench_case_json(name: &str, dims: usize, dx: f64) -> String {
+fn bench_case_json(name: &str, dims: usize, dx: f64) -> String {
     let (dimension, geometry) = if dims == 2 {
         (
             "2d-plane-stress",
@@ -141,6 +141,23 @@ pub(crate) fn bench_case_json(name: &str, dims: usize, dx: f64) -> String {
     )
 }
 
+/// The bench scene `label`: [`bench_case_json`] at `dims` and `dx` with the
+/// `--set` overrides `sets`.
+pub(crate) fn bench_scene(
+    label: String,
+    dims: usize,
+    dx: f64,
+    sets: &[String],
+) -> Result<BenchScene, BenchError> {
+    let case = Case::from_json(&bench_case_json(&label, dims, dx), sets).map_err(|source| {
+        BenchError::Case {
+            scene: label.clone(),
+            source,
+        }
+    })?;
+    Ok(BenchScene { label, dims, case })
+}
+
 /// The scene ladder: three sizes in 2-D (the 50 x 30 mm block at dx = 0.4, 0.2,
 /// 0.1 mm: about 10 k, 40 k, 150 k particles) and three in 3-D (the
 /// D = 50 mm x 30 mm cylinder at dx = 1.6, 1.0, 0.625 mm: about 15 k, 60 k,
@@ -160,14 +177,7 @@ pub fn scenes(which: Option<usize>) -> Result<Vec<BenchScene>, BenchError> {
         .map(|&(dims, dx)| {
             let shape = if dims == 2 { "box" } else { "cyl" };
             let label = format!("{dims}d-{shape}-{}mm", dx * 1e3);
-            let case =
-                Case::from_json(&bench_case_json(&label, dims, dx), &[]).map_err(|source| {
-                    BenchError::Case {
-                        scene: label.clone(),
-                        source,
-                    }
-                })?;
-            Ok(BenchScene { label, dims, case })
+            bench_scene(label, dims, dx, &[])
         })
         .collect()
 }

@@ -10,8 +10,7 @@
 //! elastic scene's cost *of the same round*, and [`feature_summary`] reports the
 //! median of those per-round ratios with their range.
 
-use super::{bench_case_json, BenchError, BenchRow, BenchScene};
-use crate::case::Case;
+use super::{bench_scene, BenchError, BenchRow, BenchScene};
 use serde::Serialize;
 
 /// The physics options of the matrix: (label, `--set` overrides of the bench
@@ -71,16 +70,8 @@ pub fn feature_scenes(which: Option<usize>) -> Result<Vec<BenchScene>, BenchErro
             continue;
         }
         for (name, sets) in FEATURES {
-            let label = format!("{dims}d-{name}");
             let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
-            let case =
-                Case::from_json(&bench_case_json(&label, dims, dx), &sets).map_err(|source| {
-                    BenchError::Case {
-                        scene: label.clone(),
-                        source,
-                    }
-                })?;
-            out.push(BenchScene { label, dims, case });
+            out.push(bench_scene(format!("{dims}d-{name}"), dims, dx, &sets)?);
         }
     }
     Ok(out)
