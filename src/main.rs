@@ -439,7 +439,7 @@ fn dispatch(cli: Cli) -> Result<()> {
             .with_context(|| format!("running case '{}'", case.name))?;
             let s = &r.summary;
             println!(
-                "{}: {} particles, {} steps to t = {:.4e} s ({}) in {:.1} s on {} ({:.3e} particle-steps/s); peak stress {:.4e} Pa at strain {:.4e}{}",
+                "{}: {} particles, {} steps to t = {:.4e} s ({}) in {:.1} s on {} ({:.3e} particle-steps/s){}",
                 s.case,
                 s.particles,
                 s.steps,
@@ -448,9 +448,19 @@ fn dispatch(cli: Cli) -> Result<()> {
                 s.wall_seconds,
                 s.adapter,
                 s.particle_steps_per_second,
-                s.peak_stress,
-                s.strain_at_peak,
-                s.tensile_strength.map(|t| format!("; tensile strength {t:.4e} Pa")).unwrap_or_default()
+                // A free scene has no boundary stress to report.
+                if matches!(case.loading, rocksph::case::Loading::None) {
+                    String::new()
+                } else {
+                    format!(
+                        "; peak stress {:.4e} Pa at strain {:.4e}{}",
+                        s.peak_stress,
+                        s.strain_at_peak,
+                        s.tensile_strength
+                            .map(|t| format!("; tensile strength {t:.4e} Pa"))
+                            .unwrap_or_default()
+                    )
+                }
             );
             println!("outputs in {}", out.display());
             Ok(())

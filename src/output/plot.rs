@@ -6,6 +6,9 @@
 //!   against %), or for Brazilian scenes (`summary.json` has `tensile_strength`)
 //!   the boundary forces against the approach of the loading arcs (kN against mm
 //!   or µm), with the damaged and failed particle counts on a second y axis.
+//!   Scenes without loading boundaries (no boundary displacement or force in the
+//!   history: the rubber rings, an impact) get the kinetic, internal and total
+//!   energy against time instead, with the same counts.
 //! - `damage_<step>.png` (and/or `.svg`, the step zero-padded to 8 digits like
 //!   the snapshots' names): for chosen snapshots in `vtk/` (their
 //!   times from the `.pvd` series), every particle as a filled square of the
@@ -494,6 +497,8 @@ struct Curves {
     series: Vec<Series>,
     peak: Option<(f64, f64)>,
     counts: Vec<Series>,
+    /// Where the legend goes, clear of the curves' usual course.
+    legend: SeriesLabelPosition,
 }
 
 const TOP: RGBColor = RGBColor(31, 119, 180);
@@ -509,7 +514,21 @@ fn finite(points: Vec<(f64, f64)>) -> Vec<(f64, f64)> {
         .collect()
 }
 
+/// Whether the run loads its specimen through boundaries: some history row has
+/// a boundary displacement or force. Scenes without loading (the rubber rings,
+/// an impact) have neither, and their curves are drawn against time.
+pub(crate) fn has_loading(rows: &[HistoryRow]) -> bool {
+    rows.iter().any(|r| {
+        [r.disp_top, r.disp_bottom, r.force_top, r.force_bottom]
+            .iter()
+            .any(|v| v.is_finite() && *v != 0.0)
+    })
+}
+
 fn curves_of(info: &RunInfo, rows: &[HistoryRow]) -> Curves {
+    if !has_loading(rows) {
+        return energy_curves(info, rows);
+    }
     let brazilian = info.tensile_strength.is_some();
     let case = info.title_case();
     let line = |name: &str, color: RGBColor, width, f: &dyn Fn(&HistoryRow) -> (f64, f64)| Series {
@@ -610,6 +629,63 @@ fn curves_of(info: &RunInfo, rows: &[HistoryRow]) -> Curves {
         y_desc,
         series,
         peak,
+        counts,
+        legend: SeriesLabelPosition::UpperLeft,
+    }
+}
+
+/// The curves of a scene without loading: the kinetic energy, the internal
+/// energy (`history.csv`'s `internal_energy`: Σ m e with the energy equation on,
+/// else the elastic strain energy) and their sum against time, with the damage
+/// counts on the second axis. The title gives the sum's change over the run
+/// relative to its start, the figure a reader checks first for a free scene.
+fn energy_curves(info: &RunInfo, rows: &[HistoryRow]) -> Curves {
+    let t_end = rows.iter().map(|r| r.time.abs()).fold(0.0f64, f64::max);
+    let (tf, tu) = units::readable(t_end, "s");
+    let total = |r: &HistoryRow| r.kinetic_energy + r.internal_energy;
+    let e_max = rows
+        .iter()
+        .flat_map(|r| [r.kinetic_energy, r.internal_energy, total(r)])
+        .filter(|e| e.is_finite())
+        .fold(0.0f64, |a, e| a.max(e.abs()));
+    let (ef, eu) = units::readable(e_max, "J");
+    let line =
+        |name: &str, color: RGBColor, width, dashed, f: &dyn Fn(&HistoryRow) -> f64| Series {
+            name: name.into(),
+            color,
+            width,
+            dashed,
+            points: finite(rows.iter().map(|r| (r.time * tf, f(r))).collect()),
+        };
+    let series = vec![
+        line("kinetic + internal", AVG, 4, false, &|r| total(r) * ef),
+        line("kinetic", TOP, 2, false, &|r| r.kinetic_energy * ef),
+        line("internal", BOTTOM, 2, true, &|r| r.internal_energy * ef),
+    ];
+    let change = match (rows.first(), rows.last()) {
+        (Some(a), Some(b)) if total(a).is_finite() && total(b).is_finite() && total(a) != 0.0 => {
+            format!(
+                ": kinetic + internal changed by {:+.2e} of its start",
+                (total(b) - total(a)) / total(a).abs()
+            )
+        }
+        _ => String::new(),
+    };
+    let counts = vec![
+        line("damaged particles (right axis)", DAMAGED, 2, true, &|r| {
+            r.damaged as f64
+        }),
+        line("failed particles (right axis)", FAILED, 2, true, &|r| {
+            r.failed as f64
+        }),
+    ];
+    Curves {
+        title: format!("{}{change}", info.title_case()),
+        x_desc: format!("time ({tu})"),
+        y_desc: format!("energy ({eu})"),
+        legend: SeriesLabelPosition::MiddleRight,
+        series,
+        peak: None,
         counts,
     }
 }
@@ -729,7 +805,7 @@ where
             .label("peak")
             .legend(|(x, y)| Circle::new((x + 11, y), 5, RED.stroke_width(2)));
     }
-    draw_legend(&mut chart, SeriesLabelPosition::UpperLeft, 15)
+    draw_legend(&mut chart, c.legend.clone(), 15)
 }
 
 /// The axes and grid of a chart: tick labels with [`tick`]'s decimals for the
@@ -1068,6 +1144,42 @@ mod tests {
         assert!(parse_pvd(r#"<DataSet timestep="x" file="a.vtu"/>"#).is_err());
         assert_eq!(step_of_name("snapshot_00001000.vtu"), Some(1000));
         assert_eq!(step_of_name("other.vtu"), None);
+    }
+
+    /// A scene without loading boundaries is drawn against time with its
+    /// energies; one boundary force or displacement makes it a loading curve.
+    #[test]
+    fn scenes_without_loading_draw_energies_against_time() {
+        let free: Vec<HistoryRow> = (0..3)
+            .map(|k| HistoryRow {
+                step: k,
+                time: k as f64 * 1e-5,
+                kinetic_energy: 4.0 - k as f64,
+                internal_energy: k as f64 * 1.01,
+                ..HistoryRow::default()
+            })
+            .collect();
+        assert!(!has_loading(&free));
+        let info = RunInfo {
+            case: "free".into(),
+            ..RunInfo::default()
+        };
+        let c = curves_of(&info, &free);
+        assert_eq!(c.x_desc, "time (µs)");
+        assert_eq!(c.series[0].name, "kinetic + internal");
+        // The sum of the last row, 2 + 2.02 J, against the first 4 J.
+        assert_eq!(c.series[0].points[2], (20.0, 4.02));
+        assert!(
+            c.title.ends_with("changed by +5.00e-3 of its start"),
+            "{}",
+            c.title
+        );
+        assert!(c.peak.is_none());
+
+        let mut loaded = free.clone();
+        loaded[1].force_top = 1.0;
+        assert!(has_loading(&loaded));
+        assert_eq!(curves_of(&info, &loaded).x_desc, "nominal axial strain (%)");
     }
 
     #[test]

@@ -62,7 +62,9 @@ pub(super) fn damage_map_of(
             .abs()
             .total_cmp(&(b.time - snap.time).abs())
     });
+    // The nominal strain only where boundaries load the specimen.
     let strain = row
+        .filter(|_| super::has_loading(rows))
         .map(|r| format!(", strain {:.3} %", r.strain * 100.0))
         .unwrap_or_default();
     let specimen: Vec<f64> = (0..n)
