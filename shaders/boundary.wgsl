@@ -18,6 +18,11 @@
 
 const NEGLIGIBLE_WEIGHT: f32 = 1e-9;
 
+/// The displacement this pass measures pairs with (the walk of shared/grid.wgsl).
+fn pair_disp(j: u32) -> vec3<f32> {
+    return disp[j].xyz;
+}
+
 @compute @workgroup_size(WG)
 fn boundary_velocity(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
     let i = linear_id(gid, nwg);
@@ -28,36 +33,27 @@ fn boundary_velocity(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num
     if g == GROUP_SPECIMEN {
         return;
     }
-    let ui = disp[i].xyz;
-    let ci = cellc[i].xyz;
     var wsum = 0.0;
     var wmax = 0.0;
     var vs = vec3<f32>(0.0);
-    for (var dz = -ZR; dz <= ZR; dz++) {
-        for (var dy = -1; dy <= 1; dy++) {
-            for (var dx = -1; dx <= 1; dx++) {
-                let c = ci + vec3<i32>(dx, dy, dz);
-                let slot = hash_cell(c);
-                let end = cell_start[slot + 1u];
-                for (var k = cell_start[slot]; k < end; k++) {
-                    let j = sorted[k];
-                    if j == i || any(cellc[j].xyz != c) {
-                        continue;
-                    }
-                    let xij = pair_vec(i, j, ui, disp[j].xyz);
-                    let r2 = dot(xij, xij);
-                    if r2 >= P.support2 {
-                        continue;
-                    }
-                    let w = kernel_w(sqrt(r2));
-                    wmax = max(wmax, w);
-                    if group_of(j) != GROUP_SPECIMEN {
-                        continue;
-                    }
-                    wsum += w;
-                    vs += w * vel[j].xyz;
-                }
+    let ui = pair_disp(i);
+    let ci = cellc[i].xyz;
+    for (var n = 0u; n < NEIGHBOUR_CELLS; n++) {
+        let c = neighbour_cell(ci, n);
+        let range = cell_range(c);
+        for (var k = range.x; k < range.y; k++) {
+            let nb = pair_of(i, sorted[k], c, ui);
+            if !nb.ok {
+                continue;
             }
+            let j = nb.j;
+            let w = kernel_w(sqrt(nb.r2));
+            wmax = max(wmax, w);
+            if group_of(j) != GROUP_SPECIMEN {
+                continue;
+            }
+            wsum += w;
+            vs += w * vel[j].xyz;
         }
     }
     var wall = vec3<f32>(0.0);
@@ -85,38 +81,29 @@ fn boundary_stress(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_w
     if group_of(i) == GROUP_SPECIMEN {
         return;
     }
-    let ui = disp[i].xyz;
-    let ci = cellc[i].xyz;
     var wsum = 0.0;
     var wmax = 0.0;
     var sa = vec4<f32>(0.0);
     var sb = vec4<f32>(0.0);
-    for (var dz = -ZR; dz <= ZR; dz++) {
-        for (var dy = -1; dy <= 1; dy++) {
-            for (var dx = -1; dx <= 1; dx++) {
-                let c = ci + vec3<i32>(dx, dy, dz);
-                let slot = hash_cell(c);
-                let end = cell_start[slot + 1u];
-                for (var k = cell_start[slot]; k < end; k++) {
-                    let j = sorted[k];
-                    if j == i || any(cellc[j].xyz != c) {
-                        continue;
-                    }
-                    let xij = pair_vec(i, j, ui, disp[j].xyz);
-                    let r2 = dot(xij, xij);
-                    if r2 >= P.support2 {
-                        continue;
-                    }
-                    let w = kernel_w(sqrt(r2));
-                    wmax = max(wmax, w);
-                    if group_of(j) != GROUP_SPECIMEN {
-                        continue;
-                    }
-                    wsum += w;
-                    sa += w * stress_a[j];
-                    sb += w * stress_b[j];
-                }
+    let ui = pair_disp(i);
+    let ci = cellc[i].xyz;
+    for (var n = 0u; n < NEIGHBOUR_CELLS; n++) {
+        let c = neighbour_cell(ci, n);
+        let range = cell_range(c);
+        for (var k = range.x; k < range.y; k++) {
+            let nb = pair_of(i, sorted[k], c, ui);
+            if !nb.ok {
+                continue;
             }
+            let j = nb.j;
+            let w = kernel_w(sqrt(nb.r2));
+            wmax = max(wmax, w);
+            if group_of(j) != GROUP_SPECIMEN {
+                continue;
+            }
+            wsum += w;
+            sa += w * stress_a[j];
+            sb += w * stress_b[j];
         }
     }
     if wsum > 0.0 && wsum > NEGLIGIBLE_WEIGHT * wmax {

@@ -62,40 +62,36 @@ fn guarded_inverse(m: Rows) -> Rows {
     );
 }
 
+/// The displacement this pass measures pairs with (the walk of shared/grid.wgsl).
+fn pair_disp(j: u32) -> vec3<f32> {
+    return disp[j].xyz;
+}
+
 @compute @workgroup_size(WG)
 fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
     let i = linear_id(gid, nwg);
     if i >= P.n {
         return;
     }
-    let ui = disp[i].xyz;
-    let ci = cellc[i].xyz;
     var m = Rows(vec3<f32>(0.0), vec3<f32>(0.0), vec3<f32>(0.0));
-    for (var dz = -ZR; dz <= ZR; dz++) {
-        for (var dy = -1; dy <= 1; dy++) {
-            for (var dx = -1; dx <= 1; dx++) {
-                let c = ci + vec3<i32>(dx, dy, dz);
-                let slot = hash_cell(c);
-                let end = cell_start[slot + 1u];
-                for (var k = cell_start[slot]; k < end; k++) {
-                    let j = sorted[k];
-                    if j == i || any(cellc[j].xyz != c) {
-                        continue;
-                    }
-                    let xij = pair_vec(i, j, ui, disp[j].xyz);
-                    let r2 = dot(xij, xij);
-                    if r2 >= P.support2 {
-                        continue;
-                    }
-                    let g = kernel_grad(xij, sqrt(r2));
-                    let vj = x0m[j].w / rho_of(j);
-                    // (x_j - x_i) = -x_ij.
-                    let w = -vj * xij;
-                    m.r0 += w.x * g;
-                    m.r1 += w.y * g;
-                    m.r2 += w.z * g;
-                }
+    let ui = pair_disp(i);
+    let ci = cellc[i].xyz;
+    for (var n = 0u; n < NEIGHBOUR_CELLS; n++) {
+        let c = neighbour_cell(ci, n);
+        let range = cell_range(c);
+        for (var k = range.x; k < range.y; k++) {
+            let nb = pair_of(i, sorted[k], c, ui);
+            if !nb.ok {
+                continue;
             }
+            let j = nb.j;
+            let g = kernel_grad(nb.xij, sqrt(nb.r2));
+            let vj = x0m[j].w / rho_of(j);
+            // (x_j - x_i) = -x_ij.
+            let w = -vj * nb.xij;
+            m.r0 += w.x * g;
+            m.r1 += w.y * g;
+            m.r2 += w.z * g;
         }
     }
     let b = guarded_inverse(m);

@@ -7,14 +7,17 @@
 // `main` writes tmp_*; `apply` copies them back (no particle reads a neighbour's
 // updated value).
 
+/// The displacement this pass measures pairs with (the walk of shared/grid.wgsl).
+fn pair_disp(j: u32) -> vec3<f32> {
+    return disp_old[j].xyz;
+}
+
 @compute @workgroup_size(WG)
 fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
     let i = linear_id(gid, nwg);
     if i >= P.n {
         return;
     }
-    let ui = disp_old[i].xyz;
-    let ci = cellc[i].xyz;
     let di = dens[i];
     let vi = vel[i].xyz;
     var ei = 0.0;
@@ -25,31 +28,24 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) 
     var drho = 0.0;
     var dv = vec3<f32>(0.0);
     var de = 0.0;
-    for (var dz = -ZR; dz <= ZR; dz++) {
-        for (var dy = -1; dy <= 1; dy++) {
-            for (var dx = -1; dx <= 1; dx++) {
-                let c = ci + vec3<i32>(dx, dy, dz);
-                let slot = hash_cell(c);
-                let end = cell_start[slot + 1u];
-                for (var k = cell_start[slot]; k < end; k++) {
-                    let j = sorted[k];
-                    if j == i || any(cellc[j].xyz != c) {
-                        continue;
-                    }
-                    let xij = pair_vec(i, j, ui, disp_old[j].xyz);
-                    let r2 = dot(xij, xij);
-                    if r2 >= P.support2 {
-                        continue;
-                    }
-                    let dj = dens[j];
-                    let vw = x0m[j].w / (dj.x + dj.y) * kernel_w(sqrt(r2));
-                    wsum += vw;
-                    drho += vw * ((dj.x - di.x) + (dj.y - di.y));
-                    dv += vw * (vel[j].xyz - vi);
-                    if ENERGY {
-                        de += vw * (energy[j] - ei);
-                    }
-                }
+    let ui = pair_disp(i);
+    let ci = cellc[i].xyz;
+    for (var n = 0u; n < NEIGHBOUR_CELLS; n++) {
+        let c = neighbour_cell(ci, n);
+        let range = cell_range(c);
+        for (var k = range.x; k < range.y; k++) {
+            let nb = pair_of(i, sorted[k], c, ui);
+            if !nb.ok {
+                continue;
+            }
+            let j = nb.j;
+            let dj = dens[j];
+            let vw = x0m[j].w / (dj.x + dj.y) * kernel_w(sqrt(nb.r2));
+            wsum += vw;
+            drho += vw * ((dj.x - di.x) + (dj.y - di.y));
+            dv += vw * (vel[j].xyz - vi);
+            if ENERGY {
+                de += vw * (energy[j] - ei);
             }
         }
     }
