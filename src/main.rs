@@ -448,8 +448,8 @@ fn dispatch(cli: Cli) -> Result<()> {
                 s.wall_seconds,
                 s.adapter,
                 s.particle_steps_per_second,
-                // A free scene has no boundary stress to report.
-                if matches!(case.loading, rocksph::case::Loading::None) {
+                // A free or clamped scene has no boundary stress to report.
+                if !case.loading.loads_specimen() {
                     String::new()
                 } else {
                     format!(

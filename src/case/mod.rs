@@ -450,6 +450,11 @@ fn default_arc_layers() -> u32 {
 }
 
 impl Loading {
+    /// Whether boundaries load the specimen (platens or loaded arcs), so that a
+    /// run has a boundary stress and a peak; a clamp or a free scene has neither.
+    pub fn loads_specimen(&self) -> bool {
+        matches!(self, Loading::Platens { .. } | Loading::Diametral { .. })
+    }
     pub fn v0(&self) -> f64 {
         match self {
             Loading::Platens { v0, .. } | Loading::Diametral { v0, .. } => *v0,
