@@ -55,11 +55,7 @@ impl Stepper for Watch<'_> {
                     }
                 }
             }
-            let partial = now
-                .damage
-                .iter()
-                .filter(|&&d| d > 0.0 && d < 1.0)
-                .count();
+            let partial = now.damage.iter().filter(|&&d| d > 0.0 && d < 1.0).count();
             self.partial.push((self.time, partial));
             self.prev = Some(now);
         }
@@ -81,7 +77,9 @@ fn count(f: &[&Failure]) -> (usize, usize, usize) {
 
 fn main() -> Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    let path = args.first().context("usage: failure_mechanism CASE [PATH=VALUE ...]")?;
+    let path = args
+        .first()
+        .context("usage: failure_mechanism CASE [PATH=VALUE ...]")?;
     let case = rocksph::case::Case::from_file(std::path::Path::new(path), &args[1..])?;
     let scene = Scene::new(&case);
     let mut cpu = rocksph::cpu::CpuStepper::new(&scene);
