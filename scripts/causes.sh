@@ -12,6 +12,17 @@
 #   scripts/causes.sh disc-arc20 $B --set loading.arc_degrees=20          (also 5; layers 1, 4)
 #   scripts/causes.sh disc-pstrain $B --set dimension=2d-plane-strain
 #   scripts/causes.sh disc-dx0.8 $B --set particles.spacing=8e-4           (and 4e-4)
+#   scripts/causes.sh disc-wl $B $WL1       (weakest-link scaled strengths at dx = 1 mm)
+#   scripts/causes.sh disc-dx0.8-wl $B --set particles.spacing=8e-4 $WL08
+#   RATES=10,120 scripts/causes.sh disc-dx0.4-d1x100 $B --set particles.spacing=4e-4 --set material.D1=1.748e-2
+# The weakest-link sets: every mineral's sigma_t and sigma_c of the calibrated case times
+# (A/A_0.4)^(-1/m), A = dx^2 the particle's area, m = 5 (quartz) or 50 (feldspar, biotite):
+#   dx = 1 mm:   x 0.693145 (quartz), x 0.964012 (others)
+#   dx = 0.8 mm: x 0.757858 (quartz), x 0.972655 (others)
+WL1="--set heterogeneity.minerals.0.tensile_strength=1.039866e+08 --set heterogeneity.minerals.0.compressive_strength=1.014031e+09 --set heterogeneity.minerals.1.tensile_strength=8.722997e+07 --set heterogeneity.minerals.1.compressive_strength=8.506277e+08 --set heterogeneity.minerals.2.tensile_strength=4.766052e+07 --set heterogeneity.minerals.2.compressive_strength=4.647641e+08"
+WL08="--set heterogeneity.minerals.0.tensile_strength=1.049189e+08 --set heterogeneity.minerals.0.compressive_strength=1.023122e+09 --set heterogeneity.minerals.1.tensile_strength=9.537395e+07 --set heterogeneity.minerals.1.compressive_strength=9.300441e+08 --set heterogeneity.minerals.2.tensile_strength=4.808783e+07 --set heterogeneity.minerals.2.compressive_strength=4.689310e+08"
+# (pass them unquoted: scripts/causes.sh NAME CASE $WL1; copy the two lines above into
+#  a shell to define WL1 and WL08 there.)
 set -euo pipefail
 name=$1; case=$2; shift 2
 exec env RAYON_NUM_THREADS=1 nice -n 10 ./target/release/rocksph sweep "$case" \

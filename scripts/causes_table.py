@@ -5,7 +5,7 @@ and prints one line per run: the strength from the peak of the mean boundary for
 balance at the mean's peak, damaged/failed at the peak, the force at the first failed
 particle as a fraction of the peak, and the DIF of each definition over 1 /s.
 
-Usage: scripts/causes_table.py NAME[@REF] ...   (names under out/causes/)
+Usage: scripts/causes_table.py [--md] NAME[@REF] ...   (names under out/causes/)
 The DIFs are over NAME's lowest rate, or over REF's lowest rate when NAME@REF is given
 (for variants run at 120 /s only, e.g. the ramp, whose 1 /s run is the baseline's).
 """
@@ -84,7 +84,32 @@ def runs(name):
     return [(r, analyse(os.path.join(base, d))) for r, d in rates]
 
 
+def markdown(args):
+    """One Markdown row per NAME[@REF]: strength at the reference rate and at 120 /s,
+    DIF of the mean, bottom and top force, damaged/failed at the peak, F(first failed)/F(peak)
+    and wall times."""
+    print("| run | σ at 1 /s (MPa) | σ at 120 /s (MPa) | DIF mean (bottom, top) | damaged/failed at peak, 1 / 120 /s "
+          "| F(first failure)/F(peak), 1 / 120 /s | top/bottom at peak, 120 /s | wall 1 + 120 /s (s) |")
+    print("|---|---|---|---|---|---|---|---|")
+    for arg in args:
+        name, _, refname = arg.partition("@")
+        res = dict(runs(name))
+        ref = dict(runs(refname)) if refname else res
+        lo, hi = ref.get(1.0), res.get(120.0)
+        if lo is None or hi is None:
+            continue
+        own = "" if 1.0 in res and not refname else " (baseline's)"
+        print(f"| {name} | {lo['sigma']:.2f}{own} | {hi['sigma']:.2f} | {hi['sigma'] / lo['sigma']:.2f} "
+              f"({hi['sigma_bottom'] / lo['sigma_bottom']:.2f}, {hi['sigma_top'] / lo['sigma_top']:.2f}) "
+              f"| {lo['damaged']}/{lo['failed']} / {hi['damaged']}/{hi['failed']} "
+              f"| {lo['first_failed_frac']:.2f} / {hi['first_failed_frac']:.2f} | {hi['balance']:.2f} "
+              f"| {lo['wall']:.0f} + {hi['wall']:.0f} |")
+
+
 def main():
+    if sys.argv[1:2] == ["--md"]:
+        markdown(sys.argv[2:])
+        return
     hdr = ("name", "rate", "sigma(mean)", "DIF", "sigma(top)", "DIF", "sigma(bot)", "DIF",
            "top/bot@pk", "t_peak", "strain@pk", "dmg/fail@pk", "F1fail/Fpk", "F1dmg/Fpk", "centre_rate",
            "steps", "wall", "stop")
