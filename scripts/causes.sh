@@ -21,8 +21,12 @@
 #   dx = 0.8 mm: x 0.757858 (quartz), x 0.972655 (others)
 WL1="--set heterogeneity.minerals.0.tensile_strength=1.039866e+08 --set heterogeneity.minerals.0.compressive_strength=1.014031e+09 --set heterogeneity.minerals.1.tensile_strength=8.722997e+07 --set heterogeneity.minerals.1.compressive_strength=8.506277e+08 --set heterogeneity.minerals.2.tensile_strength=4.766052e+07 --set heterogeneity.minerals.2.compressive_strength=4.647641e+08"
 WL08="--set heterogeneity.minerals.0.tensile_strength=1.049189e+08 --set heterogeneity.minerals.0.compressive_strength=1.023122e+09 --set heterogeneity.minerals.1.tensile_strength=9.537395e+07 --set heterogeneity.minerals.1.compressive_strength=9.300441e+08 --set heterogeneity.minerals.2.tensile_strength=4.808783e+07 --set heterogeneity.minerals.2.compressive_strength=4.689310e+08"
-# (pass them unquoted: scripts/causes.sh NAME CASE $WL1; copy the two lines above into
-#  a shell to define WL1 and WL08 there.)
+# Uniform mineral moduli (the granite preset's E and nu for every mineral):
+UMOD="--set heterogeneity.minerals.0.youngs_modulus=75.2e9 --set heterogeneity.minerals.0.poisson_ratio=0.2 --set heterogeneity.minerals.1.youngs_modulus=75.2e9 --set heterogeneity.minerals.1.poisson_ratio=0.2 --set heterogeneity.minerals.2.youngs_modulus=75.2e9 --set heterogeneity.minerals.2.poisson_ratio=0.2"
+# Half the minerals' tensile strengths (sigma_c kept):
+T05="--set heterogeneity.minerals.0.tensile_strength=5.393429e+07 --set heterogeneity.minerals.1.tensile_strength=6.292334e+07 --set heterogeneity.minerals.2.tensile_strength=2.471988e+07"
+# (pass them unquoted: scripts/causes.sh NAME CASE $WL1; copy the lines above into a
+#  shell to define WL1, WL08, UMOD and T05 there.)
 set -euo pipefail
 name=$1; case=$2; shift 2
 exec env RAYON_NUM_THREADS=1 nice -n 10 ./target/release/rocksph sweep "$case" \
