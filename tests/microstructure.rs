@@ -440,3 +440,107 @@ fn voronoi_validation_names_the_field() {
         assert!(err.contains(field), "{set}: {err}");
     }
 }
+
+/// The strength factors of `json` with `sets` and `heterogeneity.reference_spacing`
+/// set to `reference` (absent where `None`).
+fn factors_with_reference(json: &str, sets: &[&str], reference: Option<f64>) -> Vec<f64> {
+    let mut sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    if let Some(r) = reference {
+        sets.push(format!("heterogeneity.reference_spacing={r}"));
+    }
+    let sets: Vec<&str> = sets.iter().map(String::as_str).collect();
+    rocksph::setup::build(&case(json, &sets)).strength_factor
+}
+
+/// Weakest-link volume scaling of the strength factors
+/// (`heterogeneity.reference_spacing`; Weibull 1939/1951: σ0(V) = σ0(V_ref)
+/// (V_ref/V)^{1/m}), for model I (one shape) and model II (one shape per mineral,
+/// own microstructure and cut from a parent), 2-D and 3-D. Compared against the
+/// unscaled draw of the same case, exactly (no tolerance: the scaling is one
+/// multiplication per particle, and the claims are bit-level):
+/// - absent, or equal to the spacing: the factors are bit for bit the unscaled
+///   ones ((dx/dx)^{D/m} = 1 exactly);
+/// - twice the spacing: every factor is the unscaled one × 2^{D/m_k}, m_k the
+///   shape of the particle's mineral, D = 2 in 2-D (the slab thickness cancels
+///   from V_ref/V) and 3 in 3-D; `reference / dx` is exactly 2 in floating point.
+#[test]
+fn weakest_link_scaling_of_the_strength_factors() {
+    let weibull_3d = r#"heterogeneity={"kind":"weibull","shape":7,"seed":3}"#;
+    let cut_3d = case_file("ucs-3d-granite-sample1-coarse.json");
+    let scenes: [(&str, String, Vec<&str>); 5] = [
+        (
+            "2-D weibull",
+            case_file("ucs-2d-weibull-m5.json"),
+            vec!["particles.spacing=1e-3"],
+        ),
+        (
+            "2-D voronoi",
+            case_file("ucs-2d-n1-2.json"),
+            vec!["particles.spacing=8e-4"],
+        ),
+        (
+            "2-D voronoi cut",
+            case_file("ucs-2d-n1-2-cut.json"),
+            vec!["particles.spacing=8e-4"],
+        ),
+        (
+            "3-D weibull",
+            case_file("ucs-3d-cylinder.json"),
+            vec![weibull_3d, "particles.spacing=4e-3"],
+        ),
+        ("3-D voronoi cut", cut_3d, vec![]),
+    ];
+    for (name, json, sets) in &scenes {
+        let c = case(json, sets);
+        let dx = c.particles.spacing;
+        let dims = c.dimension.dims() as f64;
+        let shapes = c.heterogeneity.strength_shapes();
+        let material = rocksph::setup::build(&c).material;
+        let base = factors_with_reference(json, sets, None);
+        assert_eq!(
+            base,
+            factors_with_reference(json, sets, Some(dx)),
+            "{name}: reference = spacing changes the factors"
+        );
+        let scaled = factors_with_reference(json, sets, Some(2.0 * dx));
+        let mut minerals_seen = std::collections::BTreeSet::new();
+        for (i, ((w0, w), k)) in base.iter().zip(&scaled).zip(&material).enumerate() {
+            let m = shapes[*k as usize];
+            assert_eq!(*w, w0 * 2f64.powf(dims / m), "{name}: particle {i} (m {m})");
+            minerals_seen.insert(*k);
+        }
+        println!(
+            "{name}: {} particles, shapes {shapes:?}, factors x 2^(D/m) = {:?}",
+            base.len(),
+            shapes
+                .iter()
+                .map(|m| 2f64.powf(dims / m))
+                .collect::<Vec<_>>()
+        );
+        assert_eq!(
+            minerals_seen.len(),
+            shapes.len(),
+            "{name}: every mineral present"
+        );
+    }
+}
+
+/// Validation of `heterogeneity.reference_spacing` on both models: zero and
+/// negative values are refused with an error naming the field and the range.
+#[test]
+fn reference_spacing_validation_names_the_field() {
+    for file in ["ucs-2d-n1-2.json", "ucs-2d-weibull-m5.json"] {
+        let json = case_file(file);
+        for v in ["0", "-4e-4"] {
+            let set = format!("heterogeneity.reference_spacing={v}");
+            let err = rocksph::case::Case::from_json(&json, std::slice::from_ref(&set))
+                .expect_err(&set)
+                .to_string();
+            println!("{file} {set}: {err}");
+            assert!(
+                err.contains("heterogeneity.reference_spacing") && err.contains("(0, +inf)"),
+                "{file} {set}: {err}"
+            );
+        }
+    }
+}

@@ -279,6 +279,15 @@ pub enum Heterogeneity {
         /// [choice]: off by default, so only the strengths vary).
         #[serde(default, skip_serializing_if = "Option::is_none")]
         moduli: Option<WeibullModuli>,
+        /// Weakest-link volume scaling of the strength factors (Weibull 1939,
+        /// 1951): the spacing at which the drawn Weibull scale holds, m. A
+        /// particle of volume V = dx^D (D = 2 in 2-D: the slab thickness is the
+        /// same at every spacing and cancels; D = 3 in 3-D) gets its factor
+        /// multiplied by (V_ref/V)^{1/m} = (reference_spacing/dx)^{D/m}, so a
+        /// case calibrated at one spacing keeps its strengths at another.
+        /// Absent: no scaling (the factors as drawn). Range (0, +inf).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        reference_spacing: Option<f64>,
     },
     /// Model II: a polycrystalline mineral microstructure (MODEL.md 10.2): grains
     /// are the Voronoi cells of a jittered lattice of generator points, each grain
@@ -307,7 +316,46 @@ pub enum Heterogeneity {
         /// specimen's own.
         #[serde(default, skip_serializing_if = "Option::is_none")]
         parent: Option<ParentBlock>,
+        /// Weakest-link volume scaling of the strength factors, per mineral (Weibull 1939,
+        /// 1951): the spacing at which the drawn Weibull scale holds, m. A
+        /// particle of volume V = dx^D (D = 2 in 2-D: the slab thickness is the
+        /// same at every spacing and cancels; D = 3 in 3-D) gets its factor
+        /// multiplied by (V_ref/V)^{1/m_k} = (reference_spacing/dx)^{D/m_k}, with m_k its
+        /// mineral's Weibull shape, so a
+        /// case calibrated at one spacing keeps its strengths at another.
+        /// Absent: no scaling (the factors as drawn). Range (0, +inf).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        reference_spacing: Option<f64>,
     },
+}
+
+impl Heterogeneity {
+    /// `heterogeneity.reference_spacing` of a `weibull` or `voronoi` block (the
+    /// weakest-link volume scaling of the strength factors), m; `None` where
+    /// absent or homogeneous.
+    pub fn reference_spacing(&self) -> Option<f64> {
+        match self {
+            Heterogeneity::None => None,
+            Heterogeneity::Weibull {
+                reference_spacing, ..
+            }
+            | Heterogeneity::Voronoi {
+                reference_spacing, ..
+            } => *reference_spacing,
+        }
+    }
+
+    /// The Weibull shape of the strength factors of every particle `material`
+    /// index: model I's one shape, or one per mineral; empty where homogeneous.
+    pub fn strength_shapes(&self) -> Vec<f64> {
+        match self {
+            Heterogeneity::None => Vec::new(),
+            Heterogeneity::Weibull { shape, .. } => vec![*shape],
+            Heterogeneity::Voronoi { minerals, .. } => {
+                minerals.iter().map(|m| m.weibull_shape).collect()
+            }
+        }
+    }
 }
 
 /// The parent block a specimen is cut from (`heterogeneity.parent`).

@@ -190,6 +190,9 @@ impl Case {
                 check_range("heterogeneity.moduli.shape", m.shape, 2.0, 1000.0, false)?;
             }
         }
+        if let Some(r) = self.heterogeneity.reference_spacing() {
+            positive("heterogeneity.reference_spacing", r)?;
+        }
         self.validate_voronoi()?;
         self.validate_loading()?;
         self.validate_initial()?;

@@ -7,6 +7,20 @@
 //! backend (the factors are drawn on the host in f64 and uploaded).
 //! Normalisation: `unit-scale` λ = 1 (the thesis; mean Γ(1 + 1/m)), or `unit-mean`
 //! λ = 1/Γ(1 + 1/m) (mean 1).
+//!
+//! Weakest-link volume scaling (`heterogeneity.reference_spacing`, both models):
+//! by Weibull's weakest-link theory (Weibull 1939, "A statistical theory of the
+//! strength of materials"; 1951, J. Appl. Mech. 18, 293) the characteristic
+//! strength of a volume V with shape m is σ0(V) = σ0(V_ref) (V_ref/V)^{1/m}. A
+//! factor drawn without regard to the particle's volume makes the specimen's
+//! strength depend on the spacing (a finer lattice holds more, smaller, weaker
+//! links). With the reference spacing set, particle i (shape m_i) of volume
+//! V = dx^D gets its factor multiplied by (V_ref/V)^{1/m_i} =
+//! (reference_spacing/dx)^{D/m_i}: D = 3 in 3-D; D = 2 in 2-D, where the particle
+//! is the column dx² t through the slab and the thickness t is the same at every
+//! spacing, so it cancels from V_ref/V (using dx² t or the in-plane area dx² gives
+//! the same factor). The drawn distribution then holds at the reference spacing,
+//! whatever spacing the case runs at.
 
 use crate::case::{WeibullModuli, WeibullNormalisation};
 use crate::state::ParticleState;
@@ -82,6 +96,36 @@ pub fn weibull_moduli(state: &mut ParticleState, moduli: &WeibullModuli, seed: u
         1,
         moduli.normalisation,
     );
+}
+
+/// The weakest-link factor (reference_spacing/dx)^{D/m} of a particle of shape m
+/// and spacing dx in D dimensions (the module doc); exactly 1 where the
+/// reference spacing is the spacing.
+pub fn weakest_link_scale(reference_spacing: f64, spacing: f64, dims: usize, shape: f64) -> f64 {
+    (reference_spacing / spacing).powf(dims as f64 / shape)
+}
+
+/// Multiply every strength factor by its weakest-link factor, the shape being
+/// `shapes[material[i]]` (one shape per material index); particles whose index
+/// has no shape are left alone. Callers skip this where the reference spacing
+/// is absent, which keeps the drawn factors bit for bit.
+pub fn weakest_link(
+    factor: &mut [f64],
+    material: &[u32],
+    shapes: &[f64],
+    reference_spacing: f64,
+    spacing: f64,
+    dims: usize,
+) {
+    let scale: Vec<f64> = shapes
+        .iter()
+        .map(|m| weakest_link_scale(reference_spacing, spacing, dims, *m))
+        .collect();
+    for (w, k) in factor.iter_mut().zip(material) {
+        if let Some(s) = scale.get(*k as usize) {
+            *w *= s;
+        }
+    }
 }
 
 #[cfg(test)]

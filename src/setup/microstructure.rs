@@ -21,7 +21,10 @@
 //!   `(−ln(1 − u_i))^{1/m_k}` (scale 1, model I's default normalisation
 //!   `unit-scale`, MODEL.md 10.1) with `u_i` from its own stream (stream 2), one
 //!   per particle in index order, so the factors do not depend on how many mineral
-//!   draws were needed.
+//!   draws were needed. With `heterogeneity.reference_spacing` set, setup then
+//!   multiplies each by its mineral's weakest-link factor
+//!   `(reference_spacing/dx)^{D/m_k}` ([`super::heterogeneity::weakest_link`],
+//!   Weibull's volume scaling), here and for a specimen cut from a parent alike.
 //!
 //! Everything is drawn on the host in f64 from the seed, so the same case gives the
 //! same microstructure on every machine and backend.
@@ -354,6 +357,7 @@ pub fn voronoi_params(
         fraction_tolerance,
         minerals,
         parent,
+        reference_spacing: _,
     } = h
     else {
         return None;

@@ -127,12 +127,23 @@ pub fn try_build(case: &Case) -> Result<ParticleState, String> {
         seed,
         normalisation,
         moduli,
+        ..
     } = case.heterogeneity
     {
         heterogeneity::weibull_strength(&mut state, shape, seed, normalisation);
         if let Some(m) = moduli {
             heterogeneity::weibull_moduli(&mut state, &m, seed);
         }
+    }
+    if let Some(r) = case.heterogeneity.reference_spacing() {
+        heterogeneity::weakest_link(
+            &mut state.strength_factor,
+            &state.material,
+            &case.heterogeneity.strength_shapes(),
+            r,
+            dx,
+            dims,
+        );
     }
     Ok(state)
 }
