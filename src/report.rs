@@ -80,6 +80,26 @@ pub fn print_check(case: &Case) -> Result<(), String> {
         }
     }
     println!("derived:");
+    if let Some(r) = case.heterogeneity.reference_spacing() {
+        let scale: Vec<String> = case
+            .heterogeneity
+            .strength_shapes()
+            .iter()
+            .map(|m| {
+                let s = crate::setup::heterogeneity::weakest_link_scale(
+                    r,
+                    scene.dx,
+                    case.dimension.dims(),
+                    *m,
+                );
+                format!("{s:.6} (m {m})")
+            })
+            .collect();
+        println!(
+            "  weakest-link scale {} (strength factors x (reference_spacing {r:e} m / dx)^(D/m), per material)",
+            scale.join(", ")
+        );
+    }
     println!(
         "  particles          {} (specimen {}, top {}, bottom {})",
         particles,
