@@ -522,6 +522,21 @@ fn weakest_link_scaling_of_the_strength_factors() {
             shapes.len(),
             "{name}: every mineral present"
         );
+        // summary.json's Weibull law (the histogram's analytic density) carries
+        // the same factor on its scale.
+        let scale = |r: Option<f64>| -> Vec<f64> {
+            let mut sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+            sets.extend(r.map(|r| format!("heterogeneity.reference_spacing={r}")));
+            let sets: Vec<&str> = sets.iter().map(String::as_str).collect();
+            rocksph::output::summary::materials(&case(json, &sets))
+                .expect("heterogeneous")
+                .iter()
+                .map(|m| m.weibull_scale)
+                .collect()
+        };
+        for ((l0, l), m) in scale(None).iter().zip(scale(Some(2.0 * dx))).zip(&shapes) {
+            assert_eq!(l, l0 * 2f64.powf(dims / m), "{name}: summary scale (m {m})");
+        }
     }
 }
 

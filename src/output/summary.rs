@@ -77,9 +77,22 @@ pub struct MaterialEntry {
 
 /// The [`MaterialEntry`]s of a case: one per mineral of a Voronoi
 /// microstructure (scale λ = 1, `setup::microstructure`), one for Weibull model I
-/// (λ from the normalisation, `setup::heterogeneity`), none for a homogeneous
+/// (λ from the normalisation, `setup::heterogeneity`), each times its
+/// weakest-link factor where `heterogeneity.reference_spacing` is set, none for a homogeneous
 /// case.
 pub fn materials(case: &Case) -> Option<Vec<MaterialEntry>> {
+    // The weakest-link factor multiplies every factor of a shape, so the law in
+    // force is Weibull(m, λ·factor) (`heterogeneity.reference_spacing`).
+    let weakest_link = |shape: f64| {
+        case.heterogeneity.reference_spacing().map_or(1.0, |r| {
+            crate::setup::heterogeneity::weakest_link_scale(
+                r,
+                case.particles.spacing,
+                case.dimension.dims(),
+                shape,
+            )
+        })
+    };
     match &case.heterogeneity {
         Heterogeneity::None => None,
         Heterogeneity::Weibull {
@@ -93,7 +106,8 @@ pub fn materials(case: &Case) -> Option<Vec<MaterialEntry>> {
                 .and_then(|p| serde_json::to_value(p).ok())
                 .and_then(|v| v.as_str().map(str::to_string))
                 .unwrap_or_else(|| "material".into());
-            let scale = crate::setup::heterogeneity::weibull_scale(*shape, *normalisation);
+            let scale = crate::setup::heterogeneity::weibull_scale(*shape, *normalisation)
+                * weakest_link(*shape);
             Some(vec![MaterialEntry {
                 id: 0,
                 name,
@@ -111,7 +125,7 @@ pub fn materials(case: &Case) -> Option<Vec<MaterialEntry>> {
                     name: m.mineral.name().to_string(),
                     target_fraction: Some(m.fraction),
                     weibull_shape: m.weibull_shape,
-                    weibull_scale: 1.0,
+                    weibull_scale: weakest_link(m.weibull_shape),
                 })
                 .collect(),
         ),
