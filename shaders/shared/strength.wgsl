@@ -136,9 +136,17 @@ struct Strength {
     /// Fractured meridian B (−p*)^M.
     bf: f32,
     m: f32,
-    /// Plastic strain to fracture D1 (1 − p*)^D2.
+    /// Plastic strain to fracture D1 (1 − p*)^D2 (D1 times the crack band's l_c/dx).
     d1: f32,
     d2: f32,
+    /// 1: material.damage_update = "explicit" (return at D_old, 3.79-3.80); 0: implicit.
+    explicit_update: f32,
+    /// 1/τc of the damage-rate limit ΔD ≤ Δt/τc, 1/s; 0: none.
+    inv_rate_time: f32,
+    /// Largest ΔD of one return: Δt/τc (set per step by `utss_for_step`), or 2
+    /// (no limit: ΔD ≤ 1 anyway).
+    damage_cap: f32,
+    _pad: f32,
 }
 
 /// What the return did (Rust: `physics::strength::Returned`).
@@ -168,6 +176,16 @@ fn utss_scaled(s: Strength, w: f32) -> Strength {
     let wf = max(w, STRENGTH_FACTOR_MIN);
     r.sigma_c = s.sigma_c * wf;
     r.p_t = s.p_t * wf;
+    return r;
+}
+
+/// The constants for a step of length dt: the damage-rate cap ΔD ≤ dt/τc
+/// (`Strength::for_step`), unchanged without the limit.
+fn utss_for_step(s: Strength, dt: f32) -> Strength {
+    var r = s;
+    if s.inv_rate_time > 0.0 {
+        r.damage_cap = dt * s.inv_rate_time;
+    }
     return r;
 }
 
@@ -366,18 +384,38 @@ fn utss_return_map(st: Strength, shear: f32, mean: f32, dev_d: vec3<f32>, dev_o:
     }
     let eps_f = utss_fracture_strain(st, mean);
     let g3 = 3.0 * shear;
+    // The damage a return may reach: 1, or D_old + Δt/τc under the rate limit.
+    let capped = st.damage_cap < 1.0 - damage;
+    var d_end = 1.0;
+    if capped {
+        d_end = damage + st.damage_cap;
+    }
+    if st.explicit_update > 0.5 {
+        // The thesis' return at D_old (3.79-3.80), then D += Δεp/εpf.
+        let de = (sigma_eff - radius_old) / g3;
+        let se = max(radius_old / sigma_eff, 0.0);
+        r.dev_d = dev_d * se;
+        r.dev_o = dev_o * se;
+        r.damage = min(damage + de / eps_f, d_end);
+        r.plastic = de;
+        r.inelastic = true;
+        return r;
+    }
     // F(Δ) = σeff − 3GΔ − σc (r/rc) σD*(D_old + Δ/εpf)
     //      = F(0) − 3GΔ + σc (r/rc) (σi* − σf*) (min(D_old + Δ/εpf, 1) − D_old).
     let f0 = sigma_eff - radius_old;
     let soft = k * (merid.x - merid.y);
-    let d_full = (1.0 - damage) * eps_f;
+    var d_full = (1.0 - damage) * eps_f;
+    if capped {
+        d_full = st.damage_cap * eps_f;
+    }
     let f_full = f0 - g3 * d_full + soft * (min(damage + d_full / eps_f, 1.0) - d_old);
     var delta = 0.0;
     var scale = 0.0;
     if f_full > 0.0 {
-        // Still outside at D = 1: onto the fractured surface, linear in Δ.
+        // Still outside at D_end: onto that surface, linear in Δ.
         // σD*(1) as the CPU forms it: σi* − 1 (σi* − σf*).
-        let radius_full = k * (merid.x - (merid.x - merid.y));
+        let radius_full = k * (merid.x - d_end * (merid.x - merid.y));
         delta = (sigma_eff - radius_full) / g3;
         // = (σeff − 3GΔ)/σeff without the cancellation.
         scale = max(radius_full / sigma_eff, 0.0);
@@ -398,7 +436,7 @@ fn utss_return_map(st: Strength, shear: f32, mean: f32, dev_d: vec3<f32>, dev_o:
     }
     r.dev_d = dev_d * scale;
     r.dev_o = dev_o * scale;
-    r.damage = min(damage + delta / eps_f, 1.0);
+    r.damage = min(damage + delta / eps_f, d_end);
     r.plastic = delta;
     r.inelastic = true;
     return r;
@@ -494,7 +532,8 @@ fn utss_pick(f: UtssReturned, t: UtssReturned, c: bool) -> UtssReturned {
 fn utss_update(plane_stress: bool, plane_strain: bool, rotation: bool,
     mean: f32, dev_d: vec3<f32>, dev_o: vec3<f32>, damage: f32,
     l0: vec3<f32>, l1: vec3<f32>, l2: vec3<f32>,
-    bulk: f32, shear: f32, lambda: f32, dt: f32, st: Strength) -> UtssReturned {
+    bulk: f32, shear: f32, lambda: f32, dt: f32, st_in: Strength) -> UtssReturned {
+    let st = utss_for_step(st_in, dt);
     var dd = vec3<f32>(l0.x, l1.y, l2.z);
     let doff = vec3<f32>(0.5 * (l0.y + l1.x), 0.5 * (l1.z + l2.y), 0.5 * (l2.x + l0.z));
     if plane_strain {

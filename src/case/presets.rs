@@ -165,6 +165,31 @@ pub struct MaterialProperties {
     pub damage_d1: f64,
     #[serde(rename = "D2")]
     pub damage_d2: f64,
+    /// The damage law resolved at the case's spacing (`MaterialSpec::damage_law`).
+    pub damage_law: DamageLaw,
+}
+
+/// The damage law of `utss-damage` as the strength model uses it
+/// (`case::DamageUpdate`, `case::Regularisation`).
+#[derive(Debug, Clone, Copy, Serialize, PartialEq)]
+pub struct DamageLaw {
+    pub update: super::DamageUpdate,
+    /// Factor on the plastic strain to fracture εpf: l_c / dx for a crack band,
+    /// else 1.
+    pub fracture_strain_scale: f64,
+    /// Characteristic time τc of the damage-rate limit ΔD ≤ Δt/τc, s; 0: none.
+    pub damage_rate_time: f64,
+}
+
+impl Default for DamageLaw {
+    /// The local implicit law (today's).
+    fn default() -> Self {
+        DamageLaw {
+            update: super::DamageUpdate::Implicit,
+            fracture_strain_scale: 1.0,
+            damage_rate_time: 0.0,
+        }
+    }
 }
 
 impl MaterialPreset {
@@ -251,6 +276,15 @@ impl MaterialProperties {
             fractured_m: c.fractured_m.unwrap_or(nan),
             damage_d1: c.damage_d1.unwrap_or(nan),
             damage_d2: c.damage_d2.unwrap_or(nan),
+            damage_law: DamageLaw::default(),
+        }
+    }
+
+    /// The same constants with the damage law `law`.
+    pub fn with_law(self, law: DamageLaw) -> MaterialProperties {
+        MaterialProperties {
+            damage_law: law,
+            ..self
         }
     }
 

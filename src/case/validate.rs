@@ -271,6 +271,15 @@ impl Case {
     }
 
     fn validate_material(&self) -> Result<(), CaseError> {
+        match self.material.regularisation {
+            super::Regularisation::None => {}
+            super::Regularisation::CrackBand { length } => {
+                check_range("material.regularisation.length", length, 0.0, 10.0, true)?
+            }
+            super::Regularisation::DamageRate { time } => {
+                check_range("material.regularisation.time", time, 0.0, 1.0, true)?
+            }
+        }
         self.validate_constants("material", &self.material.merged())
     }
 

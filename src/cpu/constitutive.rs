@@ -13,7 +13,7 @@
 //! first and the force dropped at 2P/(πDt) = 5.7 MPa with no damage inside 0.8 R;
 //! with elastic arcs the disc splits along the loaded diameter at 8.9 MPa.
 
-use crate::case::{Dimension, MaterialModel, MaterialProperties};
+use crate::case::{DamageUpdate, Dimension, MaterialModel, MaterialProperties};
 use crate::physics::elastic::{elastic_step, strain_rate, Elastic};
 use crate::physics::strength::{Returned, Strength};
 use crate::physics::tensor::Mat3;
@@ -40,9 +40,13 @@ pub const PLANE_STRESS_ITERATIONS: u32 = 8;
 pub const STRENGTH_FACTOR_MIN: f64 = 1e-6;
 
 /// The strength of a particle of material `m` with strength factor `w` (MODEL.md
-/// 10.1: σc and σt, hence pT, scale with w), w floored at [`STRENGTH_FACTOR_MIN`].
+/// 10.1: σc and σt, hence pT, scale with w), w floored at [`STRENGTH_FACTOR_MIN`],
+/// with the material's damage law (`case::DamageUpdate`, `case::Regularisation`:
+/// D1 times the crack band's l_c/dx; the damage-rate cap is set per step by
+/// `Strength::for_step`).
 pub fn particle_strength(m: &MaterialProperties, w: f64) -> Strength {
     let w = w.max(STRENGTH_FACTOR_MIN);
+    let law = &m.damage_law;
     Strength {
         sigma_c: m.compressive_strength * w,
         sigma_t: m.tensile_strength * w,
@@ -52,8 +56,11 @@ pub fn particle_strength(m: &MaterialProperties, w: f64) -> Strength {
         n: m.intact_n,
         bf: m.fractured_b,
         m: m.fractured_m,
-        d1: m.damage_d1,
+        d1: m.damage_d1 * law.fracture_strain_scale,
         d2: m.damage_d2,
+        explicit: law.update == DamageUpdate::Explicit,
+        damage_cap: f64::INFINITY,
+        damage_rate_time: law.damage_rate_time,
     }
 }
 
@@ -70,6 +77,8 @@ pub fn update_particle(
     dt: f64,
     rotation: bool,
 ) -> Returned {
+    let stepped = strength.map(|s| s.for_step(dt));
+    let strength = stepped.as_ref();
     let d0 = strain_rate(dim, l, mat, mean + dev[2], dt);
     // The state after the step for a given ε̇_zz, and the σ_zz that the plane-stress
     // solve drives to zero: the returned σ_zz, or for a trial state beyond the
@@ -285,6 +294,216 @@ mod tests {
                 off * 20 <= plastic,
                 "{off} of {plastic} plastic steps off plane stress"
             );
+        }
+    }
+}
+
+/// Stress-point tests of the damage laws (`material.damage_update`,
+/// `material.regularisation`) on a plane-strain pure-shear path.
+#[cfg(test)]
+mod law_tests {
+    use super::*;
+    use crate::case::{DamageLaw, MaterialPreset, MaterialProperties};
+    use crate::physics::strength::{j2, lode_angle};
+
+    /// Granite (Table 3-2) with σc and σt times `w`: w = 6.7 is the calibrated
+    /// feldspar (σc 1.05 GPa), whose softening modulus at p* = 0,
+    /// σc A r(30°)/rc / D1 ≈ 5.6e11 Pa, is six times 3G (snap-back).
+    fn material(law: DamageLaw) -> MaterialProperties {
+        MaterialProperties::from_constants(&MaterialPreset::Granite.constants()).with_law(law)
+    }
+
+    fn law(explicit: bool, scale: f64, time: f64) -> DamageLaw {
+        DamageLaw {
+            update: if explicit {
+                crate::case::DamageUpdate::Explicit
+            } else {
+                crate::case::DamageUpdate::Implicit
+            },
+            fracture_strain_scale: scale,
+            damage_rate_time: time,
+        }
+    }
+
+    const DT: f64 = 1e-7;
+    /// Shear strain rate ε̇xy: 1e-6 of εxy per step.
+    const RATE: f64 = 10.0;
+
+    /// One step of the pure-shear path: (before, after, Δεxy).
+    struct Step {
+        before: (f64, Sym6, f64),
+        after: Returned,
+    }
+
+    /// Steps the plane-strain pure-shear path (ε̇xy only: σm stays 0, θ = 30°)
+    /// from rest until D = 1 and the stress is gone (or `max` steps).
+    fn shear_path(m: &MaterialProperties, w: f64, max: usize) -> Vec<Step> {
+        let mat = Elastic {
+            bulk: m.bulk_modulus,
+            shear: m.shear_modulus,
+        };
+        let st = particle_strength(m, w);
+        let l: Mat3 = [[0.0, RATE, 0.0], [RATE, 0.0, 0.0], [0.0, 0.0, 0.0]];
+        let (mut mean, mut dev, mut d) = (0.0, [0.0; 6], 0.0);
+        let mut out = Vec::new();
+        for _ in 0..max {
+            let r = update_particle(
+                Dimension::PlaneStrain,
+                mat,
+                Some(&st),
+                mean,
+                &dev,
+                d,
+                &l,
+                DT,
+                true,
+            );
+            out.push(Step {
+                before: (mean, dev, d),
+                after: r,
+            });
+            (mean, dev, d) = (r.mean, r.dev, r.damage);
+            if d >= 1.0 && j2(&dev) == 0.0 {
+                break;
+            }
+        }
+        out
+    }
+
+    /// Work per unit volume of the path, trapezoid of σ:Δε (Δεxy = RATE Δt, both
+    /// shear components): at the end (D = 1, σ = 0) no elastic energy is left, so
+    /// this is the energy dissipated to failure.
+    fn work(path: &[Step]) -> f64 {
+        let de = RATE * DT;
+        path.iter()
+            .map(|s| 0.5 * (s.before.1[3] + s.after.dev[3]) * 2.0 * de)
+            .sum()
+    }
+
+    /// Explicit update (thesis 3.79-3.80): on every plastic step of the path the
+    /// returned state lies on the surface of D_old (σeff = sqrt(3/2) r(σm, θ,
+    /// D_old), to 1e-12) and D grows by exactly Δεp/εpf from D_old (to 1e-15, the
+    /// rounding of one addition), clamped to 1; the implicit update on the same
+    /// path lands on the surface of the new D instead. Gradual softening (granite,
+    /// crack band ×2) so that the path has many plastic steps with 0 < D < 1.
+    #[test]
+    fn explicit_damage_grows_by_plastic_increment_over_fracture_strain() {
+        let m = material(law(true, 2.0, 0.0));
+        let st = particle_strength(&m, 1.0);
+        let path = shear_path(&m, 1.0, 100_000);
+        let mut plastic = 0;
+        for s in &path {
+            let (m0, _, d0) = s.before;
+            let r = &s.after;
+            if r.plastic_increment == 0.0 {
+                assert_eq!(r.damage, d0);
+                continue;
+            }
+            plastic += 1;
+            let eps_f = st.fracture_strain(r.mean);
+            let expect = (d0 + r.plastic_increment / eps_f).min(1.0);
+            assert!((r.damage - expect).abs() <= 1e-15, "D {} vs {expect}", r.damage);
+            let sigma_eff = (3.0 * j2(&r.dev)).sqrt();
+            let on_old = (1.5f64).sqrt() * st.radius(m0, lode_angle(&r.dev), d0);
+            assert!(
+                (sigma_eff - on_old).abs() <= 1e-12 * on_old.max(1.0),
+                "σeff {sigma_eff} off the surface at D_old ({on_old})"
+            );
+        }
+        assert!(plastic > 100, "{plastic} plastic steps");
+        assert_eq!(path.last().map(|s| s.after.damage), Some(1.0));
+        // The implicit return of the same law lands on the surface of the new D.
+        let mi = material(law(false, 2.0, 0.0));
+        let si = particle_strength(&mi, 1.0);
+        let p = shear_path(&mi, 1.0, 100_000);
+        let s = p
+            .iter()
+            .find(|s| s.after.damage > 0.1 && s.after.damage < 0.9)
+            .expect("a gradual implicit step");
+        let r = &s.after;
+        let on_new = (1.5f64).sqrt() * si.radius(r.mean, lode_angle(&r.dev), r.damage);
+        assert!(((3.0 * j2(&r.dev)).sqrt() / on_new - 1.0).abs() < 1e-9);
+    }
+
+    /// The energy per unit crack area G_f = dx · ∫σ:dεp dissipated to failure on
+    /// the pure-shear path, at two spacings dx = 1 and 0.5 mm with a crack band
+    /// l_c = 10 mm (εpf × l_c/dx, Bažant & Oh 1983), for the calibrated-feldspar
+    /// strength (w = 6.7, local softening modulus 6 × 3G: snap-back without the
+    /// band; with it 0.6 and 0.3 × 3G), both damage updates. Compared with each
+    /// other within 5 % (the bound) and with the analytic value of linear
+    /// softening at σm = 0, G_f = l_c σ0 D1 / 2, σ0 = w σc A r(30°)/rc (the
+    /// σeff at yield; the fractured strength is 0 at p* = 0), within 5 %: what is
+    /// left is the trapezoid on ~1e-6 strain steps (a few 1e-4) and the explicit
+    /// lag. The local law on the same paths gives G_f in proportion to dx (it
+    /// fails in one step and dissipates the elastic energy stored at yield, a
+    /// fixed energy per volume: measured 45.5 and 22.8 J/m², ratio 2): asserted,
+    /// so that the test can fail. Measured: implicit 80.842 J/m² at both spacings
+    /// (analytic 80.842), explicit 81.086 / 80.917.
+    #[test]
+    fn crack_band_energy_per_crack_area_is_spacing_independent() {
+        let w = 6.7;
+        let l_c = 10e-3;
+        for explicit in [false, true] {
+            let mut g = Vec::new();
+            let mut g_local = Vec::new();
+            for dx in [1e-3, 0.5e-3] {
+                let m = material(law(explicit, l_c / dx, 0.0));
+                let path = shear_path(&m, w, 200_000);
+                assert_eq!(path.last().map(|s| s.after.damage), Some(1.0));
+                let gradual = path
+                    .iter()
+                    .filter(|s| s.after.damage > 0.0 && s.after.damage < 1.0)
+                    .count();
+                assert!(gradual > 100, "{gradual} softening steps");
+                g.push(dx * work(&path));
+                let local = shear_path(&material(law(explicit, 1.0, 0.0)), w, 200_000);
+                g_local.push(dx * work(&local));
+            }
+            let st = particle_strength(&material(law(explicit, 1.0, 0.0)), w);
+            let sigma0 = st.sigma_c * st.a * st.shape(std::f64::consts::FRAC_PI_6);
+            let analytic = l_c * sigma0 * st.d1 / 2.0;
+            eprintln!(
+                "explicit {explicit}: G_f {:.4} / {:.4} J/m² (analytic {analytic:.4}); local law {:.4e} / {:.4e}",
+                g[0], g[1], g_local[0], g_local[1]
+            );
+            assert!((g[1] / g[0] - 1.0).abs() < 0.05, "G_f {g:?}");
+            for v in &g {
+                assert!((v / analytic - 1.0).abs() < 0.05, "G_f {v} vs {analytic}");
+            }
+            assert!(g_local[0] / g_local[1] > 1.5, "local law {g_local:?}");
+        }
+    }
+
+    /// Damage-rate limit (delay damage): on the snap-back path (w = 6.7, local
+    /// εpf) no step raises D by more than Δt/τc (to 1e-15), so failure takes at
+    /// least τc/Δt steps, and every capped step lands on the surface of its capped
+    /// D (σeff = sqrt(3/2) r(D), 1e-9); without the limit the same path fails
+    /// more than ten times faster (implicit: in one step).
+    #[test]
+    fn damage_rate_limit_bounds_each_step() {
+        let tau = 2e-5;
+        for explicit in [false, true] {
+            let m = material(law(explicit, 1.0, tau));
+            let st = particle_strength(&m, 6.7);
+            let path = shear_path(&m, 6.7, 100_000);
+            let mut capped = 0;
+            for s in &path {
+                let r = &s.after;
+                let dd = r.damage - s.before.2;
+                assert!(dd <= DT / tau + 1e-15, "ΔD {dd}");
+                if dd > 0.999 * DT / tau && !explicit && r.damage < 1.0 {
+                    capped += 1;
+                    let on = (1.5f64).sqrt() * st.radius(r.mean, lode_angle(&r.dev), r.damage);
+                    assert!(((3.0 * j2(&r.dev)).sqrt() / on - 1.0).abs() < 1e-9);
+                }
+            }
+            let softening = path.iter().filter(|s| s.after.damage > s.before.2).count();
+            assert!(softening as f64 >= (tau / DT).round(), "{softening} steps");
+            assert!(explicit || capped > 100, "{capped} capped steps");
+            let local = shear_path(&material(law(explicit, 1.0, 0.0)), 6.7, 100_000);
+            let jumps = local.iter().filter(|s| s.after.damage > s.before.2).count();
+            // Implicit: one step; explicit: a few (ΔD grows ×H/3G ≈ 6 per step).
+            assert!(10 * jumps < softening, "local law: {jumps} damaging steps");
         }
     }
 }

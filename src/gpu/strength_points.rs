@@ -60,6 +60,13 @@ pub struct StrengthGpu {
     pub m: f32,
     pub d1: f32,
     pub d2: f32,
+    /// 1: explicit damage update; 0: implicit.
+    pub explicit_update: f32,
+    /// 1/τc of the damage-rate limit; 0: none.
+    pub inv_rate_time: f32,
+    /// Largest ΔD of one return (2: no limit; the shader sets Δt/τc per step).
+    pub damage_cap: f32,
+    pub _pad: f32,
 }
 
 impl StrengthGpu {
@@ -86,6 +93,14 @@ impl StrengthGpu {
             m: s.m as f32,
             d1: s.d1 as f32,
             d2: s.d2 as f32,
+            explicit_update: if s.explicit { 1.0 } else { 0.0 },
+            inv_rate_time: if s.damage_rate_time > 0.0 {
+                (1.0 / s.damage_rate_time) as f32
+            } else {
+                0.0
+            },
+            damage_cap: s.damage_cap.min(2.0) as f32,
+            _pad: 0.0,
         }
     }
 }
@@ -148,6 +163,10 @@ pub fn host_layouts() -> Vec<crate::gpu::layout::HostLayout> {
                 ("m", offset_of!(StrengthGpu, m)),
                 ("d1", offset_of!(StrengthGpu, d1)),
                 ("d2", offset_of!(StrengthGpu, d2)),
+                ("explicit_update", offset_of!(StrengthGpu, explicit_update)),
+                ("inv_rate_time", offset_of!(StrengthGpu, inv_rate_time)),
+                ("damage_cap", offset_of!(StrengthGpu, damage_cap)),
+                ("_pad", offset_of!(StrengthGpu, _pad)),
             ],
         ),
         (

@@ -31,9 +31,18 @@ pub struct Strength {
     /// Fractured meridian B (-p*)^M.
     pub bf: f64,
     pub m: f64,
-    /// Plastic strain to fracture D1 (1 - p*)^D2.
+    /// Plastic strain to fracture D1 (1 - p*)^D2 (D1 already multiplied by the
+    /// crack band's l_c/dx where `material.regularisation` is `crack-band`).
     pub d1: f64,
     pub d2: f64,
+    /// `material.damage_update = "explicit"`: the thesis' return at fixed D_old
+    /// (3.79-3.80), else the implicit one (`return_map`).
+    pub explicit: bool,
+    /// Largest damage increment ΔD of one return: `Δt/τc` for the damage-rate
+    /// limit (set per step by [`Strength::for_step`]), else infinite.
+    pub damage_cap: f64,
+    /// τc of the damage-rate limit, s; 0: none.
+    pub damage_rate_time: f64,
 }
 
 /// What the return did to a particle.
@@ -122,13 +131,31 @@ impl Strength {
         (self.d1 * (1.0 - p).max(0.0).powf(self.d2)).max(1e-12)
     }
 
+    /// The constants for one step of length `dt`: the damage-rate limit's cap
+    /// `ΔD ≤ dt/τc` (unchanged without the limit).
+    pub fn for_step(&self, dt: f64) -> Strength {
+        let mut s = *self;
+        if self.damage_rate_time > 0.0 {
+            s.damage_cap = dt / self.damage_rate_time;
+        }
+        s
+    }
+
     /// Pressure cutoff and radial return of an elastic trial state (MODEL.md 5.3-5.5).
     ///
     /// Tension beyond `σm > pT (1 - D)` fails the particle (`D = 1`, `σm = 0`,
-    /// `S = 0`). Otherwise, outside the surface, find `Δεp ≥ 0` with
-    /// `σeff_tr - 3 G Δεp = sqrt(3/2) r(σm, θ_tr, D_old + Δεp/εpf)` by bisection
-    /// (the flow direction is `S` itself, so σm and θ are unchanged and the return
-    /// is exact), and scale `S` by `(σeff_tr - 3 G Δεp)/σeff_tr`.
+    /// `S = 0`). Otherwise, outside the surface (the flow direction is `S` itself,
+    /// so σm and θ are unchanged and the return is exact), with
+    /// `D_end = min(D_old + ΔDmax, 1)` (`ΔDmax` = `damage_cap`, infinite but for
+    /// the damage-rate limit):
+    /// - implicit (default): find `Δεp ≥ 0` with
+    ///   `σeff_tr - 3 G Δεp = sqrt(3/2) r(σm, θ_tr, D_old + Δεp/εpf)` by bisection
+    ///   on `[0, (D_end − D_old) εpf]`; if the state is still outside the surface
+    ///   at `D_end`, return onto that surface (linear in Δεp), and scale `S` by
+    ///   `(σeff_tr - 3 G Δεp)/σeff_tr`; `D = min(D_old + Δεp/εpf, D_end)`.
+    /// - explicit (the thesis' 3.79-3.80): perfectly plastic onto the surface at
+    ///   D_old, `Δεp = (σeff_tr − sqrt(3/2) r(σm, θ_tr, D_old))/(3G)`, `S` scaled
+    ///   by `sqrt(3/2) r(D_old)/σeff_tr`, then `D = min(D_old + Δεp/εpf, D_end)`.
     pub fn return_map(
         &self,
         shear: f64,
@@ -166,12 +193,28 @@ impl Strength {
             };
         }
         let eps_f = self.fracture_strain(mean);
+        // The damage a return may reach: 1, or D_old + Δt/τc under the rate limit.
+        let (d_full, d_end) = if self.damage_cap < 1.0 - damage {
+            (self.damage_cap * eps_f, damage + self.damage_cap)
+        } else {
+            ((1.0 - damage) * eps_f, 1.0)
+        };
+        if self.explicit {
+            let radius = SQRT_3_2 * rc_of(damage) * shape;
+            let delta = (sigma_eff - radius) / (3.0 * shear);
+            let scale = (radius / sigma_eff).max(0.0);
+            return Returned {
+                mean,
+                dev: dev.map(|c| c * scale),
+                damage: (damage + delta / eps_f).min(d_end),
+                plastic_increment: delta,
+            };
+        }
         // F(Δ) = σeff_tr − 3GΔ − sqrt(3/2) r(D_old + Δ/εpf): F(0) > 0.
         let f = |x: f64| sigma_eff - 3.0 * shear * x - SQRT_3_2 * rc_of(damage + x / eps_f) * shape;
-        let d_full = (1.0 - damage) * eps_f;
         let delta = if f(d_full) > 0.0 {
-            // Still outside at D = 1: return onto the fractured surface, linear in Δ.
-            (sigma_eff - SQRT_3_2 * rc_of(1.0) * shape) / (3.0 * shear)
+            // Still outside at D_end: return onto that surface, linear in Δ.
+            (sigma_eff - SQRT_3_2 * rc_of(d_end) * shape) / (3.0 * shear)
         } else {
             let (mut lo, mut hi) = (0.0, d_full);
             for _ in 0..iterations {
@@ -188,7 +231,7 @@ impl Strength {
         Returned {
             mean,
             dev: dev.map(|c| c * scale),
-            damage: (damage + delta / eps_f).min(1.0),
+            damage: (damage + delta / eps_f).min(d_end),
             plastic_increment: delta,
         }
     }
@@ -211,6 +254,9 @@ mod tests {
             m: 0.8536,
             d1: 1.748e-4,
             d2: 0.9326,
+            explicit: false,
+            damage_cap: f64::INFINITY,
+            damage_rate_time: 0.0,
         }
     }
 
