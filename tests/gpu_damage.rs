@@ -14,12 +14,9 @@
 
 mod gpu_common;
 
-use gpu_common::runs::curve_rms;
+use gpu_common::runs::parity;
 use gpu_common::{case, gpu};
-use rocksph::case::Case;
-use rocksph::cpu::CpuStepper;
-use rocksph::driver::{run_from, RunOptions, RunResult};
-use rocksph::gpu::{GpuContext, GpuStepper};
+use rocksph::gpu::GpuStepper;
 use rocksph::state::Scene;
 
 /// 2-D plane-strain granite block between platens, 30 x 50 particles at
@@ -51,88 +48,10 @@ const UCS_3D: &str = r#"{
   "heterogeneity": { "kind": "weibull", "shape": 10, "seed": 1 }
 }"#;
 
-fn run_both(ctx: &GpuContext, c: &Case) -> (RunResult, RunResult) {
-    let scene = Scene::new(c);
-    let state = rocksph::setup::build(c);
-    let mut cpu = CpuStepper::new(&scene);
-    let rc = run_from(&scene, state.clone(), &mut cpu, &RunOptions::default()).expect("CPU run");
-    let mut g = GpuStepper::new(ctx, &scene).expect("GPU stepper accepts utss-damage");
-    let rg = run_from(&scene, state, &mut g, &RunOptions::default()).expect("GPU run");
-    (rc, rg)
-}
-
-/// `post_peak`: the CPU run must reach the post-peak stop (else the step cap).
-/// `peak_damage`: particles must be damaged at the peak (else only by the end: a
-/// homogeneous plane-stress specimen damages none before its peak).
+/// GPU against CPU through the same driver (`gpu_common::runs::parity`).
 fn check(json: &str, sets: &[&str], post_peak: bool, peak_damage: bool) {
     let Some(ctx) = gpu() else { return };
-    let c = case(json, sets);
-    let (rc, rg) = run_both(&ctx, &c);
-    let (rms, samples) = curve_rms(&rc, &rg, false);
-    let (rms_whole, _) = curve_rms(&rc, &rg, true);
-    let (pc, pg) = (rc.summary.peak_stress, rg.summary.peak_stress);
-    let peak_rel = (pg - pc) / pc;
-    let last = |r: &RunResult| r.history.last().map(|h| (h.damaged, h.failed)).unwrap();
-    let at_peak = |r: &RunResult| {
-        let k = r
-            .history
-            .iter()
-            .enumerate()
-            .fold((0, 0.0), |a, (k, h)| {
-                if h.stress_avg.abs() > a.1 {
-                    (k, h.stress_avg.abs())
-                } else {
-                    a
-                }
-            })
-            .0;
-        (r.history[k].damaged, r.history[k].failed)
-    };
-    eprintln!(
-        "{} ({} particles): CPU {} steps ({}), GPU {} steps ({}); peak CPU {:.6e} at strain {:.4e}, GPU {:.6e} at {:.4e} ({:+.3e}); pre-peak RMS {:.3e} over {samples} samples (whole curve, post-peak included: {:.3e}); damaged/failed at peak CPU {:?} GPU {:?}, at the end CPU {:?} GPU {:?}; CPU {:.1} s, GPU {:.1} s",
-        c.name,
-        rc.summary.particles,
-        rc.summary.steps,
-        rc.summary.stop_reason,
-        rg.summary.steps,
-        rg.summary.stop_reason,
-        pc,
-        rc.summary.strain_at_peak,
-        pg,
-        rg.summary.strain_at_peak,
-        peak_rel,
-        rms,
-        rms_whole,
-        at_peak(&rc),
-        at_peak(&rg),
-        last(&rc),
-        last(&rg),
-        rc.summary.wall_seconds,
-        rg.summary.wall_seconds
-    );
-    assert!(pc.abs() > 0.0);
-    if post_peak {
-        assert!(
-            rc.summary.stop_reason.contains("of the peak"),
-            "{}: the CPU run stopped on '{}', not after the peak",
-            c.name,
-            rc.summary.stop_reason
-        );
-    }
-    assert!(
-        (at_peak(&rc).0 > 0 || !peak_damage) && last(&rc).0 > 0 && last(&rg).0 > 0,
-        "the runs damage particles"
-    );
-    assert!(
-        peak_rel.abs() < 0.02,
-        "{}: GPU/CPU peak stress differ by {peak_rel:+.3e} (> 2 %)",
-        c.name
-    );
-    assert!(
-        rms < 0.01,
-        "{}: GPU/CPU pre-peak stress_avg RMS difference {rms:.3e} > 1 %",
-        c.name
-    );
+    parity(&ctx, &case(json, sets), post_peak, peak_damage);
 }
 
 /// The thesis' chapter-8 plane-stress UCS specimen (cases/ucs-2d.json, 50 x 30 mm),

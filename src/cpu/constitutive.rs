@@ -402,7 +402,11 @@ mod law_tests {
             plastic += 1;
             let eps_f = st.fracture_strain(r.mean);
             let expect = (d0 + r.plastic_increment / eps_f).min(1.0);
-            assert!((r.damage - expect).abs() <= 1e-15, "D {} vs {expect}", r.damage);
+            assert!(
+                (r.damage - expect).abs() <= 1e-15,
+                "D {} vs {expect}",
+                r.damage
+            );
             let sigma_eff = (3.0 * j2(&r.dev)).sqrt();
             let on_old = (1.5f64).sqrt() * st.radius(m0, lode_angle(&r.dev), d0);
             assert!(

@@ -36,6 +36,15 @@ pub struct DriverState {
     /// Mean pressure over the specimen at the peak of stress_avg, Pa.
     #[serde(default)]
     pub pressure_at_peak: f64,
+    /// Particles with D > 0 and with D = 1 at the history row of the peak
+    /// average boundary force.
+    #[serde(default)]
+    pub damaged_at_peak: u64,
+    #[serde(default)]
+    pub failed_at_peak: u64,
+    /// Average boundary force at the first history row with a failed particle, N.
+    #[serde(default)]
+    pub first_failure_force: Option<f64>,
     /// Steps run before this session of the run (for the reported throughput).
     pub wall_seconds_before: f64,
 }

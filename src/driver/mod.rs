@@ -274,7 +274,15 @@ fn drive(
                 tr.strain_at_peak = row.strain;
                 tr.pressure_at_peak = row.mean_pressure;
             }
-            tr.peak_force = tr.peak_force.max(0.5 * (row.force_top + row.force_bottom));
+            let force = 0.5 * (row.force_top + row.force_bottom);
+            if force > tr.peak_force {
+                tr.damaged_at_peak = row.damaged;
+                tr.failed_at_peak = row.failed;
+            }
+            tr.peak_force = tr.peak_force.max(force);
+            if row.failed > 0 && tr.first_failure_force.is_none() {
+                tr.first_failure_force = Some(force);
+            }
             if let Some(w) = history_file.as_mut() {
                 w.write(&row)?;
             }
@@ -391,6 +399,12 @@ fn drive(
         strain_at_peak: tr.strain_at_peak,
         peak_force: tr.peak_force,
         pressure_at_peak: tr.pressure_at_peak,
+        damaged_at_peak: tr.damaged_at_peak,
+        failed_at_peak: tr.failed_at_peak,
+        first_failure_fraction: tr
+            .first_failure_force
+            .filter(|_| tr.peak_force > 0.0)
+            .map(|f| f / tr.peak_force),
         tensile_strength: brazilian_strength(case, tr.peak_force),
         spacing: scene.dx,
         smoothing_length: scene.h,

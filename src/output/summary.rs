@@ -33,6 +33,17 @@ pub struct Summary {
     /// thesis' DIFp is its ratio between strain rates)
     #[serde(default)]
     pub pressure_at_peak: f64,
+    /// specimen particles with D > 0 at the history row of the peak force
+    #[serde(default)]
+    pub damaged_at_peak: u64,
+    /// specimen particles with D = 1 at the history row of the peak force
+    #[serde(default)]
+    pub failed_at_peak: u64,
+    /// 1, the average boundary force at the first history row with a failed
+    /// particle (D = 1) over the peak force; absent when none failed (resolution:
+    /// `output.history_every` steps)
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub first_failure_fraction: Option<f64>,
     /// Pa, 2 P_max / (π D t), Brazilian scenes only
     #[serde(skip_serializing_if = "Option::is_none")]
     pub tensile_strength: Option<f64>,

@@ -2,7 +2,11 @@
 //! while a run goes (a [`Stepper`] wrapper), and the GPU-vs-CPU stress-strain
 //! curve difference.
 
-use rocksph::driver::RunResult;
+use rocksph::case::Case;
+use rocksph::cpu::CpuStepper;
+use rocksph::driver::{run_from, RunOptions, RunResult};
+use rocksph::gpu::{GpuContext, GpuStepper};
+use rocksph::state::Scene;
 
 /// Run a case to its stop criterion on the CPU reference, without files.
 #[allow(dead_code)]
@@ -192,4 +196,95 @@ pub fn curve_rms(cpu: &RunResult, gpu: &RunResult, whole: bool) -> (f64, usize) 
         peak_k + 1
     );
     ((sum2 / count.max(1) as f64).sqrt() / scale, count)
+}
+
+pub fn run_both(ctx: &GpuContext, c: &Case) -> (RunResult, RunResult) {
+    let scene = Scene::new(c);
+    let state = rocksph::setup::build(c);
+    let mut cpu = CpuStepper::new(&scene);
+    let rc = run_from(&scene, state.clone(), &mut cpu, &RunOptions::default()).expect("CPU run");
+    let mut g = GpuStepper::new(ctx, &scene).expect("GPU stepper accepts utss-damage");
+    let rg = run_from(&scene, state, &mut g, &RunOptions::default()).expect("GPU run");
+    (rc, rg)
+}
+
+/// A whole run of case `c` on the GPU against the CPU reference through the same
+/// driver (the acceptance figures of the damage model: peak stress within 2 %,
+/// pre-peak stress_avg(strain) within 1 % RMS of the CPU peak); returns both.
+/// `post_peak`: the CPU run must reach the post-peak stop (else the step cap).
+/// `peak_damage`: particles must be damaged at the peak (else only by the end: a
+/// homogeneous plane-stress specimen damages none before its peak).
+pub fn parity(
+    ctx: &GpuContext,
+    c: &Case,
+    post_peak: bool,
+    peak_damage: bool,
+) -> (RunResult, RunResult) {
+    let (rc, rg) = run_both(ctx, c);
+    let (rms, samples) = curve_rms(&rc, &rg, false);
+    let (rms_whole, _) = curve_rms(&rc, &rg, true);
+    let (pc, pg) = (rc.summary.peak_stress, rg.summary.peak_stress);
+    let peak_rel = (pg - pc) / pc;
+    let last = |r: &RunResult| r.history.last().map(|h| (h.damaged, h.failed)).unwrap();
+    let at_peak = |r: &RunResult| {
+        let k = r
+            .history
+            .iter()
+            .enumerate()
+            .fold((0, 0.0), |a, (k, h)| {
+                if h.stress_avg.abs() > a.1 {
+                    (k, h.stress_avg.abs())
+                } else {
+                    a
+                }
+            })
+            .0;
+        (r.history[k].damaged, r.history[k].failed)
+    };
+    eprintln!(
+        "{} ({} particles): CPU {} steps ({}), GPU {} steps ({}); peak CPU {:.6e} at strain {:.4e}, GPU {:.6e} at {:.4e} ({:+.3e}); pre-peak RMS {:.3e} over {samples} samples (whole curve, post-peak included: {:.3e}); damaged/failed at peak CPU {:?} GPU {:?}, at the end CPU {:?} GPU {:?}; CPU {:.1} s, GPU {:.1} s",
+        c.name,
+        rc.summary.particles,
+        rc.summary.steps,
+        rc.summary.stop_reason,
+        rg.summary.steps,
+        rg.summary.stop_reason,
+        pc,
+        rc.summary.strain_at_peak,
+        pg,
+        rg.summary.strain_at_peak,
+        peak_rel,
+        rms,
+        rms_whole,
+        at_peak(&rc),
+        at_peak(&rg),
+        last(&rc),
+        last(&rg),
+        rc.summary.wall_seconds,
+        rg.summary.wall_seconds
+    );
+    assert!(pc.abs() > 0.0);
+    if post_peak {
+        assert!(
+            rc.summary.stop_reason.contains("of the peak"),
+            "{}: the CPU run stopped on '{}', not after the peak",
+            c.name,
+            rc.summary.stop_reason
+        );
+    }
+    assert!(
+        (at_peak(&rc).0 > 0 || !peak_damage) && last(&rc).0 > 0 && last(&rg).0 > 0,
+        "the runs damage particles"
+    );
+    assert!(
+        peak_rel.abs() < 0.02,
+        "{}: GPU/CPU peak stress differ by {peak_rel:+.3e} (> 2 %)",
+        c.name
+    );
+    assert!(
+        rms < 0.01,
+        "{}: GPU/CPU pre-peak stress_avg RMS difference {rms:.3e} > 1 %",
+        c.name
+    );
+    (rc, rg)
 }
