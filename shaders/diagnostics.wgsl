@@ -6,6 +6,8 @@
 // one `Partial` (5 vec4); the host adds the partials in f64.
 //   [0] Σ_top m a (xyz), boundary power      [1] Σ_bottom m a (xyz), kinetic energy
 //   [2] momentum Σ m v (xyz), Σ m e          [3] strain energy, Σ V, Σ −V σm, max (c + |v|)/h
+//   (Σ V and Σ −V σm over the particles in output.pressure_region only:
+//   in_pressure_region, shared/params.wgsl)
 //   [4] damaged (D > 0), failed (D >= 1), 0, 0 (elastic model: D stays 0)
 
 @group(0) @binding(19) var<storage, read_write> partials: array<vec4<f32>>;
@@ -54,8 +56,10 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) 
             let sb = stress_b[i].xyz;
             let ss = dot(sa.xyz, sa.xyz) + 2.0 * dot(sb, sb);
             q[3].x = vol * (sa.w * sa.w * mat.inv_2bulk + ss * mat.inv_4shear);
-            q[3].y = vol;
-            q[3].z = -vol * sa.w;
+            if in_pressure_region(i) {
+                q[3].y = vol;
+                q[3].z = -vol * sa.w;
+            }
             // Damaged (D > 0) and failed (D >= 1); elastic scenes: D = 0 (stub).
             let d = damage_of(i);
             q[4] = vec4<f32>(select(0.0, 1.0, d > 0.0), select(0.0, 1.0, d >= 1.0), 0.0, 0.0);

@@ -457,6 +457,7 @@ fn dispatch(cli: Cli) -> Result<()> {
                         s.peak_stress,
                         s.strain_at_peak,
                         s.tensile_strength
+                            .or(s.peak_tensile_stress)
                             .map(|t| format!("; tensile strength {t:.4e} Pa"))
                             .unwrap_or_default()
                     )

@@ -226,7 +226,8 @@ pub struct StepControl {
     /// Time at the start of the step, s.
     pub time: f64,
     /// Boundary speed v at the half step, m/s: the top group moves with `-v`, the
-    /// bottom with `+v`, along the load axis.
+    /// bottom with `+v`, along the load axis (signed: negative in direct tension,
+    /// `Loading::speed_at`).
     pub boundary_speed: f64,
     /// Confining traction at the start of the step, Pa (compression positive).
     pub confinement: f64,

@@ -4,7 +4,7 @@
 //
 // The composer (src/gpu/shaders.rs) prepends the scene's specialisation constants:
 // DIMS, PLANE_STRESS, PLANE_STRAIN, CORRECTION, ENERGY, ROTATION, CONFINED,
-// LATERAL_FIXED, SMOOTH (u_old kept), ARTIFICIAL_STRESS, LOAD_AXIS, WG.
+// LATERAL_FIXED, SMOOTH (u_old kept), ARTIFICIAL_STRESS, PRESSURE_CENTRAL, LOAD_AXIS, WG.
 
 /// Scene constants, derived on the host in f64 and uploaded once (Rust: `Params`).
 struct Params {
@@ -117,8 +117,15 @@ fn compensated_add(hi: vec4<f32>, lo: vec4<f32>, inc: vec4<f32>) -> Compensated 
 
 @group(1) @binding(0) var<uniform> S: StepParams;
 
+// info[i]: group in bits 0-6, the pressure-region flag in bit 7
+// (PRESSURE_REGION_BIT in src/gpu/shaders.rs), material from bit 8.
 fn group_of(i: u32) -> u32 {
-    return info[i] & 0xffu;
+    return info[i] & 0x7fu;
+}
+
+/// Whether particle i counts in the mean pressure (output.pressure_region).
+fn in_pressure_region(i: u32) -> bool {
+    return !PRESSURE_CENTRAL || (info[i] & 0x80u) != 0u;
 }
 
 fn material_of(i: u32) -> u32 {

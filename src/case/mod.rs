@@ -389,15 +389,44 @@ pub enum Lateral {
     Fixed,
 }
 
+/// Which way the loading boundaries move along the load axis (MODEL.md 8).
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum LoadDirection {
+    /// The boundaries approach: the top moves with `−v(t)`, the bottom with `+v(t)`.
+    #[default]
+    Compression,
+    /// Direct tension: the platens are bonded to the specimen (they transmit the
+    /// normal traction whatever its sign, `cpu::boundary`) and pulled apart: the
+    /// top moves with `+v(t)`, the bottom with `−v(t)`. Platens only.
+    Tension,
+}
+
+impl LoadDirection {
+    /// The sign of the boundary speed handed to the steppers: +1 when the
+    /// boundaries approach, −1 when they separate.
+    pub fn sign(self) -> f64 {
+        match self {
+            LoadDirection::Compression => 1.0,
+            LoadDirection::Tension => -1.0,
+        }
+    }
+}
+
 /// How the specimen is loaded (MODEL.md 8).
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 #[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
 pub enum Loading {
     /// Rigid particle layers added outside the top and bottom faces; the top moves
-    /// with `-v(t)`, the bottom with `+v(t)` along the load axis.
+    /// with `-v(t)`, the bottom with `+v(t)` along the load axis (reversed with
+    /// `direction = "tension"`).
     Platens {
         /// Final platen speed v0, m/s (nominal strain rate 2 v0 / L).
         v0: f64,
+        /// `"compression"` (default) or `"tension"` (platens bonded and pulled
+        /// apart).
+        #[serde(default)]
+        direction: LoadDirection,
         /// Ramp time t0 of `v(t) = v0 t/t0`, s.
         #[serde(default = "default_ramp_time")]
         ramp_time: f64,
@@ -415,6 +444,10 @@ pub enum Loading {
     /// at each end move with `∓v(t)` (MODEL.md 8, thesis 3.1.7).
     Diametral {
         v0: f64,
+        /// Only `"compression"` (the default): a Brazilian disc is split by
+        /// pressing it along a diameter (`case::validate`).
+        #[serde(default)]
+        direction: LoadDirection,
         #[serde(default = "default_ramp_time")]
         ramp_time: f64,
         /// Full angle 2α of each loaded arc, degrees.
@@ -467,9 +500,33 @@ impl Loading {
             Loading::Clamped { .. } | Loading::None => 0.0,
         }
     }
-    /// Boundary speed `v(t) = v0 min(t/t0, 1)` (MODEL.md 8).
+    /// The case-file name of the kind (`loading.kind`).
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Loading::Platens { .. } => "platens",
+            Loading::Diametral { .. } => "diametral",
+            Loading::Clamped { .. } => "clamped",
+            Loading::None => "none",
+        }
+    }
+    /// Which way the boundaries move (compression for a clamp or a free scene).
+    pub fn direction(&self) -> LoadDirection {
+        match self {
+            Loading::Platens { direction, .. } | Loading::Diametral { direction, .. } => *direction,
+            Loading::Clamped { .. } | Loading::None => LoadDirection::Compression,
+        }
+    }
+    /// Signed boundary speed `±v(t)`, `v(t) = v0 min(t/t0, 1)` (MODEL.md 8):
+    /// positive when the boundaries approach (compression), negative when they are
+    /// pulled apart (tension). The steppers move the top group with minus this
+    /// speed and the bottom group with plus it, so the sign alone reverses the
+    /// motion on both paths.
     pub fn speed_at(&self, t: f64) -> f64 {
-        ramp(self.v0(), self.ramp_time(), t)
+        let v = ramp(self.v0(), self.ramp_time(), t);
+        match self.direction() {
+            LoadDirection::Compression => v,
+            LoadDirection::Tension => -v,
+        }
     }
     /// Ramped confining traction, Pa (compression positive).
     pub fn confinement_at(&self, t: f64) -> f64 {
@@ -662,6 +719,52 @@ impl Default for RunLimits {
     }
 }
 
+/// The region over which the history's `mean_pressure` (and so the summary's
+/// `pressure_at_peak`, whose ratio between strain rates is the thesis' DIFp) is
+/// averaged. The thesis averages the pressure over a central region of the
+/// specimen (its figure 4-30, whose chapter is missing from the extract, so the
+/// region's size is a parameter here).
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Default)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum PressureRegion {
+    /// Every specimen particle (the default).
+    #[default]
+    Whole,
+    /// The specimen particles whose reference position lies in the central part
+    /// of the specimen, scaled by `fraction` about its centre (the origin): for a
+    /// box `|x_k| ≤ fraction · size_k / 2` on every axis; for a disc
+    /// `r ≤ fraction · D / 2`; for a cylinder both, radially and along the axis.
+    Central {
+        /// Linear fraction of the specimen's extent, in (0, 1].
+        fraction: f64,
+    },
+}
+
+impl PressureRegion {
+    /// Whether a particle at reference position `x` counts in the mean pressure
+    /// of a specimen of `geometry` (one rule for both paths: the GPU takes it as a
+    /// per-particle flag from the host).
+    pub fn contains(&self, geometry: &Geometry, x: &[f64; 3]) -> bool {
+        let f = match self {
+            PressureRegion::Whole => return true,
+            PressureRegion::Central { fraction } => *fraction,
+        };
+        let radial = |d: f64| x[0] * x[0] + x[1] * x[1] <= (0.5 * f * d).powi(2);
+        match geometry {
+            Geometry::Box { size } => size
+                .iter()
+                .enumerate()
+                .all(|(k, s)| x[k].abs() <= 0.5 * f * s),
+            Geometry::Disc { diameter } => radial(*diameter),
+            Geometry::Cylinder { diameter, height } => {
+                radial(*diameter) && x[2].abs() <= 0.5 * f * height
+            }
+            // Refused by validation (free bodies have no specimen centre).
+            Geometry::Bodies { .. } => true,
+        }
+    }
+}
+
 /// Output schedule.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
@@ -676,6 +779,9 @@ pub struct OutputSpec {
     /// A checkpoint at the first history row at least this many wall-clock minutes
     /// after the last one (0 = by steps only).
     pub checkpoint_minutes: f64,
+    /// Where `mean_pressure` is averaged: `{"kind": "whole"}` (default) or
+    /// `{"kind": "central", "fraction": f}`.
+    pub pressure_region: PressureRegion,
 }
 
 impl Default for OutputSpec {
@@ -685,6 +791,7 @@ impl Default for OutputSpec {
             vtk_every: 1000,
             checkpoint_every: 0,
             checkpoint_minutes: 30.0,
+            pressure_region: PressureRegion::Whole,
         }
     }
 }
@@ -712,6 +819,7 @@ impl Case {
         for s in sets {
             validate::apply_set(&mut value, s)?;
         }
+        validate::check_direction_field(&value)?;
         let case: Case = serde_path_to_error::deserialize(value).map_err(|e| {
             let path = e.path().to_string();
             CaseError::Field {

@@ -1,6 +1,6 @@
 //! Case validation: every error names the field, the value and the allowed range.
 
-use super::{Case, Dimension, Geometry, Loading, MaterialModel};
+use super::{Case, Dimension, Geometry, LoadDirection, Loading, MaterialModel, PressureRegion};
 use thiserror::Error;
 
 /// Largest particle count a case may ask for (guards against unbounded
@@ -47,6 +47,35 @@ fn check_range(name: &str, v: f64, lo: f64, hi: f64, lo_open: bool) -> Result<()
 
 fn positive(name: &str, v: f64) -> Result<(), CaseError> {
     check_range(name, v, 0.0, f64::MAX, true)
+}
+
+/// The error for a `loading.direction` that the loading kind `kind` does not allow.
+fn direction_error(kind: &str) -> CaseError {
+    field(
+        "loading.direction",
+        format!(
+            "\"tension\" is allowed only with loading.kind = \"platens\", not \"{kind}\" \
+             (platens: \"compression\" or \"tension\", the platens bonded to the faces and \
+             pulled apart; diametral: \"compression\" only, since a Brazilian disc is split by \
+             the tension that pressing along its diameter induces, and its loaded arcs are \
+             jaws pressed onto the rim, not bonded to it; clamped and none move no boundary \
+             and take no direction)"
+        ),
+    )
+}
+
+/// `loading.direction` on a kind that has no such field (clamped, none): the
+/// error that names the field and the kinds that allow it, rather than serde's
+/// "unknown field". Run on the case JSON before it is deserialized.
+pub fn check_direction_field(root: &serde_json::Value) -> Result<(), CaseError> {
+    let Some(loading) = root.get("loading") else {
+        return Ok(());
+    };
+    let kind = loading.get("kind").and_then(|k| k.as_str()).unwrap_or("");
+    if matches!(kind, "clamped" | "none") && loading.get("direction").is_some() {
+        return Err(direction_error(kind));
+    }
+    Ok(())
 }
 
 /// Apply one `--set PATH=VALUE` override to the case JSON. `PATH` is dotted
@@ -266,6 +295,16 @@ impl Case {
         )?;
         if self.output.history_every == 0 {
             return Err(field("output.history_every", "value 0; allowed: 1 or more"));
+        }
+        if let PressureRegion::Central { fraction } = self.output.pressure_region {
+            check_range("output.pressure_region.fraction", fraction, 0.0, 1.0, true)?;
+            if matches!(self.geometry, Geometry::Bodies { .. }) {
+                return Err(field(
+                    "output.pressure_region",
+                    "\"central\" needs a specimen centre: allowed geometry box, disc, cylinder \
+                     (free bodies: \"whole\")",
+                ));
+            }
         }
         Ok(())
     }
@@ -596,6 +635,7 @@ impl Case {
                 ramp_time,
                 layers,
                 confinement,
+                direction,
                 ..
             } => {
                 check_range("loading.v0", *v0, 0.0, 1.0e4, false)?;
@@ -604,6 +644,15 @@ impl Case {
                     check_range("loading.layers", *l as f64, 1.0, 10.0, false)?;
                 }
                 check_range("loading.confinement", *confinement, 0.0, 1.0e10, false)?;
+                if *direction == LoadDirection::Tension
+                    && matches!(self.geometry, Geometry::Disc { .. })
+                {
+                    return Err(field(
+                        "loading.direction",
+                        "\"tension\" pulls bonded platens off a box or cylinder's flat faces; \
+                         a disc has none (allowed geometry: box, cylinder)",
+                    ));
+                }
                 if *confinement > 0.0 && matches!(self.geometry, Geometry::Disc { .. }) {
                     return Err(field(
                         "loading.confinement",
@@ -616,7 +665,11 @@ impl Case {
                 ramp_time,
                 arc_degrees,
                 layers,
+                direction,
             } => {
+                if *direction != LoadDirection::Compression {
+                    return Err(direction_error(self.loading.kind()));
+                }
                 if !matches!(self.geometry, Geometry::Disc { .. }) {
                     return Err(field(
                         "loading.kind",

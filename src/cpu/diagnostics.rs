@@ -2,7 +2,9 @@
 //!
 //! "Material" particles are the specimen's, loaded arcs included; platen particles
 //! are boundary only (their `v` is a ghost velocity, `cpu::boundary`). Energies,
-//! momentum, pressure and counts are over material particles. Boundary power is
+//! momentum, pressure and counts are over material particles, the mean pressure
+//! over those in `output.pressure_region` (the whole specimen by default; the
+//! thesis' DIFp averages a central region). Boundary power is
 //! the axial constraint force times the prescribed axial speed,
 //! `−Σ_{Top,Bottom} m a_axis v_axis`, plus the confining traction's power: a
 //! laterally free platen is frictionless and does no lateral work.
@@ -22,6 +24,8 @@ pub fn reduce(
     let mut d = Diagnostics::default();
     let ax = scene.load_axis;
     let (mut vol, mut pv) = (0.0, 0.0);
+    // The particles the mean pressure is averaged over (`output.pressure_region`).
+    let region = scene.case.output.pressure_region;
     for i in 0..s.len() {
         let m = s.mass[i];
         let v = s.v[i];
@@ -55,8 +59,10 @@ pub fn reduce(
             * (s.mean_stress[i] * s.mean_stress[i] / (2.0 * mat.bulk_modulus)
                 + sym_ddot(dev, dev) / (4.0 * mat.shear_modulus))
             / scene.modulus_factor(&s.modulus_factor, i);
-        vol += vi;
-        pv -= vi * s.mean_stress[i];
+        if region.contains(&scene.case.geometry, &s.x0[i]) {
+            vol += vi;
+            pv -= vi * s.mean_stress[i];
+        }
         if s.damage[i] > 0.0 {
             d.damaged += 1;
         }

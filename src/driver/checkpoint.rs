@@ -30,6 +30,8 @@ pub struct DriverState {
     pub disp_bottom: f64,
     pub boundary_work: f64,
     pub last_power: Option<(f64, f64)>,
+    /// Peak stress and force in the loading sense (positive in direct tension
+    /// too; `Summary::peak_stress` carries the history's sign).
     pub peak_stress: f64,
     pub strain_at_peak: f64,
     pub peak_force: f64,

@@ -8,7 +8,7 @@ mod progress;
 
 pub use progress::Progress;
 
-use crate::case::{Case, Geometry, Loading};
+use crate::case::{Case, Geometry, LoadDirection, Loading};
 use crate::output::{HistoryRow, HistoryWriter, Summary, VtkSeries};
 use crate::state::{Diagnostics, Group, ParticleState, Scene, SolverError, StepControl, Stepper};
 use anyhow::{Context, Result};
@@ -189,6 +189,9 @@ fn drive(
     let mut progress = Progress::new(opts.progress, n);
     let mut stop_reason = String::from("end time");
     let mut last_vtk_step = tr.step;
+    // +1 in compression, −1 in direct tension: the tracker's peak stress and force
+    // are in the loading sense (positive), the history columns compression positive.
+    let sense = case.loading.direction().sign();
 
     loop {
         // Steps until the next event: history row, Δt update, snapshot.
@@ -269,12 +272,16 @@ fn drive(
         let mut checkpoint_due = false;
         if need_history || at_end {
             let row = make_row(scene, &tr, &diag, dt);
-            if row.stress_avg > tr.peak_stress {
-                tr.peak_stress = row.stress_avg;
+            // The peak in the loading sense: of stress_avg in compression, of
+            // −stress_avg in direct tension (the columns stay compression positive).
+            if sense * row.stress_avg > tr.peak_stress {
+                tr.peak_stress = sense * row.stress_avg;
                 tr.strain_at_peak = row.strain;
                 tr.pressure_at_peak = row.mean_pressure;
             }
-            tr.peak_force = tr.peak_force.max(0.5 * (row.force_top + row.force_bottom));
+            tr.peak_force = tr
+                .peak_force
+                .max(sense * 0.5 * (row.force_top + row.force_bottom));
             if let Some(w) = history_file.as_mut() {
                 w.write(&row)?;
             }
@@ -298,8 +305,8 @@ fn drive(
             }
             if let Some(f) = case.run.stop_after_peak_fraction {
                 if tr.peak_stress > 0.0
-                    && row.stress_avg < f * tr.peak_stress
-                    && row.strain > tr.strain_at_peak
+                    && sense * row.stress_avg < f * tr.peak_stress
+                    && sense * row.strain > sense * tr.strain_at_peak
                 {
                     stop = true;
                     stop_reason = format!("stress fell below {f} of the peak");
@@ -387,9 +394,11 @@ fn drive(
         stop_reason,
         wall_seconds,
         particle_steps_per_second: n as f64 * tr.step as f64 / wall_seconds.max(1e-9),
-        peak_stress: tr.peak_stress,
+        peak_stress: sense * tr.peak_stress,
         strain_at_peak: tr.strain_at_peak,
-        peak_force: tr.peak_force,
+        peak_force: sense * tr.peak_force,
+        peak_tensile_stress: (case.loading.direction() == LoadDirection::Tension)
+            .then_some(tr.peak_stress),
         pressure_at_peak: tr.pressure_at_peak,
         tensile_strength: brazilian_strength(case, tr.peak_force),
         spacing: scene.dx,

@@ -221,7 +221,15 @@ pub struct Variant {
     /// Monaghan's artificial stress in the pair force (`numerics.artificial_stress`
     /// > 0; `shaders/shared/force.wgsl`).
     pub artificial_stress: bool,
+    /// `output.pressure_region` is central: the diagnostics pass averages the mean
+    /// pressure over the particles flagged [`PRESSURE_REGION_BIT`] only.
+    pub pressure_central: bool,
 }
+
+/// The bit of a particle's `info` word (group in the low 7 bits, material from
+/// bit 8) that marks it inside `output.pressure_region`; set on upload only when
+/// the region is central (`PressureRegion::contains`, the CPU's rule).
+pub const PRESSURE_REGION_BIT: u32 = 0x80;
 
 impl Variant {
     pub fn of(scene: &Scene) -> Variant {
@@ -237,6 +245,7 @@ impl Variant {
             damage: scene.case.material.model == crate::case::MaterialModel::UtssDamage,
             moduli: scene.moduli_vary,
             artificial_stress: scene.artificial_stress.is_some(),
+            pressure_central: scene.case.output.pressure_region != crate::case::PressureRegion::Whole,
         }
     }
 
@@ -264,6 +273,8 @@ impl Variant {
                     moduli: false,
                     // On in half the 2-D variants (no extra bit: the list stays as long).
                     artificial_stress: b(0) != b(5) && dimension != Dimension::Three,
+                    // On in half the variants, likewise.
+                    pressure_central: b(1) != b(6),
                 });
             }
         }
@@ -296,6 +307,7 @@ impl Variant {
              const SMOOTH: bool = {sm};\n\
              const PLATENS: bool = {pl};\n\
              const ARTIFICIAL_STRESS: bool = {art};\n\
+             const PRESSURE_CENTRAL: bool = {pc};\n\
              const WG: u32 = {wg}u;\n",
             axis = self.dimension.load_axis(),
             ps = self.dimension == Dimension::PlaneStress,
@@ -308,6 +320,7 @@ impl Variant {
             sm = self.smooth,
             pl = self.platens,
             art = self.artificial_stress,
+            pc = self.pressure_central,
             wg = WORKGROUP,
         )
     }

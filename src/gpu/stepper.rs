@@ -1393,8 +1393,17 @@ impl Stepper for GpuStepper {
         put(slot::BMAT, bytemuck::cast_slice(&bm));
         let e: Vec<f32> = s.energy.iter().map(|e| *e as f32).collect();
         put(slot::ENERGY, bytemuck::cast_slice(&e));
+        let region = self.scene.case.output.pressure_region;
+        let geometry = &self.scene.case.geometry;
         let info: Vec<u32> = (0..n)
-            .map(|i| (s.group[i] as u32) | (s.material[i] << 8))
+            .map(|i| {
+                let flag = if self.variant.pressure_central && region.contains(geometry, &s.x0[i]) {
+                    shaders::PRESSURE_REGION_BIT
+                } else {
+                    0
+                };
+                (s.group[i] as u32) | flag | (s.material[i] << 8)
+            })
             .collect();
         put(slot::INFO, bytemuck::cast_slice(&info));
         let surf: Vec<[f32; 4]> = s.surface.iter().map(|a| f32x4(*a, 0.0)).collect();

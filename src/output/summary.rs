@@ -24,11 +24,16 @@ pub struct Summary {
     pub stop_reason: String,
     pub wall_seconds: f64,
     pub particle_steps_per_second: f64,
-    /// Pa, peak of stress_avg (compression positive)
+    /// Pa, peak of stress_avg in the loading sense, in the history's convention
+    /// (compression positive: negative in direct tension)
     pub peak_stress: f64,
     pub strain_at_peak: f64,
-    /// N, peak of the average boundary force
+    /// N, peak of the average boundary force (the same convention)
     pub peak_force: f64,
+    /// Pa, direct tension only (`loading.direction = "tension"`): the peak tensile
+    /// stress, the largest −stress_avg, as a positive number
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub peak_tensile_stress: Option<f64>,
     /// Pa, mean pressure over the specimen at the peak of stress_avg (the
     /// thesis' DIFp is its ratio between strain rates)
     #[serde(default)]
