@@ -71,8 +71,19 @@ pub fn check_direction_field(root: &serde_json::Value) -> Result<(), CaseError> 
     let Some(loading) = root.get("loading") else {
         return Ok(());
     };
+    let Some(direction) = loading.get("direction") else {
+        return Ok(());
+    };
+    // serde reports a bad value of an internally tagged enum's field under
+    // "loading" only; name the field.
+    if !matches!(direction.as_str(), Some("compression" | "tension")) {
+        return Err(field(
+            "loading.direction",
+            format!("value {direction}; allowed: \"compression\" (default), \"tension\""),
+        ));
+    }
     let kind = loading.get("kind").and_then(|k| k.as_str()).unwrap_or("");
-    if matches!(kind, "clamped" | "none") && loading.get("direction").is_some() {
+    if matches!(kind, "clamped" | "none") {
         return Err(direction_error(kind));
     }
     Ok(())

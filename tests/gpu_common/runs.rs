@@ -166,7 +166,10 @@ pub fn curve_rms(cpu: &RunResult, gpu: &RunResult, whole: bool) -> (f64, usize) 
     let gx: Vec<f64> = gpu.history.iter().map(|r| r.strain).collect();
     let gy: Vec<f64> = gpu.history.iter().map(|r| r.stress_avg).collect();
     let interp = |x: f64| -> Option<f64> {
-        let k = gx.windows(2).position(|w| w[0] <= x && x <= w[1])?;
+        // Either way along the strain (negative and falling in direct tension).
+        let k = gx
+            .windows(2)
+            .position(|w| (w[0] <= x && x <= w[1]) || (w[1] <= x && x <= w[0]))?;
         let (x0, x1) = (gx[k], gx[k + 1]);
         let t = if x1 > x0 { (x - x0) / (x1 - x0) } else { 0.0 };
         Some(gy[k] + t * (gy[k + 1] - gy[k]))
