@@ -64,8 +64,13 @@ fn run_both(ctx: &GpuContext, c: &Case) -> (RunResult, RunResult) {
 /// `post_peak`: the CPU run must reach the post-peak stop (else the step cap).
 /// `peak_damage`: particles must be damaged at the peak (else only by the end: a
 /// homogeneous plane-stress specimen damages none before its peak).
-fn check(json: &str, sets: &[&str], post_peak: bool, peak_damage: bool) {
-    let Some(ctx) = gpu() else { return };
+fn check(
+    json: &str,
+    sets: &[&str],
+    post_peak: bool,
+    peak_damage: bool,
+) -> Option<(RunResult, RunResult)> {
+    let Some(ctx) = gpu() else { return None };
     let c = case(json, sets);
     let (rc, rg) = run_both(&ctx, &c);
     let (rms, samples) = curve_rms(&rc, &rg, false);
@@ -133,6 +138,7 @@ fn check(json: &str, sets: &[&str], post_peak: bool, peak_damage: bool) {
         "{}: GPU/CPU pre-peak stress_avg RMS difference {rms:.3e} > 1 %",
         c.name
     );
+    Some((rc, rg))
 }
 
 /// The thesis' chapter-8 plane-stress UCS specimen (cases/ucs-2d.json, 50 x 30 mm),
@@ -215,4 +221,42 @@ fn ucs_2d_plane_stress_weibull_m5_moduli_m5_10_per_s() {
         r#"heterogeneity={"kind": "weibull", "shape": 5, "seed": 1, "moduli": {"shape": 5}}"#,
     );
     check(UCS_2D_PLANE_STRESS, &sets, true, true);
+}
+
+/// Direct tension (cases/tension-2d.json: the homogeneous plane-stress block,
+/// 20 x 40 particles, bonded laterally free platens pulled apart at 1 /s, to 70 %
+/// after the peak), with the mean pressure over the central half-size box
+/// (`output.pressure_region`): the GPU against the CPU reference through the same
+/// driver, with the acceptance figures of the damage model (peak tensile stress
+/// within 2 %, pre-peak RMS within 1 % of the peak), and the central mean
+/// pressure, a reduction over the particles the host flags for the GPU, within
+/// 1e-4 of the CPU's peak pressure at every pre-peak history row (f32 rounding of
+/// a sum over 200 particles is ~1e-7; the stress curves agree to ~1e-7, so 1e-4
+/// would catch a wrong region, which moves it by percents after the first
+/// failures and by the row-to-row spread of σ before them).
+#[test]
+fn direct_tension_homogeneous_1_per_s() {
+    let json = include_str!("../cases/tension-2d.json");
+    let sets = [r#"output.pressure_region={"kind": "central", "fraction": 0.5}"#];
+    let Some((rc, rg)) = check(json, &sets, true, false) else {
+        return;
+    };
+    let (tc, tg) = (
+        rc.summary.peak_tensile_stress.expect("CPU peak tensile stress"),
+        rg.summary.peak_tensile_stress.expect("GPU peak tensile stress"),
+    );
+    let scale = rc.summary.pressure_at_peak.abs();
+    let worst = rc
+        .history
+        .iter()
+        .zip(&rg.history)
+        .take_while(|(c, _)| c.strain >= rc.summary.strain_at_peak)
+        .map(|(c, g)| (g.mean_pressure - c.mean_pressure).abs() / scale)
+        .fold(0.0, f64::max);
+    eprintln!(
+        "direct tension: peak tensile stress CPU {tc:.6e} GPU {tg:.6e} Pa ({:+.3e}); central mean pressure, largest pre-peak GPU-CPU difference {worst:.3e} of the peak pressure {scale:.4e} Pa",
+        tg / tc - 1.0
+    );
+    assert!(tc > 0.0 && (tg / tc - 1.0).abs() < 0.02);
+    assert!(worst < 1e-4, "central mean pressure differs by {worst:.3e}");
 }
