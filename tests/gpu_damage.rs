@@ -242,8 +242,12 @@ fn direct_tension_homogeneous_1_per_s() {
         return;
     };
     let (tc, tg) = (
-        rc.summary.peak_tensile_stress.expect("CPU peak tensile stress"),
-        rg.summary.peak_tensile_stress.expect("GPU peak tensile stress"),
+        rc.summary
+            .peak_tensile_stress
+            .expect("CPU peak tensile stress"),
+        rg.summary
+            .peak_tensile_stress
+            .expect("GPU peak tensile stress"),
     );
     let scale = rc.summary.pressure_at_peak.abs();
     let worst = rc

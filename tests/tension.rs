@@ -60,7 +60,11 @@ fn uniaxial_tension_yield_of_the_stress_point_model() {
     eprintln!(
         "uniaxial-tension yield: {y:.6e} Pa ({:.4} σt), on the {}",
         y / st.sigma_t,
-        if shear { "shear surface" } else { "pressure cutoff" }
+        if shear {
+            "shear surface"
+        } else {
+            "pressure cutoff"
+        }
     );
     assert!(shear, "the shear surface is reached before the cutoff");
     assert!((y / 7.2955e6 - 1.0).abs() < 1e-4, "yield {y}");
@@ -100,7 +104,10 @@ fn uniaxial_tension_yield_of_the_stress_point_model() {
     let s = at_yield.expect("the path yields");
     let step = m.youngs_modulus * rate * dt;
     eprintln!("plane-stress stress point: last elastic σ_yy {s:.6e} Pa (load step {step:.3e} Pa)");
-    assert!(s <= y && y - s <= 1.01 * step, "yield on the path {s} against {y}");
+    assert!(
+        s <= y && y - s <= 1.01 * step,
+        "yield on the path {s} against {y}"
+    );
 }
 
 /// The homogeneous block of cases/tension-2d.json (plane stress, 20 x 40
@@ -131,7 +138,9 @@ fn homogeneous_block_peaks_at_the_uniaxial_tension_yield() {
     let (y, _) = uniaxial_tension_yield(&granite_strength(&c));
     let r = run_cpu(&c);
     let s = &r.summary;
-    let peak = s.peak_tensile_stress.expect("direct tension reports peak_tensile_stress");
+    let peak = s
+        .peak_tensile_stress
+        .expect("direct tension reports peak_tensile_stress");
     eprintln!(
         "tension-2d: peak tensile stress {peak:.6e} Pa against the yield {y:.6e} ({:+.3} %), strain at peak {:.4e}, pressure at peak {:.4e} Pa, {} steps ({}), {:.1} s",
         100.0 * (peak / y - 1.0),
@@ -178,10 +187,16 @@ fn direction_field_is_validated() {
         &disc,
         &[r#"loading={"kind": "platens", "v0": 0.1, "direction": "tension"}"#],
     );
-    assert!(e.starts_with("loading.direction:") && e.contains("box"), "{e}");
+    assert!(
+        e.starts_with("loading.direction:") && e.contains("box"),
+        "{e}"
+    );
     let plate = case_file("elastic-plate-2d.json");
     let e = err(&plate, &["loading.direction=tension"]);
-    assert!(e.starts_with("loading.direction:") && e.contains("platens"), "{e}");
+    assert!(
+        e.starts_with("loading.direction:") && e.contains("platens"),
+        "{e}"
+    );
     let e = err(&case_file("ucs-2d.json"), &["loading.direction=shear"]);
     assert!(
         e.starts_with("loading.direction:") && e.contains("\"tension\""),

@@ -245,7 +245,8 @@ impl Variant {
             damage: scene.case.material.model == crate::case::MaterialModel::UtssDamage,
             moduli: scene.moduli_vary,
             artificial_stress: scene.artificial_stress.is_some(),
-            pressure_central: scene.case.output.pressure_region != crate::case::PressureRegion::Whole,
+            pressure_central: scene.case.output.pressure_region
+                != crate::case::PressureRegion::Whole,
         }
     }
 
