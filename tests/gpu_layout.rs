@@ -21,6 +21,7 @@ fn host_structs_match_wgsl_layout() {
         damage: false,
         moduli: false,
         artificial_stress: false,
+        pressure_central: false,
     };
     let src = v.compose(pass("momentum").expect("momentum pass"));
     let (module, _) = validate(&src).expect("valid WGSL");
