@@ -4,18 +4,12 @@
 //! The physics is restated in `MODEL.md` (shared with the project); the layout in
 //! `DESIGN.md`.
 
-pub mod bench;
-pub mod calibrate;
 pub mod case;
-pub mod compare;
 pub mod cpu;
 pub mod driver;
 pub mod gpu;
 pub mod output;
 pub mod physics;
-pub mod report;
-pub mod resources;
 pub mod setup;
 pub mod state;
-pub mod study;
-pub mod sweep;
+pub mod tools;

@@ -1,15 +1,15 @@
 //! Calibration of the mineral strengths to a target UCS (issue 5 item 4; MODEL.md
-//! 10.2, the thesis' tables 7-6/7-7 procedure): `rocksph::calibrate` on a coarse
+//! 10.2, the thesis' tables 7-6/7-7 procedure): `rocksph::tools::calibrate` on a coarse
 //! 2-D N1-2 specimen, and the command's input errors.
 
 mod common;
 
 use common::{case, case_file};
-use rocksph::calibrate::{self, Method, Options};
 use rocksph::case::{Case, Heterogeneity};
 use rocksph::cpu::CpuStepper;
 use rocksph::driver::{run, RunOptions, RunResult};
 use rocksph::state::Scene;
+use rocksph::tools::calibrate::{self, Method, Options};
 use std::path::PathBuf;
 use std::process::Command;
 

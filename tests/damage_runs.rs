@@ -74,7 +74,7 @@ fn damage_invariants_hold_in_every_step() {
         let mut st = Invariants::new(inner.as_mut(), 1);
         let r = run_from(
             &scene,
-            rocksph::setup::build(&c),
+            rocksph::setup::try_build(&c).expect("build"),
             &mut st,
             &RunOptions::default(),
         )

@@ -50,7 +50,7 @@ fn confinement_sets_the_lateral_stress() {
 fn smoothing_keeps_linear_fields_in_the_interior() {
     let c = block(&["numerics.smoothing=0.5"]);
     let scene = Scene::new(&c);
-    let mut s = rocksph::setup::build(&c);
+    let mut s = rocksph::setup::try_build(&c).expect("build");
     for i in 0..s.len() {
         s.v[i] = [2.0 * s.x[i][0] - s.x[i][1], 0.5 * s.x[i][1], 0.0];
     }
@@ -83,7 +83,7 @@ fn smoothing_keeps_linear_fields_in_the_interior() {
 fn shepard_keeps_uniform_density() {
     let c = block(&[]);
     let scene = Scene::new(&c);
-    let mut s = rocksph::setup::build(&c);
+    let mut s = rocksph::setup::try_build(&c).expect("build");
     let nb = neighbours::find(&s.x, scene.dims, &scene.kernel);
     smoothing::shepard(&scene, &mut s, &nb);
     let rho0 = c.material_properties().density;
@@ -120,7 +120,7 @@ fn stop_criteria() {
 fn far_particles_are_found() {
     let c = block(&[]);
     let scene = Scene::new(&c);
-    let mut s = rocksph::setup::build(&c);
+    let mut s = rocksph::setup::try_build(&c).expect("build");
     let n = s.len();
     s.x[n - 1] = [1000.0, -2000.0, 0.0];
     s.x[n - 2] = [1000.0 + 0.5e-3, -2000.0, 0.0];

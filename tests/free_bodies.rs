@@ -92,7 +92,7 @@ fn run_rings(sets: &[&str]) -> Vec<Sample> {
         body: body_index(&case.geometry, case.particles.spacing).expect("bodies"),
         radius: 2.0 * case.h(),
         dx: case.particles.spacing,
-        x0: rocksph::setup::build(&case).x,
+        x0: rocksph::setup::try_build(&case).expect("build").x,
         every: 20,
         steps: 0,
         samples: Vec::new(),
@@ -160,7 +160,7 @@ fn rings_fragment_without_artificial_stress() {
     ];
     let s = run_rings(&sets);
     let c = case(RINGS, &sets);
-    let x0 = rocksph::setup::build(&c).x;
+    let x0 = rocksph::setup::try_build(&c).expect("build").x;
     let body = body_index(&c.geometry, 0.25).expect("bodies");
     // Every bond, counted by stretching the whole scene tenfold.
     let stretched: Vec<[f64; 3]> = x0.iter().map(|p| p.map(|v| 10.0 * v)).collect();
@@ -195,7 +195,7 @@ fn block_of(c: &Case) -> (Vec<u32>, [[f64; 2]; 2]) {
 fn impact_fragments_with_bounded_energy() {
     let c = case(IMPACT, &["particles.spacing=5e-4"]);
     let scene = Scene::new(&c);
-    let state = rocksph::setup::build(&c);
+    let state = rocksph::setup::try_build(&c).expect("build");
     let n = state.len();
     let ke0: f64 = (0..n)
         .map(|i| 0.5 * state.mass[i] * state.v[i].iter().map(|v| v * v).sum::<f64>())
@@ -248,8 +248,8 @@ fn gpu_rings_match_cpu() {
             "run.end_time=20",
         ],
     );
-    let r = rocksph::compare::compare(&c, &ctx, 300, 0).expect("compare");
-    println!("{}", rocksph::compare::format(&r));
+    let r = rocksph::tools::compare::compare(&c, &ctx, 300, 0).expect("compare");
+    println!("{}", rocksph::tools::compare::format(&r));
     assert!(r.worst_rms() < 5e-3, "worst RMS {}", r.worst_rms());
 }
 
@@ -259,7 +259,7 @@ fn gpu_rings_match_cpu() {
 fn gpu_impact_matches_cpu() {
     let Some(ctx) = gpu_common::gpu() else { return };
     let c = case(IMPACT, &["particles.spacing=5e-4"]);
-    let r = rocksph::compare::compare(&c, &ctx, 150, 0).expect("compare");
-    println!("{}", rocksph::compare::format(&r));
+    let r = rocksph::tools::compare::compare(&c, &ctx, 150, 0).expect("compare");
+    println!("{}", rocksph::tools::compare::format(&r));
     assert!(r.worst_rms() < 5e-3, "worst RMS {}", r.worst_rms());
 }

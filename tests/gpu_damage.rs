@@ -53,7 +53,7 @@ const UCS_3D: &str = r#"{
 
 fn run_both(ctx: &GpuContext, c: &Case) -> (RunResult, RunResult) {
     let scene = Scene::new(c);
-    let state = rocksph::setup::build(c);
+    let state = rocksph::setup::try_build(c).expect("build");
     let mut cpu = CpuStepper::new(&scene);
     let rc = run_from(&scene, state.clone(), &mut cpu, &RunOptions::default()).expect("CPU run");
     let mut g = GpuStepper::new(ctx, &scene).expect("GPU stepper accepts utss-damage");

@@ -111,7 +111,8 @@ fn stepper_calls_after_loss_are_errors() {
         let case = Case::from_json(BLOCK, &[]).expect("case");
         let scene = Scene::new(&case);
         let mut s = GpuStepper::new(&ctx, &scene).expect("stepper");
-        s.upload(&rocksph::setup::build(&case)).expect("upload");
+        s.upload(&rocksph::setup::try_build(&case).expect("build"))
+            .expect("upload");
         let ctl = StepControl {
             dt: 1e-8,
             time: 0.0,
@@ -184,7 +185,8 @@ fn uncaptured_validation_error_is_an_error() {
         let case = Case::from_json(BLOCK, &[]).expect("case");
         let scene = Scene::new(&case);
         let mut s = GpuStepper::new(&ctx, &scene).expect("stepper");
-        s.upload(&rocksph::setup::build(&case)).expect("upload");
+        s.upload(&rocksph::setup::try_build(&case).expect("build"))
+            .expect("upload");
         let small = ctx.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("small"),
             size: 16,

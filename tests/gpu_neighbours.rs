@@ -10,11 +10,11 @@
 mod gpu_common;
 
 use gpu_common::{case, gpu, perturb, rel_max, Lcg, BLOCK_2D, BLOCK_3D};
-use rocksph::compare::compare_from;
 use rocksph::cpu::{correction, integrate, momentum, neighbours, velocity_gradient};
 use rocksph::gpu::GpuStepper;
 use rocksph::physics::tensor::IDENTITY;
 use rocksph::state::{Group, ParticleState, Scene, StepControl, Stepper};
+use rocksph::tools::compare::compare_from;
 
 /// The host twin of shaders/shared/cells.wgsl::hash_cell.
 fn hash(c: [i32; 3], (mask, ky, kz): (u32, u32, u32)) -> u32 {
@@ -99,7 +99,7 @@ fn binning_and_prefix_sum_large() {
     let scene = Scene::new(&c);
     let n = 70_001;
     let mut r = Lcg(7);
-    let mut s = rocksph::setup::build(&c);
+    let mut s = rocksph::setup::try_build(&c).expect("build");
     let proto = s.clone();
     s.x0 = (0..n)
         .map(|_| [0.02 * r.next(), 0.02 * r.next(), 0.03 * r.next()])
@@ -165,7 +165,7 @@ fn flung_particles_are_found_and_nothing_is_lost() {
     let Some(ctx) = gpu() else { return };
     let c = case(BLOCK_2D, &[]);
     let scene = Scene::new(&c);
-    let mut s = rocksph::setup::build(&c);
+    let mut s = rocksph::setup::try_build(&c).expect("build");
     perturb(&mut s, scene.dims, scene.dx, 11);
     let moved = fling(&mut s, scene.h);
     let n = s.len();

@@ -56,7 +56,7 @@ fn twin(json: &str, sets: &[&str], seed: u64) {
     let Some(ctx) = gpu() else { return };
     let c = case(json, sets);
     let scene = Scene::new(&c);
-    let mut s0 = rocksph::setup::build(&c);
+    let mut s0 = rocksph::setup::try_build(&c).expect("build");
     perturb(&mut s0, scene.dims, scene.dx, seed);
     let n = s0.len();
     eprintln!(

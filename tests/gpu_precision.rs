@@ -22,7 +22,7 @@ fn stress_increments_below_half_an_ulp_accumulate() {
     let Some(ctx) = gpu() else { return };
     let c = case(BLOCK_2D, &["dimension=\"2d-plane-strain\""]);
     let scene = Scene::new(&c);
-    let mut s = rocksph::setup::build(&c);
+    let mut s = rocksph::setup::try_build(&c).expect("build");
     let n = s.len();
     let k = scene.materials[0].bulk_modulus;
     let (dt, steps) = (1.0e-8, 3000usize);

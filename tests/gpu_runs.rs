@@ -20,7 +20,7 @@ use rocksph::state::Scene;
 
 fn run_both(ctx: &GpuContext, c: &Case) -> (RunResult, RunResult) {
     let scene = Scene::new(c);
-    let state = rocksph::setup::build(c);
+    let state = rocksph::setup::try_build(c).expect("build");
     let mut cpu = CpuStepper::new(&scene);
     let rc = run_from(&scene, state.clone(), &mut cpu, &RunOptions::default()).expect("CPU run");
     let mut g = GpuStepper::new(ctx, &scene).expect("GPU stepper");
@@ -124,8 +124,9 @@ fn fields_after_200_steps_platens_2d_and_3d() {
     for json in [BLOCK_2D, gpu_common::BLOCK_3D] {
         let c = case(json, &[]);
         let scene = Scene::new(&c);
-        let state = rocksph::setup::build(&c);
-        let r = rocksph::compare::compare_from(&scene, &state, &ctx, 200, 50).expect("compare");
+        let state = rocksph::setup::try_build(&c).expect("build");
+        let r =
+            rocksph::tools::compare::compare_from(&scene, &state, &ctx, 200, 50).expect("compare");
         for d in &r.fields {
             eprintln!(
                 "{} {:<16} max rel {:.2e} rms rel {:.2e}",

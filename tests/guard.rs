@@ -67,7 +67,7 @@ fn out_dir(name: &str) -> PathBuf {
 /// Run `stepper` on the scene, expecting a failure; returns the one-line error
 /// and the parsed report.
 fn failing_run(scene: &Scene, stepper: &mut dyn Stepper, dir: &Path) -> (String, Value) {
-    let state = rocksph::setup::build(&scene.case);
+    let state = rocksph::setup::try_build(&scene.case).expect("build");
     let opts = RunOptions {
         out_dir: Some(dir.to_path_buf()),
         progress: false,
@@ -97,7 +97,7 @@ fn block_scene(sets: &[&str]) -> Scene {
 
 /// A specimen particle in the middle of the block.
 fn middle(scene: &Scene) -> usize {
-    let s = rocksph::setup::build(&scene.case);
+    let s = rocksph::setup::try_build(&scene.case).expect("build");
     let d = |i: usize| s.x0[i][0].powi(2) + s.x0[i][1].powi(2);
     let i = (0..s.len())
         .min_by(|&a, &b| d(a).total_cmp(&d(b)))
@@ -280,7 +280,7 @@ fn failed_particles_are_held_only_to_the_upper_density_bound() {
             what: thin_failed,
             particle: middle(&scene),
         };
-        let state = rocksph::setup::build(&scene.case);
+        let state = rocksph::setup::try_build(&scene.case).expect("build");
         let opts = RunOptions {
             out_dir: Some(out_dir(&format!("guard-thin-failed-{name}"))),
             progress: false,

@@ -106,7 +106,7 @@ fn ucs_1000_per_s_coarse() {
         "output.vtk_every=0",
     ];
     let c = case(UCS_1000, &coarse);
-    let runs = run_backends(&c, &rocksph::setup::build(&c), 1);
+    let runs = run_backends(&c, &rocksph::setup::try_build(&c).expect("build"), 1);
     let cpu = &runs[0].1;
     for (name, r) in &runs {
         assert!(
@@ -214,7 +214,7 @@ fn long_run(steps: u64, every: u64, bound: f64) {
     ];
     let refs: Vec<&str> = sets.iter().map(|s| s.as_str()).collect();
     let c = case(UCS_LONG, &refs);
-    let runs = run_backends(&c, &rocksph::setup::build(&c), every);
+    let runs = run_backends(&c, &rocksph::setup::try_build(&c).expect("build"), every);
     let [(_, cpu), (_, gpu)] = &runs[..] else {
         return; // no adapter: gpu() said so
     };
@@ -298,7 +298,7 @@ const M1_5_COARSE: [&str; 4] = [
 #[test]
 fn ucs_weibull_m1_5_coarse() {
     let c = case(UCS_M1_5, &M1_5_COARSE);
-    let state = rocksph::setup::build(&c);
+    let state = rocksph::setup::try_build(&c).expect("build");
     let wmin = state
         .strength_factor
         .iter()
@@ -345,7 +345,7 @@ fn zero_strength_factor_stays_finite() {
     let mut sets = M1_5_COARSE.to_vec();
     sets.push("run.max_steps=2000");
     let c = case(UCS_M1_5, &sets);
-    let mut state = rocksph::setup::build(&c);
+    let mut state = rocksph::setup::try_build(&c).expect("build");
     let zeroed: Vec<usize> = (0..state.len())
         .filter(|&i| state.group[i] == Group::Specimen)
         .step_by(47)

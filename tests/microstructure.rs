@@ -169,7 +169,7 @@ fn grain_size_matches_lattice_edge() {
 fn realised_fractions_within_tolerance() {
     let c = case(&case_file("ucs-2d-n1-2.json"), &[]);
     let scene = Scene::new(&c);
-    let s = rocksph::setup::build(&c);
+    let s = rocksph::setup::try_build(&c).expect("build");
     let f = realised_fractions(&s.material, &s.group, scene.materials.len());
     println!("realised {f:?} (targets 0.6, 0.3, 0.1; tolerance 0.01)");
     for (r, t) in f.iter().zip([0.6, 0.3, 0.1]) {
@@ -216,9 +216,9 @@ fn realised_fractions_within_tolerance() {
 #[test]
 fn same_seed_same_microstructure() {
     let json = case_file("ucs-2d-n1-2.json");
-    let a = rocksph::setup::build(&case(&json, &[]));
-    let b = rocksph::setup::build(&case(&json, &[]));
-    let c = rocksph::setup::build(&case(&json, &["heterogeneity.seed=2"]));
+    let a = rocksph::setup::try_build(&case(&json, &[])).expect("build");
+    let b = rocksph::setup::try_build(&case(&json, &[])).expect("build");
+    let c = rocksph::setup::try_build(&case(&json, &["heterogeneity.seed=2"])).expect("build");
     assert_eq!(a.material, b.material);
     assert_eq!(a.strength_factor, b.strength_factor);
     assert_ne!(a.material, c.material);
@@ -247,7 +247,7 @@ fn same_microstructure_on_both_backends() {
     };
     let c = case(&case_file("ucs-2d-n1-2.json"), &[]);
     let scene = Scene::new(&c);
-    let s = rocksph::setup::build(&c);
+    let s = rocksph::setup::try_build(&c).expect("build");
     let mut g = rocksph::gpu::GpuStepper::new(&ctx, &scene).expect("gpu stepper");
     g.upload(&s).expect("upload");
     let d = g.download().expect("download");
@@ -308,7 +308,7 @@ fn bimaterial_block_between_voigt_and_reuss() {
     }"#;
     let c = case(json, &[]);
     let scene = Scene::new(&c);
-    let s0 = rocksph::setup::build(&c);
+    let s0 = rocksph::setup::try_build(&c).expect("build");
     let f = realised_fractions(&s0.material, &s0.group, 2);
     let e_p: Vec<f64> = scene
         .materials

@@ -39,7 +39,7 @@ fn scratch(name: &str) -> PathBuf {
 fn loaded_state() -> (Scene, ParticleState) {
     let case = Case::from_json(SMALL_BOX, &[]).expect("the test case is valid");
     let scene = Scene::new(&case);
-    let state = rocksph::setup::build(&case);
+    let state = rocksph::setup::try_build(&case).expect("build");
     let mut cpu = CpuStepper::new(&scene);
     cpu.upload(&state).expect("upload");
     let dt = rocksph::driver::time_step(&scene, &cpu.diagnostics().expect("diagnostics"));

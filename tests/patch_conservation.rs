@@ -41,7 +41,7 @@ fn gradient_error(
     keep: impl Fn(&[f64; 3]) -> bool,
 ) -> (f64, usize) {
     let scene = Scene::new(c);
-    let mut s = rocksph::setup::build(c);
+    let mut s = rocksph::setup::try_build(c).expect("build");
     let dims = scene.dims;
     // Deterministic jitter of the positions (a sine hash), to break lattice symmetry.
     for (i, x) in s.x.iter_mut().enumerate() {
@@ -105,7 +105,7 @@ fn patch_test_linear_velocity() {
         };
         // The lattice moment M of an interior particle of the regular lattice.
         let scene = Scene::new(&c);
-        let s0 = rocksph::setup::build(&c);
+        let s0 = rocksph::setup::try_build(&c).expect("build");
         let nb0 = neighbours::find(&s0.x, scene.dims, &scene.kernel);
         let centre = (0..s0.len())
             .find(|&i| interior(&s0.x0[i]))
@@ -161,7 +161,7 @@ fn free_body_conserves_momentum_and_energy() {
             ],
         );
         let scene = Scene::new(&c);
-        let state = rocksph::setup::build(&c);
+        let state = rocksph::setup::try_build(&c).expect("build");
         let mut st = CpuStepper::new(&scene);
         st.upload(&state).expect("upload");
         let d0 = st.diagnostics().expect("diag");

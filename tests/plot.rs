@@ -16,9 +16,9 @@
 use rocksph::case::Case;
 use rocksph::cpu::CpuStepper;
 use rocksph::driver::{run, RunOptions};
-use rocksph::output::plot::{damage_color, mineral_color, read_snapshot, SnapshotParticles};
 use rocksph::output::{HistoryRow, HistoryWriter, VtkSeries};
 use rocksph::state::{Group, Scene};
+use rocksph::tools::plot::{damage_color, mineral_color, read_snapshot, SnapshotParticles};
 use std::collections::HashSet;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -215,7 +215,7 @@ fn damaged_band_is_visible() {
     let dir = scratch("plot_damaged_band");
     let case = Case::from_json(TINY_BOX, &[]).expect("the test case is valid");
     let scene = Scene::new(&case);
-    let mut state = rocksph::setup::build(&case);
+    let mut state = rocksph::setup::try_build(&case).expect("build");
     let mut band = 0;
     for i in 0..state.len() {
         if state.group[i] == Group::Specimen {
@@ -371,7 +371,7 @@ fn three_d_scene_gets_mid_plane_slices() {
     let case = Case::from_json(&json, &["particles.spacing=2.5e-3".to_string()])
         .expect("a coarse cylinder");
     let scene = Scene::new(&case);
-    let mut state = rocksph::setup::build(&case);
+    let mut state = rocksph::setup::try_build(&case).expect("build");
     // A failed layer through the middle height, to see in the slice.
     for i in 0..state.len() {
         if state.group[i] == Group::Specimen && state.x[i][2].abs() < 2.0e-3 {

@@ -3,8 +3,8 @@
 //! limit and what to change when it does not fit the host or the adapter.
 
 use rocksph::case::Case;
-use rocksph::resources::{self, Available, GpuMemory, MemoryEstimate};
 use rocksph::state::Scene;
+use rocksph::tools::memory::{self as resources, Available, GpuMemory, MemoryEstimate};
 use std::path::PathBuf;
 use std::process::{Command, Output};
 use std::time::{Duration, Instant};
@@ -123,7 +123,7 @@ fn particle_count_matches_build() {
         }
     }
     for c in &cases {
-        let built = rocksph::setup::build(c).len() as u64;
+        let built = rocksph::setup::try_build(c).expect("build").len() as u64;
         assert_eq!(rocksph::setup::particle_count(c), built, "case {}", c.name);
     }
 }

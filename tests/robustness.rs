@@ -73,7 +73,7 @@ fn malformed_cases_never_panic() {
         let text = v.to_string();
         let outcome = catch_unwind(AssertUnwindSafe(|| match Case::from_json(&text, &[]) {
             Ok(c) => {
-                let est = rocksph::setup::build(&c).len();
+                let est = rocksph::setup::try_build(&c).expect("build").len();
                 assert!(
                     est as f64 <= 1.2 * 50.0e6,
                     "accepted case with {est} particles"
@@ -172,7 +172,7 @@ fn run_does_not_overwrite_results_without_force() {
 fn injected_nan_is_reported() {
     let c = Case::from_json(GOOD, &["output.history_every=5".to_string()]).expect("case");
     let scene = rocksph::state::Scene::new(&c);
-    let mut state = rocksph::setup::build(&c);
+    let mut state = rocksph::setup::try_build(&c).expect("build");
     let bad = state.len() / 2;
     state.v[bad][0] = f64::NAN;
     let dir = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("robustness-nan");

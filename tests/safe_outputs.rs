@@ -174,7 +174,7 @@ fn header(case: &Case, step: u64, particles: usize) -> checkpoint::Header {
 fn failed_checkpoint_keeps_the_previous_one() {
     let dir = scratch("checkpoint");
     let case = small_case();
-    let s0 = rocksph::setup::build(&case);
+    let s0 = rocksph::setup::try_build(&case).expect("build");
     checkpoint::write(&dir, &header(&case, 10, s0.len()), &s0).expect("first checkpoint");
     let before = std::fs::read(checkpoint::path(&dir)).unwrap();
 
@@ -229,7 +229,7 @@ fn checkpoint_write_on_a_full_disk() {
     }
     let dir = scratch("dev-full");
     let case = small_case();
-    let s0 = rocksph::setup::build(&case);
+    let s0 = rocksph::setup::try_build(&case).expect("build");
     checkpoint::write(&dir, &header(&case, 10, s0.len()), &s0).expect("first checkpoint");
     let tmp = tmp_path(&checkpoint::path(&dir));
     std::os::unix::fs::symlink("/dev/full", &tmp).expect("link the tmp file to /dev/full");

@@ -9,8 +9,8 @@ mod gpu_common;
 use common::{case, case_file};
 use rocksph::case::KernelCorrection;
 use rocksph::state::{Scene, SolverError, Stepper};
-use rocksph::study::benchmarks::{self, Benchmark};
-use rocksph::study::convergence::{self as cv, StudyBackend, StudyOptions};
+use rocksph::tools::study::benchmarks::{self, Benchmark};
+use rocksph::tools::study::convergence::{self as cv, StudyBackend, StudyOptions};
 
 fn cpu(s: &Scene) -> Result<Box<dyn Stepper>, SolverError> {
     Ok(Box::new(rocksph::cpu::CpuStepper::new(s)))
@@ -104,8 +104,8 @@ fn gpu_plate_matches_cpu() {
         &case_file("elastic-plate-2d.json"),
         &["particles.spacing=0.004"],
     );
-    let r = rocksph::compare::compare(&c, &ctx, 300, 0).expect("compare");
-    println!("{}", rocksph::compare::format(&r));
+    let r = rocksph::tools::compare::compare(&c, &ctx, 300, 0).expect("compare");
+    println!("{}", rocksph::tools::compare::format(&r));
     assert!(r.worst_rms() < 5e-3, "worst RMS {}", r.worst_rms());
 }
 
@@ -114,7 +114,7 @@ fn gpu_plate_matches_cpu() {
 #[test]
 fn clamp_and_mode_setup() {
     let c = case(&case_file("elastic-plate-2d.json"), &[]);
-    let s = rocksph::setup::build(&c);
+    let s = rocksph::setup::try_build(&c).expect("build");
     let (face, free) = c.clamp().expect("clamped");
     assert!((face + 0.09).abs() < 1e-12 && (free - 0.2).abs() < 1e-12);
     let clamped: Vec<usize> = (0..s.len()).filter(|&i| s.x0[i][0] < face).collect();

@@ -29,9 +29,9 @@ const WEIBULL_MODULI: &str =
 #[test]
 fn factors_are_seeded_unit_mean_and_independent_of_the_strengths() {
     let json = block();
-    let plain = rocksph::setup::build(&case(&json, &[WEIBULL]));
-    let with = rocksph::setup::build(&case(&json, &[WEIBULL_MODULI]));
-    let again = rocksph::setup::build(&case(&json, &[WEIBULL_MODULI]));
+    let plain = rocksph::setup::try_build(&case(&json, &[WEIBULL])).expect("build");
+    let with = rocksph::setup::try_build(&case(&json, &[WEIBULL_MODULI])).expect("build");
+    let again = rocksph::setup::try_build(&case(&json, &[WEIBULL_MODULI])).expect("build");
     assert_eq!(plain.strength_factor, with.strength_factor);
     assert!(plain.modulus_factor.iter().all(|f| *f == 1.0));
     assert_eq!(with.modulus_factor, again.modulus_factor);
@@ -76,7 +76,7 @@ fn effective_modulus_between_reuss_and_voigt_and_dt_from_the_stiffest() {
     let run = |sets: &[&str]| {
         let c = case(&json, sets);
         let scene = Scene::new(&c);
-        let s0 = rocksph::setup::build(&c);
+        let s0 = rocksph::setup::try_build(&c).expect("build");
         let mut st = CpuStepper::new(&scene);
         let r = run_from(&scene, s0.clone(), &mut st, &RunOptions::default()).expect("run");
         let t_fit = 2.4 * c.loading.ramp_time();
@@ -121,7 +121,7 @@ fn effective_modulus_between_reuss_and_voigt_and_dt_from_the_stiffest() {
 #[test]
 fn checkpoint_keeps_the_factors() {
     let c = case(&block(), &[WEIBULL_MODULI]);
-    let s = rocksph::setup::build(&c);
+    let s = rocksph::setup::try_build(&c).expect("build");
     let dir = std::env::temp_dir().join(format!("rocksph-moduli-ckp-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("temp dir");
     let header = rocksph::driver::checkpoint::Header {

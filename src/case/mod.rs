@@ -628,12 +628,12 @@ pub struct RunSpec {
     /// Hard cap on the number of steps.
     #[serde(default)]
     pub max_steps: Option<u64>,
-    /// Where a run is stopped as numerically failed (issue 7, the per-step guard).
+    /// Where a run is stopped as numerically failed (failure detection: the per-step guard).
     #[serde(default)]
     pub limits: RunLimits,
 }
 
-/// The per-step guard's limits (issue 7): a particle with a non-finite field, a
+/// The per-step guard's limits (failure detection): a particle with a non-finite field, a
 /// speed over `max_speed` or a density ratio `ρ/ρ0` outside `density_ratio` stops
 /// the run at the step where it happens; so does a Δt below `min_dt_fraction` of
 /// the at-rest `Δt = ξ h / c0`.

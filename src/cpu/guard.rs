@@ -1,4 +1,4 @@
-//! The per-step guard (issue 7, failure detection): after every step, the first
+//! The per-step guard (failure detection): after every step, the first
 //! particle (lowest index) with a non-finite field, a speed over
 //! `run.limits.max_speed`, or a density ratio `ρ/ρ0` outside
 //! `run.limits.density_ratio`. A failed particle (D = 1) is held only to the

@@ -11,7 +11,7 @@
 //! 7. `velocity_gradient` (`L`, `ρ̇` from `v^{n+½}`);  8. `constitutive` (`σ^{n+1}`);
 //! 9. `integrate_state` (`x^{n+1}`, `ρ^{n+1}`, `e^{n+1}`; platens move rigidly);
 //! 10. `smoothing` and `shepard` where the scene asks for them;
-//! 11. `guard` (the per-step check for non-finite and runaway values, issue 7).
+//! 11. `guard` (the per-step check for non-finite and runaway values: failure detection).
 
 // Index loops over tensor components mirror the WGSL twins and the equations.
 #![allow(clippy::needless_range_loop)]

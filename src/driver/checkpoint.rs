@@ -1,4 +1,4 @@
-//! Checkpoints (issue 7): the full particle state and the driver's state, written
+//! Checkpoints (safe outputs): the full particle state and the driver's state, written
 //! atomically to `OUT/checkpoint.bin` (write to `checkpoint.bin.tmp`, sync,
 //! rename: the previous checkpoint stays valid until the new one is complete).
 //!

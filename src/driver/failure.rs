@@ -1,4 +1,4 @@
-//! What a run leaves behind when it fails numerically (issue 7): a non-finite or
+//! What a run leaves behind when it fails numerically (failure detection): a non-finite or
 //! runaway particle caught by the per-step guard, or a collapsed Δt. A last snapshot and `failure_report.json` naming the step, the first bad
 //! particle, its fields and its neighbours, so a blow-up can be traced to where it
 //! started.

@@ -37,7 +37,7 @@ pub struct RunResult {
 type Tracker = checkpoint::DriverState;
 
 /// Refuse to write into a folder that already holds a run's results
-/// (`history.csv` or `summary.json`) unless `force` (issue 7: safe outputs).
+/// (`history.csv` or `summary.json`) unless `force` (safe outputs, `output`).
 pub fn check_output_dir(dir: &std::path::Path, force: bool) -> Result<()> {
     let existing: Vec<&str> = ["history.csv", "summary.json"]
         .into_iter()
@@ -76,7 +76,7 @@ pub fn run_from(
     drive(scene, stepper, opts, Start::Fresh(state))
 }
 
-/// Continue the run in `opts.out_dir` from its checkpoint (issue 7): the history
+/// Continue the run in `opts.out_dir` from its checkpoint (`checkpoint`): the history
 /// continues after the checkpoint's row without gaps or duplicates. `case`, when
 /// given, must equal the checkpoint's case (after its --set overrides).
 pub fn resume(
@@ -455,7 +455,7 @@ impl<'a> FaultContext<'a> {
         }
     }
 
-    /// Stop the run on a numerical failure (issue 7): a last history row and
+    /// Stop the run on a numerical failure (failure detection): a last history row and
     /// snapshot at the failing step, `failure_report.json` naming the particle
     /// (`particle`, else the first that breaks a guard limit, else the fastest),
     /// and a one-line error.

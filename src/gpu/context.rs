@@ -2,7 +2,7 @@
 //! device with the adapter's own limits, queue. Built once and passed in, so that
 //! tests and tools share one adapter.
 //!
-//! Faults (issue 7): the device gets a device-lost callback and an
+//! Faults (failure detection): the device gets a device-lost callback and an
 //! uncaptured-error handler that record what happened in [`GpuHealth`] instead
 //! of wgpu's default (a panic); the stepper asks [`GpuContext::check`] after each
 //! submission and read-back, so a lost device, a validation error or an

@@ -19,7 +19,6 @@
 //! still add up. The diagnostics are reduced per workgroup on the GPU and the
 //! partials added in f64 on the host.
 
-pub mod bench;
 pub mod context;
 pub mod layout;
 pub mod shaders;

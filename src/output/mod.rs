@@ -1,7 +1,7 @@
 //! Outputs (DESIGN.md "Output folder"): `history.csv`, `summary.json`, and VTK
-//! snapshots with a `.pvd` series; `plot` draws the pictures from them.
+//! snapshots with a `.pvd` series; `rocksph plot` (`tools::plot`) draws the pictures from them.
 //!
-//! Safe outputs (issue 7): every whole file (snapshots, the series file,
+//! Safe outputs: every whole file (snapshots, the series file,
 //! `summary.json`, `failure_report.json`, the checkpoint) is written through
 //! [`write_atomic_with`]: to a temporary name beside it, synced, renamed over the
 //! old one, then the folder synced (unix), so a reader, a killed run or a full
@@ -10,9 +10,7 @@
 //! [`WriteError`]s: one line naming the file, the OS reason, and what to do.
 
 pub mod history;
-pub mod plot;
 pub mod summary;
-pub mod sweep_plot;
 pub mod vtk;
 
 pub use history::{HistoryRow, HistoryWriter};

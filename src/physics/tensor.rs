@@ -19,11 +19,6 @@ pub fn norm(a: Vec3) -> f64 {
     dot(a, a).sqrt()
 }
 
-/// `m · v`.
-pub fn mat_vec(m: &Mat3, v: Vec3) -> Vec3 {
-    [dot(m[0], v), dot(m[1], v), dot(m[2], v)]
-}
-
 /// `mᵀ · v`.
 pub fn mat_t_vec(m: &Mat3, v: Vec3) -> Vec3 {
     [

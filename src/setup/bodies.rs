@@ -211,7 +211,7 @@ mod tests {
             &["particles.spacing=0.25".into()],
         )
         .expect("valid case");
-        let s = super::super::build(&c);
+        let s = super::super::try_build(&c).expect("build");
         let Geometry::Bodies { bodies } = &c.geometry else {
             panic!("bodies")
         };

@@ -12,16 +12,9 @@ pub use lattice::fill_shape;
 use crate::case::{Case, Geometry, Loading};
 use crate::state::{Group, ParticleState, Vec3};
 
-/// Build the initial particle state of a case (all stresses zero, ρ = ρ0).
-///
-/// Panics where [`try_build`] fails (a Voronoi mineral draw that cannot meet its
-/// fraction tolerance).
-pub fn build(case: &Case) -> ParticleState {
-    try_build(case).unwrap_or_else(|e| panic!("{e}"))
-}
-
-/// Build the initial particle state of a case; the error says why a Voronoi
-/// microstructure could not be drawn.
+/// Build the initial particle state of a case (all stresses zero, ρ = ρ0); the
+/// error says why a Voronoi microstructure could not be drawn (a mineral draw
+/// that cannot meet its fraction tolerance).
 pub fn try_build(case: &Case) -> Result<ParticleState, String> {
     let dims = case.dimension.dims();
     let dx = case.particles.spacing;
@@ -137,10 +130,10 @@ pub fn try_build(case: &Case) -> Result<ParticleState, String> {
     Ok(state)
 }
 
-/// The number of particles [`build`] makes for `case`, without building them
+/// The number of particles [`try_build`] makes for `case`, without building them
 /// (cheap: no allocation, time proportional to the lattice rows), so that a scene
-/// can be sized against the memory before it is allocated (`crate::resources`).
-/// Equal to `build(case).len()`.
+/// can be sized against the memory before it is allocated (`rocksph check`, `rocksph run`).
+/// Equal to `try_build(case)?.len()`.
 pub fn particle_count(case: &Case) -> u64 {
     let dims = case.dimension.dims();
     let dx = case.particles.spacing;
@@ -316,7 +309,7 @@ mod tests {
                 "material":{{"preset":"granite","model":"elastic"}},"loading":{{"kind":"none"}},
                 "run":{{"end_time":1e-5}}}}"#
             ));
-            let s = build(&c);
+            let s = try_build(&c).expect("build");
             assert_eq!(s.len(), expect, "{geom}");
         }
     }
@@ -329,7 +322,7 @@ mod tests {
             "particles":{"spacing":1e-3},"material":{"preset":"granite","model":"elastic"},
             "loading":{"kind":"platens","v0":0.1},"run":{"end_time":1e-5}}"#,
         );
-        let s = build(&c);
+        let s = try_build(&c).expect("build");
         let top = s.group.iter().filter(|g| **g == Group::Top).count();
         let bottom = s.group.iter().filter(|g| **g == Group::Bottom).count();
         assert_eq!((top, bottom), (20, 20));

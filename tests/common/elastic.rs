@@ -1,15 +1,15 @@
 //! The elastic validation figures (issue 2) measured on any stepper, so the CPU
 //! tests and the GPU tests assert the same figures with the same tolerances. The
-//! measurements are the library's (`rocksph::study::benchmarks`, shared with
+//! measurements are the library's (`rocksph::tools::study::benchmarks`, shared with
 //! `rocksph study convergence`); these wrappers take case JSON and `--set`
 //! values and panic on a failed run.
 #![allow(dead_code)]
 
 use super::case;
 use rocksph::state::{Scene, SolverError, Stepper};
-use rocksph::study::benchmarks;
+use rocksph::tools::study::benchmarks;
 
-pub use rocksph::study::benchmarks::Wave;
+pub use rocksph::tools::study::benchmarks::Wave;
 
 /// Makes the stepper under test for a scene.
 pub type Make<'a> = &'a dyn Fn(&Scene) -> Box<dyn Stepper>;

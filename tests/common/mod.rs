@@ -23,7 +23,7 @@ pub fn run_cpu(case: &Case) -> RunResult {
 
 /// Least-squares slope of y against x.
 #[allow(unused_imports)]
-pub use rocksph::study::benchmarks::slope;
+pub use rocksph::tools::study::benchmarks::slope;
 
 /// A case file from cases/ by name.
 pub fn case_file(name: &str) -> String {

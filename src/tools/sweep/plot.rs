@@ -1,4 +1,4 @@
-//! The picture of a strain-rate sweep (`rocksph sweep`, issue 6 item 3), like the
+//! The picture of a strain-rate sweep (`rocksph sweep`), like the
 //! thesis' figures 8-11, 8-12 and 9-14: `OUT/sweep.png` (and/or `.svg`), two
 //! panels against the strain rate on a log axis:
 //! - left, the strength (MPa) of each run beside the thesis' Table 8-4 and the
@@ -8,8 +8,8 @@
 //!   DIF (Table 8-4 over the same rate, or its 0.1 /s) and the experiments' DIF
 //!   over their quasi-static strength.
 
-use crate::output::plot::{de, draw_legend, house_mesh, register_fonts, render, Format, Picture};
-use crate::sweep::{RatePoint, ReferenceData, StrengthKind, SweepRow};
+use super::{RatePoint, ReferenceData, StrengthKind, SweepRow};
+use crate::tools::plot::{de, draw_legend, house_mesh, register_fonts, render, Format, Picture};
 use anyhow::Result;
 use plotters::coord::Shift;
 use plotters::prelude::*;

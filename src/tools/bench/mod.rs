@@ -22,9 +22,14 @@
 //! time other processes held the cores.
 
 pub mod features;
+pub mod gpu;
+pub mod host;
 pub mod microstructure;
+pub mod table;
 
 pub use features::{feature_scenes, feature_summary, feature_table, FeatureRow};
+pub use host::{machine_name, process_cpu_seconds, utc_date};
+pub use table::{print_table, print_work, row_line, table_header};
 
 use crate::case::Case;
 use crate::cpu::CpuStepper;
@@ -43,6 +48,8 @@ pub enum BenchError {
         #[source]
         source: crate::case::CaseError,
     },
+    #[error("bench scene '{scene}': {message}")]
+    Build { scene: String, message: String },
     #[error("bench scene '{scene}': {source}")]
     Solver {
         scene: String,
@@ -285,7 +292,10 @@ pub fn bench_stepper(
         source,
     };
     let sc = Scene::new(&scene.case);
-    let state = crate::setup::build(&scene.case);
+    let state = crate::setup::try_build(&scene.case).map_err(|message| BenchError::Build {
+        scene: scene.label.clone(),
+        message,
+    })?;
     let n = state.len();
     stepper.upload(&state).map_err(err)?;
     let dt = time_step(&sc, &stepper.diagnostics().map_err(err)?);
@@ -394,7 +404,7 @@ pub fn bench_with<'a>(
     let mut rows = Vec::new();
     for s in scenes {
         let sc = Scene::new(&s.case);
-        let n = crate::setup::build(&s.case).len();
+        let n = crate::setup::particle_count(&s.case) as usize;
         let mut stepper = make(&sc).map_err(|source| BenchError::Solver {
             scene: s.label.clone(),
             source,
@@ -457,155 +467,6 @@ pub fn scaling(rows: &[BenchRow]) -> Vec<ScalingStep> {
     out
 }
 
-/// The header of [`row_line`].
-pub fn table_header() -> String {
-    format!(
-        "{:<7} {:<16} {:>9} {:>6} {:>10} {:>12} {:>10} {:>11} {:>8} {:>8}",
-        "backend",
-        "scene",
-        "particles",
-        "steps",
-        "ms/step",
-        "p-steps/s",
-        "ns/p-step",
-        "cpu-ms/step",
-        "neigh/p",
-        "cand/p"
-    )
-}
-
-/// One row of the table.
-pub fn row_line(r: &BenchRow) -> String {
-    let opt = |v: Option<f64>| v.map_or("-".to_string(), |x| format!("{x:.1}"));
-    format!(
-        "{:<7} {:<16} {:>9} {:>6} {:>10.2} {:>12.3e} {:>10.1} {:>11} {:>8} {:>8}",
-        r.backend,
-        r.scene,
-        r.particles,
-        r.steps,
-        r.seconds_per_step * 1e3,
-        r.particle_steps_per_second,
-        r.ns_per_particle_step,
-        r.cpu_seconds_per_step
-            .map_or("-".to_string(), |c| format!("{:.2}", c * 1e3)),
-        opt(r.mean_neighbours),
-        opt(r.candidates_per_particle)
-    )
-}
-
-/// Print the throughput table, the per-pass times and the scaling.
-pub fn print_table(rows: &[BenchRow], scale: &[ScalingStep]) {
-    println!("{}", table_header());
-    for r in rows {
-        println!("{}", row_line(r));
-    }
-    let mut names: Vec<String> = Vec::new();
-    for r in rows {
-        for p in &r.passes {
-            if !names.contains(&p.name) {
-                names.push(p.name.clone());
-            }
-        }
-    }
-    if !names.is_empty() {
-        println!();
-        println!("time per pass, ms/step (share of the summed passes):");
-        let mut head = format!("  {:<20}", "pass");
-        for r in rows {
-            head.push_str(&format!(" {:>18}", format!("{} {}", r.backend, r.scene)));
-        }
-        println!("{head}");
-        for n in &names {
-            let mut line = format!("  {n:<20}");
-            for r in rows {
-                let cell = r.passes.iter().find(|p| &p.name == n).map_or_else(
-                    || "-".to_string(),
-                    |p| {
-                        format!(
-                            "{:.2} ({:.0}%)",
-                            p.seconds_per_step * 1e3,
-                            p.fraction * 100.0
-                        )
-                    },
-                );
-                line.push_str(&format!(" {cell:>18}"));
-            }
-            println!("{line}");
-        }
-    }
-    if !scale.is_empty() {
-        println!();
-        println!(
-            "scaling of the cost per step with the particle count \
-             (exponent = log(time ratio)/log(particle ratio); 1 = linear):"
-        );
-        for s in scale {
-            let cpu = match (s.cpu_time_ratio, s.cpu_exponent) {
-                (Some(r), Some(e)) => format!("; cpu-s/step x{r:.2}, exponent {e:.2}"),
-                _ => String::new(),
-            };
-            println!(
-                "  {:<7} {}-D {:>16} -> {:<16} particles x{:.2}, wall s/step x{:.2}, exponent {:.2}{cpu}",
-                s.backend, s.dims, s.from, s.to, s.particle_ratio, s.step_time_ratio, s.exponent
-            );
-        }
-    }
-}
-
-/// CPU time used so far by all live threads of this process, s: the sum of the
-/// first field (ns on the CPU) of `/proc/self/task/*/schedstat`. `None` where
-/// that is not available (not Linux). The rayon pool's threads live for the
-/// whole process, so differences over an interval are exact.
-pub fn process_cpu_seconds() -> Option<f64> {
-    let tasks = std::fs::read_dir("/proc/self/task").ok()?;
-    let mut ns: u128 = 0;
-    let mut any = false;
-    for t in tasks.flatten() {
-        let Ok(text) = std::fs::read_to_string(t.path().join("schedstat")) else {
-            continue;
-        };
-        if let Some(v) = text
-            .split_whitespace()
-            .next()
-            .and_then(|f| f.parse::<u128>().ok())
-        {
-            ns += v;
-            any = true;
-        }
-    }
-    any.then_some(ns as f64 * 1e-9)
-}
-
-/// The CPU's model name from `/proc/cpuinfo` ("unknown" elsewhere).
-pub fn machine_name() -> String {
-    std::fs::read_to_string("/proc/cpuinfo")
-        .ok()
-        .and_then(|t| {
-            t.lines()
-                .find(|l| l.starts_with("model name"))
-                .and_then(|l| l.split_once(':'))
-                .map(|(_, v)| v.trim().to_string())
-        })
-        .unwrap_or_else(|| "unknown".into())
-}
-
-/// Today's UTC date as YYYY-MM-DD (civil-from-days, H. Hinnant's algorithm).
-pub fn utc_date() -> String {
-    let secs = std::time::SystemTime::now()
-        .duration_since(std::time::UNIX_EPOCH)
-        .map_or(0, |d| d.as_secs()) as i64;
-    let z = secs.div_euclid(86_400) + 719_468;
-    let era = z.div_euclid(146_097);
-    let doe = z - era * 146_097;
-    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
-    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
-    let mp = (5 * doy + 2) / 153;
-    let d = doy - (153 * mp + 2) / 5 + 1;
-    let m = if mp < 10 { mp + 3 } else { mp - 9 };
-    let y = yoe + era * 400 + i64::from(m <= 2);
-    format!("{y:04}-{m:02}-{d:02}")
-}
-
 /// Assemble the report of a set of rows (all rounds); the scaling is taken
 /// between the median rounds ([`median_rows`]).
 pub fn report(rows: Vec<BenchRow>) -> BenchReport {
@@ -641,6 +502,146 @@ pub fn median_rows(rows: &[BenchRow]) -> Vec<BenchRow> {
         out.push(same[(same.len() - 1) / 2].clone());
     }
     out
+}
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// cpu, gpu, or (default) both paths on the same scenes in one run, with
+    /// the GPU/CPU ratio; auto: the GPU if there is one, else the CPU.
+    #[arg(long, value_enum)]
+    backend: Option<crate::tools::backend::Backend>,
+    /// Write the table as JSON to this file.
+    #[arg(long)]
+    json: Option<std::path::PathBuf>,
+    /// Timed steps per scene (default: about 6e6 particle-steps, 4 to 200 steps).
+    #[arg(long)]
+    steps: Option<u32>,
+    /// Only the 2-D or only the 3-D scenes.
+    #[arg(long, value_parser = clap::value_parser!(u8).range(2..=3))]
+    dims: Option<u8>,
+    /// Instead of the size ladder, the feature matrix: the smallest scene of
+    /// each dimension with elastic/damage, energy, heterogeneity and kernel
+    /// correction switched on and off, each relative to the plain elastic one.
+    #[arg(long)]
+    features: bool,
+    /// Run every scene this many times, round after round, and report medians
+    /// (the feature matrix: medians of per-round ratios to the elastic scene).
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=100))]
+    repeat: u32,
+}
+
+/// `rocksph bench`: run the scene ladder on the chosen backend, print the table,
+/// optionally write it as JSON.
+pub fn execute(args: Args) -> anyhow::Result<()> {
+    use crate::gpu::{GpuContext, GpuStepper};
+    use crate::tools::backend::Backend;
+    use anyhow::Context;
+    let Args {
+        backend,
+        json,
+        steps,
+        dims,
+        features,
+        repeat,
+    } = args;
+    let scenes = if features {
+        feature_scenes(dims.map(usize::from))?
+    } else {
+        scenes(dims.map(usize::from))?
+    };
+    let want_cpu = matches!(backend, None | Some(Backend::Cpu));
+    let want_gpu = matches!(backend, None | Some(Backend::Gpu) | Some(Backend::Auto));
+    let ctx = if want_gpu {
+        match GpuContext::new()? {
+            Some(c) => Some(c),
+            None if backend == Some(Backend::Gpu) => anyhow::bail!(
+                "bench --backend gpu: no GPU adapter found (neither hardware nor software such as lavapipe)"
+            ),
+            None => {
+                eprintln!("warning: no GPU adapter found; benchmarking the CPU path only");
+                None
+            }
+        }
+    } else {
+        None
+    };
+    let run_cpu = want_cpu || (backend == Some(Backend::Auto) && ctx.is_none());
+    println!(
+        "rocksph bench on {} ({} threads), {}{}",
+        machine_name(),
+        rayon::current_num_threads(),
+        utc_date(),
+        ctx.as_ref()
+            .map(|c| {
+                let i = c.backend_info();
+                format!("; GPU adapter {} ({}, {})", i.adapter, i.driver, i.api)
+            })
+            .unwrap_or_default()
+    );
+    let progress = |r: &BenchRow| {
+        eprintln!(
+            "measured {} {} ({} particles, {} steps, {:.1} s)",
+            r.backend, r.scene, r.particles, r.steps, r.wall_seconds
+        )
+    };
+    let mut rows = Vec::new();
+    // Round after round, and within a round scene by scene with both backends
+    // in turn, so a long ladder reports early and a slow spell of the machine
+    // hits every scene of a round alike. Each round starts one scene later
+    // than the one before, so no scene always runs first (cold caches) or
+    // always right after the same neighbour.
+    for round in 0..repeat {
+        if repeat > 1 {
+            eprintln!("round {} of {repeat}", round + 1);
+        }
+        let start = round as usize % scenes.len().max(1);
+        for s in scenes[start..].iter().chain(&scenes[..start]) {
+            let one = std::slice::from_ref(s);
+            let mut measured = Vec::new();
+            if run_cpu {
+                measured.extend(bench_cpu(one, steps, progress)?);
+            }
+            if let Some(ctx) = &ctx {
+                measured.extend(bench_with(
+                    one,
+                    steps,
+                    |sc| Ok(Box::new(GpuStepper::new(ctx, sc)?) as Box<dyn Benchable>),
+                    progress,
+                )?);
+            }
+            rows.extend(measured.into_iter().map(|mut r| {
+                r.round = round;
+                r
+            }));
+        }
+    }
+    let mut report = report(rows);
+    let typical = median_rows(&report.rows);
+    if features {
+        report.features = feature_summary(&report.rows);
+        println!();
+        if repeat > 1 {
+            println!(
+                "feature matrix, {repeat} rounds: ratios to the elastic scene of the same round"
+            );
+        }
+        print!("{}", feature_table(&report.features));
+        println!();
+    }
+    if repeat > 1 {
+        println!("the median round of each scene:");
+    }
+    print_table(&typical, &report.scaling);
+    print_work(&typical);
+    report.microstructure = microstructure::bench(6.25e-4).map_err(anyhow::Error::msg)?;
+    microstructure::print(&report.microstructure);
+    if let Some(path) = json {
+        let text = serde_json::to_vec_pretty(&report)?;
+        crate::output::write_atomic(&path, &text)
+            .with_context(|| format!("writing {}", path.display()))?;
+        println!("wrote {}", path.display());
+    }
+    Ok(())
 }
 
 /// A CPU row of `n` particles at `t` s per step (wall and CPU), for tests.

@@ -1,5 +1,5 @@
 //! `rocksph sweep CASE --rates 0.1,1,10,50,120`: a strain-rate sweep of one
-//! platen- or arc-loaded case (issue 6 item 3), as the thesis' figures 8-11, 8-12
+//! platen- or arc-loaded case, as the thesis' figures 8-11, 8-12
 //! and 9-14 report it.
 //!
 //! Each rate ε̇ runs the case with the boundary speed `v0 = ε̇ L / 2` (L: the
@@ -19,8 +19,14 @@
 //! reference rate (default the lowest rate of the sweep: the thesis normalises by
 //! 0.1 /s in 2-D and 1 /s in 3-D, MODEL.md 12).
 
+pub mod plot;
+
+use super::backend::{sized_stepper, Backend};
 use crate::case::{Case, Loading};
+use crate::driver::{self, RunOptions};
 use crate::output::summary::Summary;
+use crate::state::Scene;
+use crate::tools::plot::Format;
 use anyhow::{bail, Context, Result};
 use std::path::{Path, PathBuf};
 
@@ -305,9 +311,9 @@ pub struct ReferenceData {
     pub quasi_static: f64,
 }
 
-const TABLE_8_4: &str = include_str!("../data/table8_4_dynamic_strength.csv");
-const APPENDIX_A: &str = include_str!("../data/appendixA_tensile_granite.csv");
-const APPENDIX_B: &str = include_str!("../data/appendixB_compressive_granite.csv");
+const TABLE_8_4: &str = include_str!("../../../data/table8_4_dynamic_strength.csv");
+const APPENDIX_A: &str = include_str!("../../../data/appendixA_tensile_granite.csv");
+const APPENDIX_B: &str = include_str!("../../../data/appendixB_compressive_granite.csv");
 
 /// Rows of a data CSV (comment lines `#` and the header skipped).
 fn data_rows(text: &str) -> Vec<Vec<f64>> {
@@ -370,6 +376,140 @@ impl ReferenceData {
             .map(|p| (p.0, p.1 / self.quasi_static))
             .collect()
     }
+}
+
+#[derive(clap::Args)]
+pub struct Args {
+    case: PathBuf,
+    /// Nominal strain rates, 1/s, comma-separated (e.g. 0.1,1,10,50,120).
+    #[arg(long, value_delimiter = ',', required = true)]
+    rates: Vec<f64>,
+    #[arg(long, value_enum, default_value = "auto")]
+    backend: Backend,
+    /// Output folder (default out/<case name>-sweep).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Run every rate again, ignoring earlier results in the output folder.
+    #[arg(long)]
+    force: bool,
+    #[arg(long = "set", value_name = "PATH=VALUE")]
+    sets: Vec<String>,
+    /// The rate the DIFs are normalised by (default: the lowest).
+    #[arg(long)]
+    reference_rate: Option<f64>,
+    /// Nominal strain at each run's end time (the post-peak stop usually ends
+    /// it earlier).
+    #[arg(long, default_value_t = DEFAULT_MAX_STRAIN)]
+    max_strain: f64,
+    /// png, svg or both.
+    #[arg(long, default_value = "png")]
+    format: Format,
+}
+
+/// `rocksph sweep`: run (or read back, or resume) each rate, then write the
+/// table and the picture.
+pub fn execute(args: Args) -> Result<()> {
+    let base = super::load_case(&Some(args.case), &args.sets)?;
+    let plan = SweepPlan::new(args.rates, args.reference_rate, args.max_strain)?;
+    let out = args
+        .out
+        .unwrap_or_else(|| PathBuf::from("out").join(format!("{}-sweep", base.name)));
+    sweep(&base, &plan, args.backend, &out, args.force, args.format)
+}
+
+fn sweep(
+    base: &Case,
+    plan: &SweepPlan,
+    backend: Backend,
+    out: &Path,
+    force: bool,
+    format: Format,
+) -> Result<()> {
+    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+    let mut runs = Vec::new();
+    let total = plan.rates.len();
+    for (k, &rate) in plan.rates.iter().enumerate() {
+        let c = rate_case(base, rate, plan.max_strain)?;
+        let dir = rate_dir(out, rate);
+        let v0 = c.loading.v0();
+        let state = rate_state(&dir, &c, force)?;
+        let what = match state {
+            RateState::Done(_) => "done earlier, read back",
+            RateState::Resume => "continuing from its checkpoint",
+            RateState::Fresh => "running",
+        };
+        eprintln!(
+            "[{}/{total}] {rate} /s (v0 = {v0:.4e} m/s, end time {:.4e} s) in {}: {what}",
+            k + 1,
+            c.run.end_time,
+            dir.display()
+        );
+        let opts = RunOptions {
+            out_dir: Some(dir.clone()),
+            progress: true,
+        };
+        let scene = Scene::new(&c);
+        let summary = match state {
+            RateState::Done(s) => *s,
+            RateState::Resume => {
+                let header = driver::checkpoint::read_header(&dir)?;
+                let mut st = sized_stepper(backend, &scene, header.particles as u64)?;
+                driver::resume(Some(&c), st.as_mut(), &opts)
+                    .with_context(|| format!("resuming {rate} /s in {}", dir.display()))?
+                    .summary
+            }
+            RateState::Fresh => {
+                write_rate_case(&dir, &c)?;
+                let mut st = sized_stepper(backend, &scene, crate::setup::particle_count(&c))?;
+                let state = crate::setup::try_build(&c).map_err(anyhow::Error::msg)?;
+                driver::run_from(&scene, state, st.as_mut(), &opts)
+                    .with_context(|| format!("running {rate} /s in {}", dir.display()))?
+                    .summary
+            }
+        };
+        eprintln!(
+            "      peak stress {:.4e} Pa{}, {} steps, {:.1} s on {}",
+            summary.peak_stress,
+            summary
+                .tensile_strength
+                .map(|t| format!(", tensile strength {t:.4e} Pa"))
+                .unwrap_or_default(),
+            summary.steps,
+            summary.wall_seconds,
+            summary.backend
+        );
+        runs.push((rate, v0, summary));
+        // The table and picture so far, once the reference rate is done (a long
+        // sweep shows its finished rates while the slow ones run).
+        if k + 1 < total && runs.iter().any(|r| r.0 == plan.reference_rate) {
+            write_sweep(out, base, plan, &runs, format)?;
+        }
+    }
+    let files = write_sweep(out, base, plan, &runs, format)?;
+    print!("{}", std::fs::read_to_string(out.join("sweep.md"))?);
+    println!(
+        "wrote {}, {}",
+        out.join("sweep.csv").display(),
+        out.join("sweep.md").display()
+    );
+    for f in files {
+        println!("wrote {}", f.display());
+    }
+    Ok(())
+}
+
+/// Write sweep.csv, sweep.md and the picture of the finished `runs`.
+fn write_sweep(
+    out: &Path,
+    base: &Case,
+    plan: &SweepPlan,
+    runs: &[(f64, f64, Summary)],
+    format: Format,
+) -> Result<Vec<PathBuf>> {
+    let kind = StrengthKind::of(&runs[0].2);
+    let rows = rows(runs, plan.reference_rate)?;
+    write_tables(out, kind, plan.reference_rate, &rows)?;
+    plot::plot_sweep(out, &base.name, kind, plan.reference_rate, &rows, format)
 }
 
 #[cfg(test)]

@@ -1,4 +1,4 @@
-//! The feature matrix of `rocksph bench --features` (issue 6 item 4: a scene
+//! The feature matrix of `rocksph bench --features` (a scene
 //! should pay only for the physics it uses): the smallest ladder scene of each
 //! dimension with each physics option switched on, each timed against the plain
 //! elastic scene of the same backend and dimension.
@@ -259,7 +259,7 @@ mod tests {
     }
 
     fn row(scene: &str, round: u32, t: f64, cpu: f64) -> BenchRow {
-        let mut r = crate::bench::test_row(scene, 100, t);
+        let mut r = super::test_row(scene, 100, t);
         r.round = round;
         r.cpu_seconds_per_step = Some(cpu);
         r

@@ -1,4 +1,4 @@
-//! Resource limits (issue 7, item 4): estimate the host and GPU memory of a
+//! Resource limits (the memory estimate): estimate the host and GPU memory of a
 //! scene from its particle count *before* anything scene-sized is allocated, and
 //! refuse with a clear message (the estimate, the limit, what to change) when it
 //! does not fit.

@@ -1,5 +1,5 @@
 //! The elastic benchmarks, each measured on any [`Stepper`] and compared with its
-//! analytic value (issue 2 and issue 6): the longitudinal wave speed, the elastic
+//! analytic value (the elastic validation and the convergence study): the longitudinal wave speed, the elastic
 //! modulus, the Brazilian-disc centre stress (Hondros) and the period of the
 //! oscillating plate of Gray, Monaghan & Swift (2001). The validation tests
 //! (tests/validation_elastic.rs, tests/gpu_validation.rs) and
@@ -149,16 +149,6 @@ pub fn analytic_modulus(case: &Case) -> f64 {
     match case.dimension {
         Dimension::PlaneStrain => m.youngs_modulus / (1.0 - m.poisson_ratio * m.poisson_ratio),
         _ => m.youngs_modulus,
-    }
-}
-
-/// The lateral-to-axial strain ratio of the same test: ν (plane stress, 3-D) or
-/// ν/(1−ν) (plane strain).
-pub fn analytic_strain_ratio(case: &Case) -> f64 {
-    let nu = case.material_properties().poisson_ratio;
-    match case.dimension {
-        Dimension::PlaneStrain => nu / (1.0 - nu),
-        _ => nu,
     }
 }
 

@@ -3,6 +3,7 @@
 use crate::case::Case;
 use crate::driver::time_step;
 use crate::state::{Diagnostics, Group, Scene};
+use std::path::PathBuf;
 
 ///
 /// Errors where the particles cannot be built (a Voronoi mineral draw that cannot
@@ -10,12 +11,12 @@ use crate::state::{Diagnostics, Group, Scene};
 pub fn print_check(case: &Case) -> Result<(), String> {
     let scene = Scene::new(case);
     let particles = crate::setup::particle_count(case);
-    let estimate = crate::resources::MemoryEstimate::of(&scene, particles);
+    let estimate = crate::tools::memory::MemoryEstimate::of(&scene, particles);
     // Build the scene for the group counts only where it fits in memory.
-    let fits = crate::resources::host_available()
+    let fits = crate::tools::memory::host_available()
         .ok()
         .flatten()
-        .map(|a| estimate.check_host(crate::resources::Path::Gpu, Some(&a)));
+        .map(|a| estimate.check_host(crate::tools::memory::Path::Gpu, Some(&a)));
     let state = match &fits {
         Some(Err(_)) => None,
         _ => Some(crate::setup::try_build(case)?),
@@ -127,4 +128,17 @@ pub fn print_check(case: &Case) -> Result<(), String> {
         );
     }
     Ok(())
+}
+
+#[derive(clap::Args)]
+pub struct Args {
+    case: Option<PathBuf>,
+    #[arg(long = "set", value_name = "PATH=VALUE")]
+    sets: Vec<String>,
+}
+
+/// `rocksph check`: load the case, print it.
+pub fn execute(args: Args) -> anyhow::Result<()> {
+    let case = super::load_case(&args.case, &args.sets)?;
+    print_check(&case).map_err(anyhow::Error::msg)
 }

@@ -1,4 +1,4 @@
-//! `rocksph study convergence CASE` (issue 6): an elastic benchmark
+//! `rocksph study convergence CASE` (parameter studies): an elastic benchmark
 //! ([`Benchmark`]) at several spacings, smoothing ratios h/dx and kernel
 //! corrections on each backend; per run the relative error against the analytic
 //! value and the wall time; per option set the observed order of convergence
@@ -12,7 +12,7 @@
 
 use super::benchmarks::{measure, Benchmark, Make, Measurement};
 use crate::case::{Case, KernelCorrection};
-use crate::output::plot::{de, draw_legend, house_mesh, register_fonts, render, Picture};
+use crate::tools::plot::{de, draw_legend, house_mesh, register_fonts, render, Picture};
 use anyhow::{Context, Result};
 use plotters::coord::Shift;
 use plotters::prelude::*;

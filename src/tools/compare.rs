@@ -116,6 +116,15 @@ fn columns(scene: &Scene, d: &Diagnostics) -> Vec<(&'static str, f64)> {
     ]
 }
 
+/// Errors of [`compare`]: the particles cannot be built, or a path failed.
+#[derive(Debug, thiserror::Error)]
+pub enum CompareError {
+    #[error("building the particles: {0}")]
+    Build(String),
+    #[error(transparent)]
+    Solver(#[from] SolverError),
+}
+
 /// Run `steps` steps of `case` on both paths and compare. `sample_every`: steps
 /// between history samples (0: the case's `history_every`).
 pub fn compare(
@@ -123,10 +132,10 @@ pub fn compare(
     ctx: &GpuContext,
     steps: u64,
     sample_every: u64,
-) -> Result<Comparison, SolverError> {
+) -> Result<Comparison, CompareError> {
     let scene = Scene::new(case);
-    let state = crate::setup::build(case);
-    compare_from(&scene, &state, ctx, steps, sample_every)
+    let state = crate::setup::try_build(case).map_err(CompareError::Build)?;
+    Ok(compare_from(&scene, &state, ctx, steps, sample_every)?)
 }
 
 /// [`compare`] from a given initial state.
@@ -224,4 +233,53 @@ pub fn format(c: &Comparison) -> String {
         ));
     }
     s
+}
+
+#[derive(clap::Args)]
+pub struct Args {
+    case: Option<std::path::PathBuf>,
+    /// Steps to run.
+    #[arg(long, default_value = "200")]
+    steps: u64,
+    #[arg(long = "set", value_name = "PATH=VALUE")]
+    sets: Vec<String>,
+    /// Largest RMS relative difference accepted (fields and history columns).
+    #[arg(long, default_value = "5e-3")]
+    tolerance: f64,
+    /// Steps between history samples (default: the case's history_every).
+    #[arg(long, default_value = "0")]
+    every: u64,
+}
+
+/// `rocksph compare`: print the table; an error when the largest RMS
+/// difference exceeds the tolerance.
+pub fn execute(args: Args) -> anyhow::Result<()> {
+    let Args {
+        case,
+        steps,
+        sets,
+        tolerance,
+        every,
+    } = args;
+    let case = super::load_case(&case, &sets)?;
+    let ctx = GpuContext::new()?.ok_or_else(|| {
+        anyhow::anyhow!(
+            "compare: no GPU adapter found (install a Vulkan driver, e.g. mesa-vulkan-drivers)"
+        )
+    })?;
+    let info = ctx.backend_info();
+    println!(
+        "{}: CPU reference (f64) against {} ({})",
+        case.name, info.adapter, info.driver
+    );
+    let c = compare(&case, &ctx, steps, every)?;
+    print!("{}", format(&c));
+    let worst = c.worst_rms();
+    if worst > tolerance {
+        anyhow::bail!(
+            "largest RMS relative difference {worst:.3e} exceeds the tolerance {tolerance:.3e}"
+        );
+    }
+    println!("largest RMS relative difference {worst:.3e} within the tolerance {tolerance:.3e}");
+    Ok(())
 }

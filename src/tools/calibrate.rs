@@ -1,5 +1,5 @@
 //! Calibration of a specimen's strengths to a target uniaxial compressive strength
-//! (MODEL.md 10.2; the thesis' procedure of its tables 7-6 and 7-7, issue 5 item 4):
+//! (MODEL.md 10.2; the thesis' procedure of its tables 7-6 and 7-7):
 //! run a trial UCS of the case as given, scale the strengths of every material by
 //! one factor, repeat until the simulated UCS is within a tolerance of the target.
 //!
@@ -17,6 +17,7 @@
 //!   last two trials `(s, σ)`; the ratio update where that line is flat or the
 //!   root is not positive.
 
+use super::backend::{sized_stepper, Backend};
 use crate::case::{Case, Geometry, Heterogeneity, Loading, MaterialModel};
 use crate::driver::RunResult;
 use crate::output::write_atomic;
@@ -435,4 +436,92 @@ pub fn not_converged(cal: &Calibration, opts: &Options) -> CalibrateError {
         target: opts.target,
         tolerance: 100.0 * opts.tolerance,
     }
+}
+
+#[derive(clap::Args)]
+pub struct Args {
+    case: PathBuf,
+    /// Override a case field first, e.g. --set particles.spacing=1e-3.
+    #[arg(long = "set", value_name = "PATH=VALUE")]
+    sets: Vec<String>,
+    /// Target UCS, Pa (e.g. 157e6).
+    #[arg(long, value_name = "PA", allow_negative_numbers = true)]
+    target_ucs: f64,
+    /// Largest accepted |simulated/target - 1|.
+    #[arg(long, default_value = "0.02")]
+    tolerance: f64,
+    /// Most trial runs; an error with the last error when none converged.
+    #[arg(long, default_value = "8")]
+    max_iterations: u32,
+    /// Trial runs on the CPU, the GPU, or (auto) the GPU if there is one.
+    #[arg(long, value_enum, default_value = "auto")]
+    backend: Backend,
+    /// Scale update: ratio (the thesis: s <- s target/simulated) or secant.
+    #[arg(long, default_value = "ratio")]
+    method: Method,
+    /// Overwrite an earlier calibration's files in the output folder.
+    #[arg(long)]
+    force: bool,
+    /// Output folder (default out/<case name>-calibration).
+    #[arg(long)]
+    out: Option<PathBuf>,
+}
+
+/// `rocksph calibrate`: the trials on the backend, the table, the files in the
+/// output folder.
+pub fn execute(args: Args) -> anyhow::Result<()> {
+    let case = Case::from_file(&args.case, &args.sets)?;
+    let opts = Options {
+        target: args.target_ucs,
+        tolerance: args.tolerance,
+        max_iterations: args.max_iterations,
+        method: args.method,
+    };
+    let out = args
+        .out
+        .unwrap_or_else(|| PathBuf::from("out").join(format!("{}-calibration", case.name)));
+    let out = out.as_path();
+    check(&case, &opts)?;
+    let (csv_path, case_path) = output_paths(out, &case);
+    if !args.force && (csv_path.exists() || case_path.exists()) {
+        anyhow::bail!(
+            "output folder {} already holds a calibration ({}); choose another --out or pass --force to overwrite",
+            out.display(),
+            csv_path.display()
+        );
+    }
+    println!(
+        "calibrating '{}' to a UCS of {:.4} MPa within ±{} % ({:?} update, at most {} trials)",
+        case.name,
+        opts.target / 1e6,
+        100.0 * opts.tolerance,
+        opts.method,
+        opts.max_iterations
+    );
+    println!("{}", table_header(&case));
+    let mut shown = false;
+    let mut trial = |c: &Case| -> anyhow::Result<RunResult> {
+        let scene = crate::state::Scene::new(c);
+        let mut stepper = sized_stepper(args.backend, &scene, crate::setup::particle_count(c))?;
+        if !shown {
+            let info = stepper.info();
+            eprintln!("trials on {}: {}", info.backend, info.adapter);
+            shown = true;
+        }
+        let opts = crate::driver::RunOptions {
+            out_dir: None,
+            progress: true,
+        };
+        crate::driver::run(c, stepper.as_mut(), &opts)
+    };
+    let result = calibrate(&case, &opts, &mut trial, &mut |it| {
+        println!("{}", table_row(it))
+    })?;
+    for p in write(out, &case, &result, &opts)? {
+        println!("wrote {}", p.display());
+    }
+    if !result.converged {
+        return Err(not_converged(&result, &opts).into());
+    }
+    Ok(())
 }
