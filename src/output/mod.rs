@@ -1,5 +1,6 @@
 //! Outputs (DESIGN.md "Output folder"): `history.csv`, `summary.json`, and VTK
-//! snapshots with a `.pvd` series; `rocksph plot` (`tools::plot`) draws the pictures from them.
+//! snapshots with a `.pvd` series; `rocksph plot` (`tools::plot`) draws the
+//! pictures from them.
 //!
 //! Safe outputs: every whole file (snapshots, the series file,
 //! `summary.json`, `failure_report.json`, the checkpoint) is written through

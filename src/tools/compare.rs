@@ -254,14 +254,7 @@ pub struct Args {
 /// `rocksph compare`: print the table; an error when the largest RMS
 /// difference exceeds the tolerance.
 pub fn execute(args: Args) -> anyhow::Result<()> {
-    let Args {
-        case,
-        steps,
-        sets,
-        tolerance,
-        every,
-    } = args;
-    let case = super::load_case(&case, &sets)?;
+    let case = super::load_case(&args.case, &args.sets)?;
     let ctx = GpuContext::new()?.ok_or_else(|| {
         anyhow::anyhow!(
             "compare: no GPU adapter found (install a Vulkan driver, e.g. mesa-vulkan-drivers)"
@@ -272,9 +265,10 @@ pub fn execute(args: Args) -> anyhow::Result<()> {
         "{}: CPU reference (f64) against {} ({})",
         case.name, info.adapter, info.driver
     );
-    let c = compare(&case, &ctx, steps, every)?;
+    let c = compare(&case, &ctx, args.steps, args.every)?;
     print!("{}", format(&c));
     let worst = c.worst_rms();
+    let tolerance = args.tolerance;
     if worst > tolerance {
         anyhow::bail!(
             "largest RMS relative difference {worst:.3e} exceeds the tolerance {tolerance:.3e}"

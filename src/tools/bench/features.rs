@@ -259,7 +259,7 @@ mod tests {
     }
 
     fn row(scene: &str, round: u32, t: f64, cpu: f64) -> BenchRow {
-        let mut r = super::test_row(scene, 100, t);
+        let mut r = crate::tools::bench::test_row(scene, 100, t);
         r.round = round;
         r.cpu_seconds_per_step = Some(cpu);
         r

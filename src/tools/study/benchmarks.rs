@@ -1,7 +1,8 @@
 //! The elastic benchmarks, each measured on any [`Stepper`] and compared with its
-//! analytic value (the elastic validation and the convergence study): the longitudinal wave speed, the elastic
-//! modulus, the Brazilian-disc centre stress (Hondros) and the period of the
-//! oscillating plate of Gray, Monaghan & Swift (2001). The validation tests
+//! analytic value (the elastic validation and the convergence study): the
+//! longitudinal wave speed, the elastic modulus, the Brazilian-disc centre
+//! stress (Hondros) and the period of the oscillating plate of Gray, Monaghan &
+//! Swift (2001). The validation tests
 //! (tests/validation_elastic.rs, tests/gpu_validation.rs) and
 //! `rocksph study convergence` share these measurements.
 
