@@ -10,7 +10,7 @@
 mod presets;
 mod validate;
 
-pub use presets::{MaterialOverrides, MaterialPreset, MaterialProperties, Mineral};
+pub use presets::{DamageLaw, MaterialOverrides, MaterialPreset, MaterialProperties, Mineral};
 pub use validate::CaseError;
 
 use serde::{Deserialize, Serialize};
@@ -243,9 +243,101 @@ pub struct MaterialSpec {
     pub preset: Option<MaterialPreset>,
     /// Constitutive model.
     pub model: MaterialModel,
+    /// How the return of `utss-damage` integrates the damage (default
+    /// `implicit`); see [`DamageUpdate`].
+    #[serde(default)]
+    pub damage_update: DamageUpdate,
+    /// Regularisation of the softening of `utss-damage` (default `none`); see
+    /// [`Regularisation`].
+    #[serde(default)]
+    pub regularisation: Regularisation,
     /// Any preset constant may be overridden here (SI units).
     #[serde(flatten)]
     pub overrides: presets::MaterialOverrides,
+}
+
+/// How the radial return of `utss-damage` integrates the damage D over a step
+/// (MODEL.md 5.3-5.4; `physics::strength::Strength::return_map`).
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum DamageUpdate {
+    /// Backward Euler in D: find Δεp with
+    /// `σeff_tr − 3G Δεp = sqrt(3/2) r(σm, θ, D_old + Δεp/εpf)`, so the returned
+    /// state lies on the surface of the updated damage.
+    #[default]
+    Implicit,
+    /// The thesis' scheme (3.79-3.80): the return is perfectly plastic onto the
+    /// surface at D_old, `Δεp = (σeff_tr − sqrt(3/2) r(σm, θ, D_old))/(3G)`, then
+    /// `D = min(D_old + Δεp/εpf, 1)`.
+    Explicit,
+}
+
+/// Regularisation of the softening of `utss-damage`, so that the result does not
+/// depend on the particle spacing dx in the way a local softening law does.
+///
+/// - `none`: the local law (εpf = D1 (1 − p*)^D2, 3.59).
+/// - `crack-band` (Bažant & Oh 1983, "Crack band theory for fracture of
+///   concrete", Matériaux et Constructions 16, 155-177): the fracture strain is
+///   scaled by `length / dx`, εpf = (l_c/dx) D1 (1 − p*)^D2, taking the band in
+///   which a crack localises as one particle row, h_band = dx. Along any strain
+///   path the softening stress is a function of D alone, so the energy per unit
+///   volume dissipated to D = 1, ∫σ:dεp = ∫σeff εpf dD, scales with εpf and the
+///   energy per unit crack area G_f = h_band ∫σ:dεp does not depend on dx: it is
+///   that of the local law in a band of width l_c. The softening modulus
+///   H = σc (r/rc)(σi* − σf*)/εpf is multiplied by dx/l_c. Where H > 3G (the
+///   snap-back of a brittle particle: with D1 = 1.748e-4 at low confinement, and
+///   for the calibrated minerals by far) no strain-driven return can follow the
+///   softening and the particle fails in one step whatever the law, with less
+///   energy than G_f; the band length flattens the slope below 3G where
+///   l_c/dx > H/(3G) (Bažant & Oh's limit on the element size), which is what a
+///   regularised brittle run needs.
+/// - `damage-rate` (delay damage: Allix & Deü 1997, "Delayed-damage modelling for
+///   fracture prediction of laminated composites under dynamic loading",
+///   Engineering Transactions 45; Suffis, Lubrecht & Combescure 2003,
+///   "Damage model with delay effect: analytical and numerical studies of the
+///   evolution of the characteristic damage length", Int. J. Solids Struct. 40,
+///   3463-3476): the damage rate is bounded, dD/dt ≤ 1/τc, i.e. ΔD ≤ Δt/τc in
+///   every return (implicit or explicit); the return then lands on the surface at
+///   the capped damage. In the snap-back regime this bounds ΔD per step (a
+///   particle needs at least τc to fail), and it gives a rate effect of its own:
+///   the strain added while D grows scales with ε̇ τc. It regularises through a
+///   length c τc (c the wave speed) in a structure, not at a stress point: a
+///   stress point's dissipated energy per volume is independent of dx, so its
+///   G_f = dx ∫σ:dεp is not. The tensile cutoff (σm > pT (1 − D) sets D = 1)
+///   is not rate limited.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Default)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum Regularisation {
+    /// The local law.
+    #[default]
+    None,
+    /// Crack band: εpf scaled by `length / dx`.
+    CrackBand {
+        /// Band length l_c, m, in (0, 10].
+        length: f64,
+    },
+    /// Delay damage: ΔD ≤ Δt / `time` per step.
+    DamageRate {
+        /// Characteristic time τc, s, in (0, 1].
+        time: f64,
+    },
+}
+
+impl MaterialSpec {
+    /// The resolved damage law at lattice spacing `dx` (what `particle_strength`
+    /// reads from [`MaterialProperties`]).
+    pub fn damage_law(&self, dx: f64) -> presets::DamageLaw {
+        let (scale, time) = match self.regularisation {
+            Regularisation::None => (1.0, 0.0),
+            Regularisation::CrackBand { length } => (length / dx, 0.0),
+            Regularisation::DamageRate { time } => (1.0, time),
+        };
+        presets::DamageLaw {
+            update: self.damage_update,
+            fracture_strain_scale: scale,
+            damage_rate_time: time,
+        }
+    }
 }
 
 /// Constitutive model.
@@ -437,15 +529,44 @@ pub enum Lateral {
     Fixed,
 }
 
+/// Which way the loading boundaries move along the load axis (MODEL.md 8).
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum LoadDirection {
+    /// The boundaries approach: the top moves with `−v(t)`, the bottom with `+v(t)`.
+    #[default]
+    Compression,
+    /// Direct tension: the platens are bonded to the specimen (they transmit the
+    /// normal traction whatever its sign, `cpu::boundary`) and pulled apart: the
+    /// top moves with `+v(t)`, the bottom with `−v(t)`. Platens only.
+    Tension,
+}
+
+impl LoadDirection {
+    /// The sign of the boundary speed handed to the steppers: +1 when the
+    /// boundaries approach, −1 when they separate.
+    pub fn sign(self) -> f64 {
+        match self {
+            LoadDirection::Compression => 1.0,
+            LoadDirection::Tension => -1.0,
+        }
+    }
+}
+
 /// How the specimen is loaded (MODEL.md 8).
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 #[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
 pub enum Loading {
     /// Rigid particle layers added outside the top and bottom faces; the top moves
-    /// with `-v(t)`, the bottom with `+v(t)` along the load axis.
+    /// with `-v(t)`, the bottom with `+v(t)` along the load axis (reversed with
+    /// `direction = "tension"`).
     Platens {
         /// Final platen speed v0, m/s (nominal strain rate 2 v0 / L).
         v0: f64,
+        /// `"compression"` (default) or `"tension"` (platens bonded and pulled
+        /// apart).
+        #[serde(default)]
+        direction: LoadDirection,
         /// Ramp time t0 of `v(t) = v0 t/t0`, s.
         #[serde(default = "default_ramp_time")]
         ramp_time: f64,
@@ -463,6 +584,10 @@ pub enum Loading {
     /// at each end move with `∓v(t)` (MODEL.md 8, thesis 3.1.7).
     Diametral {
         v0: f64,
+        /// Only `"compression"` (the default): a Brazilian disc is split by
+        /// pressing it along a diameter (`case::validate`).
+        #[serde(default)]
+        direction: LoadDirection,
         #[serde(default = "default_ramp_time")]
         ramp_time: f64,
         /// Full angle 2α of each loaded arc, degrees.
@@ -515,9 +640,33 @@ impl Loading {
             Loading::Clamped { .. } | Loading::None => 0.0,
         }
     }
-    /// Boundary speed `v(t) = v0 min(t/t0, 1)` (MODEL.md 8).
+    /// The case-file name of the kind (`loading.kind`).
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Loading::Platens { .. } => "platens",
+            Loading::Diametral { .. } => "diametral",
+            Loading::Clamped { .. } => "clamped",
+            Loading::None => "none",
+        }
+    }
+    /// Which way the boundaries move (compression for a clamp or a free scene).
+    pub fn direction(&self) -> LoadDirection {
+        match self {
+            Loading::Platens { direction, .. } | Loading::Diametral { direction, .. } => *direction,
+            Loading::Clamped { .. } | Loading::None => LoadDirection::Compression,
+        }
+    }
+    /// Signed boundary speed `±v(t)`, `v(t) = v0 min(t/t0, 1)` (MODEL.md 8):
+    /// positive when the boundaries approach (compression), negative when they are
+    /// pulled apart (tension). The steppers move the top group with minus this
+    /// speed and the bottom group with plus it, so the sign alone reverses the
+    /// motion on both paths.
     pub fn speed_at(&self, t: f64) -> f64 {
-        ramp(self.v0(), self.ramp_time(), t)
+        let v = ramp(self.v0(), self.ramp_time(), t);
+        match self.direction() {
+            LoadDirection::Compression => v,
+            LoadDirection::Tension => -v,
+        }
     }
     /// Ramped confining traction, Pa (compression positive).
     pub fn confinement_at(&self, t: f64) -> f64 {
@@ -676,12 +825,12 @@ pub struct RunSpec {
     /// Hard cap on the number of steps.
     #[serde(default)]
     pub max_steps: Option<u64>,
-    /// Where a run is stopped as numerically failed (issue 7, the per-step guard).
+    /// Where a run is stopped as numerically failed (failure detection: the per-step guard).
     #[serde(default)]
     pub limits: RunLimits,
 }
 
-/// The per-step guard's limits (issue 7): a particle with a non-finite field, a
+/// The per-step guard's limits (failure detection): a particle with a non-finite field, a
 /// speed over `max_speed` or a density ratio `ρ/ρ0` outside `density_ratio` stops
 /// the run at the step where it happens; so does a Δt below `min_dt_fraction` of
 /// the at-rest `Δt = ξ h / c0`.
@@ -710,6 +859,52 @@ impl Default for RunLimits {
     }
 }
 
+/// The region over which the history's `mean_pressure` (and so the summary's
+/// `pressure_at_peak`, whose ratio between strain rates is the thesis' DIFp) is
+/// averaged. The thesis averages the pressure over a central region of the
+/// specimen (its figure 4-30, whose chapter is missing from the extract, so the
+/// region's size is a parameter here).
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Default)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum PressureRegion {
+    /// Every specimen particle (the default).
+    #[default]
+    Whole,
+    /// The specimen particles whose reference position lies in the central part
+    /// of the specimen, scaled by `fraction` about its centre (the origin): for a
+    /// box `|x_k| ≤ fraction · size_k / 2` on every axis; for a disc
+    /// `r ≤ fraction · D / 2`; for a cylinder both, radially and along the axis.
+    Central {
+        /// Linear fraction of the specimen's extent, in (0, 1].
+        fraction: f64,
+    },
+}
+
+impl PressureRegion {
+    /// Whether a particle at reference position `x` counts in the mean pressure
+    /// of a specimen of `geometry` (one rule for both paths: the GPU takes it as a
+    /// per-particle flag from the host).
+    pub fn contains(&self, geometry: &Geometry, x: &[f64; 3]) -> bool {
+        let f = match self {
+            PressureRegion::Whole => return true,
+            PressureRegion::Central { fraction } => *fraction,
+        };
+        let radial = |d: f64| x[0] * x[0] + x[1] * x[1] <= (0.5 * f * d).powi(2);
+        match geometry {
+            Geometry::Box { size } => size
+                .iter()
+                .enumerate()
+                .all(|(k, s)| x[k].abs() <= 0.5 * f * s),
+            Geometry::Disc { diameter } => radial(*diameter),
+            Geometry::Cylinder { diameter, height } => {
+                radial(*diameter) && x[2].abs() <= 0.5 * f * height
+            }
+            // Refused by validation (free bodies have no specimen centre).
+            Geometry::Bodies { .. } => true,
+        }
+    }
+}
+
 /// Output schedule.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
@@ -724,6 +919,9 @@ pub struct OutputSpec {
     /// A checkpoint at the first history row at least this many wall-clock minutes
     /// after the last one (0 = by steps only).
     pub checkpoint_minutes: f64,
+    /// Where `mean_pressure` is averaged: `{"kind": "whole"}` (default) or
+    /// `{"kind": "central", "fraction": f}`.
+    pub pressure_region: PressureRegion,
 }
 
 impl Default for OutputSpec {
@@ -733,6 +931,7 @@ impl Default for OutputSpec {
             vtk_every: 1000,
             checkpoint_every: 0,
             checkpoint_minutes: 30.0,
+            pressure_region: PressureRegion::Whole,
         }
     }
 }
@@ -760,6 +959,7 @@ impl Case {
         for s in sets {
             validate::apply_set(&mut value, s)?;
         }
+        validate::check_direction_field(&value)?;
         let case: Case = serde_path_to_error::deserialize(value).map_err(|e| {
             let path = e.path().to_string();
             CaseError::Field {
@@ -773,7 +973,9 @@ impl Case {
 
     /// The resolved material constants (preset, then overrides).
     pub fn material_properties(&self) -> MaterialProperties {
-        self.material.resolve()
+        self.material
+            .resolve()
+            .with_law(self.material.damage_law(self.particles.spacing))
     }
 
     /// One resolved material per particle `material` index: the `material` block
@@ -791,7 +993,10 @@ impl Case {
         match &self.heterogeneity {
             Heterogeneity::Voronoi { minerals, .. } => minerals
                 .iter()
-                .map(|m| MaterialProperties::from_constants(&self.mineral_constants(m)))
+                .map(|m| {
+                    MaterialProperties::from_constants(&self.mineral_constants(m))
+                        .with_law(self.material.damage_law(self.particles.spacing))
+                })
                 .collect(),
             _ => vec![self.material_properties()],
         }

@@ -1,4 +1,4 @@
-//! Checkpoints (issue 7): the full particle state and the driver's state, written
+//! Checkpoints (safe outputs): the full particle state and the driver's state, written
 //! atomically to `OUT/checkpoint.bin` (write to `checkpoint.bin.tmp`, sync,
 //! rename: the previous checkpoint stays valid until the new one is complete).
 //!
@@ -30,12 +30,23 @@ pub struct DriverState {
     pub disp_bottom: f64,
     pub boundary_work: f64,
     pub last_power: Option<(f64, f64)>,
+    /// Peak stress and force in the loading sense (positive in direct tension
+    /// too; `Summary::peak_stress` carries the history's sign).
     pub peak_stress: f64,
     pub strain_at_peak: f64,
     pub peak_force: f64,
     /// Mean pressure over the specimen at the peak of stress_avg, Pa.
     #[serde(default)]
     pub pressure_at_peak: f64,
+    /// Particles with D > 0 and with D = 1 at the history row of the peak
+    /// average boundary force.
+    #[serde(default)]
+    pub damaged_at_peak: u64,
+    #[serde(default)]
+    pub failed_at_peak: u64,
+    /// Average boundary force at the first history row with a failed particle, N.
+    #[serde(default)]
+    pub first_failure_force: Option<f64>,
     /// Steps run before this session of the run (for the reported throughput).
     pub wall_seconds_before: f64,
 }

@@ -24,15 +24,31 @@ pub struct Summary {
     pub stop_reason: String,
     pub wall_seconds: f64,
     pub particle_steps_per_second: f64,
-    /// Pa, peak of stress_avg (compression positive)
+    /// Pa, peak of stress_avg in the loading sense, in the history's convention
+    /// (compression positive: negative in direct tension)
     pub peak_stress: f64,
     pub strain_at_peak: f64,
-    /// N, peak of the average boundary force
+    /// N, peak of the average boundary force (the same convention)
     pub peak_force: f64,
+    /// Pa, direct tension only (`loading.direction = "tension"`): the peak tensile
+    /// stress, the largest −stress_avg, as a positive number
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub peak_tensile_stress: Option<f64>,
     /// Pa, mean pressure over the specimen at the peak of stress_avg (the
     /// thesis' DIFp is its ratio between strain rates)
     #[serde(default)]
     pub pressure_at_peak: f64,
+    /// specimen particles with D > 0 at the history row of the peak force
+    #[serde(default)]
+    pub damaged_at_peak: u64,
+    /// specimen particles with D = 1 at the history row of the peak force
+    #[serde(default)]
+    pub failed_at_peak: u64,
+    /// 1, the average boundary force at the first history row with a failed
+    /// particle (D = 1) over the peak force; absent when none failed (resolution:
+    /// `output.history_every` steps)
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub first_failure_fraction: Option<f64>,
     /// Pa, 2 P_max / (π D t), Brazilian scenes only
     #[serde(skip_serializing_if = "Option::is_none")]
     pub tensile_strength: Option<f64>,
