@@ -17,12 +17,11 @@ mod gpu_common;
 use gpu_common::runs::{parity, run_cpu};
 use gpu_common::{case, gpu};
 use rocksph::case::{DamageLaw, DamageUpdate, Dimension, MaterialPreset, MaterialProperties};
-use rocksph::cpu::constitutive::{particle_strength, update_particle};
+use rocksph::cpu::constitutive::particle_strength;
 use rocksph::gpu::strength_points::{run_paths, StrainPath};
 use rocksph::physics::elastic::Elastic;
 use rocksph::physics::strength::Returned;
 use rocksph::physics::tensor::Mat3;
-use rocksph::state::Sym6;
 
 const TOL: f64 = 1e-5;
 /// Plane-stress paths that soften through steps where σ_zz(ε̇_zz) has no root (both
@@ -40,28 +39,6 @@ fn law(update: DamageUpdate, scale: f64, time: f64) -> DamageLaw {
         fracture_strain_scale: scale,
         damage_rate_time: time,
     }
-}
-
-/// The CPU path: `update_particle` stepped from the path's start.
-fn cpu_path(p: &StrainPath, steps: u32) -> Vec<Returned> {
-    let (mut mean, mut dev, mut damage) = (p.mean, p.dev, p.damage);
-    (0..steps)
-        .map(|_| {
-            let r = update_particle(
-                p.dimension,
-                p.elastic,
-                Some(&p.strength),
-                mean,
-                &dev,
-                damage,
-                &p.l,
-                p.dt,
-                p.rotation,
-            );
-            (mean, dev, damage) = (r.mean, r.dev, r.damage);
-            r
-        })
-        .collect()
 }
 
 /// (a) Paths of each law, 240 steps of 1e-7 s, all through D = 1:
@@ -188,7 +165,7 @@ fn law_paths(keep: impl Fn(&str) -> bool) {
     let gpu_paths = run_paths(&ctx, &paths, steps).expect("GPU paths");
     let mut bad = Vec::new();
     for ((p, g), label) in paths.iter().zip(&gpu_paths).zip(&labels) {
-        let c = cpu_path(p, steps);
+        let c = p.cpu_path(steps);
         let peak = c
             .iter()
             .map(|r| {
@@ -217,19 +194,6 @@ fn law_paths(keep: impl Fn(&str) -> bool) {
                 let r = &g[k - 1].returned;
                 (r.mean, r.dev, r.damage)
             };
-            let step_of = |mean: f64, dev: &Sym6| {
-                update_particle(
-                    p.dimension,
-                    p.elastic,
-                    Some(&p.strength),
-                    mean,
-                    dev,
-                    damage,
-                    &p.l,
-                    p.dt,
-                    p.rotation,
-                )
-            };
             let diff = |a: &Returned, b: &Returned| {
                 let mut d = (a.mean - b.mean).abs();
                 for i in 0..6 {
@@ -237,22 +201,8 @@ fn law_paths(keep: impl Fn(&str) -> bool) {
                 }
                 (d / peak, (a.damage - b.damage).abs())
             };
-            let c1 = step_of(mean, &dev);
-            // How far the CPU's own step moves when one component of its input
-            // moves by one f32 ulp: what an f32 state cannot resolve.
-            let mut spread = 0.0f64;
-            for comp in 0..7 {
-                for sign in [-1.0, 1.0] {
-                    let bump = |x: f64| x + sign * x.abs() * 2f64.powi(-24);
-                    let (mut m1, mut d1) = (mean, dev);
-                    if comp == 6 {
-                        m1 = bump(m1);
-                    } else {
-                        d1[comp] = bump(d1[comp]);
-                    }
-                    spread = spread.max(diff(&step_of(m1, &d1), &c1).0);
-                }
-            }
+            let c1 = p.cpu_step(mean, &dev, damage);
+            let spread = p.one_ulp_spread(mean, &dev, damage, |a, b| diff(a, b).0);
             let (es1, ed1) = diff(&g[k].returned, &c1);
             e1s = e1s.max(es1);
             e1d = e1d.max(ed1);

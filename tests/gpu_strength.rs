@@ -30,7 +30,7 @@ mod gpu_common;
 
 use gpu_common::{gpu, Lcg};
 use rocksph::case::{Dimension, MaterialPreset, MaterialProperties};
-use rocksph::cpu::constitutive::{particle_strength, update_particle, RETURN_ITERATIONS};
+use rocksph::cpu::constitutive::{particle_strength, RETURN_ITERATIONS};
 use rocksph::gpu::shaders::{pass, reflect, validate, Variant};
 use rocksph::gpu::strength_points::{
     host_layouts, points_source, rounded, run_paths, run_return_map, StrainPath, StressPoint,
@@ -421,28 +421,6 @@ fn uniaxial_l(dim: Dimension, rate: f64) -> Mat3 {
     }
 }
 
-/// The CPU path: `update_particle` stepped from the path's start.
-fn cpu_path(p: &StrainPath, steps: u32) -> Vec<Returned> {
-    let (mut mean, mut dev, mut damage) = (p.mean, p.dev, p.damage);
-    (0..steps)
-        .map(|_| {
-            let r = update_particle(
-                p.dimension,
-                p.elastic,
-                Some(&p.strength),
-                mean,
-                &dev,
-                damage,
-                &p.l,
-                p.dt,
-                p.rotation,
-            );
-            (mean, dev, damage) = (r.mean, r.dev, r.damage);
-            r
-        })
-        .collect()
-}
-
 /// (c) Uniaxial compression paths of a homogeneous stress point, 3-D, plane stress
 /// and plane strain, b ∈ {0, 0.6, 1}: from rest in 2 MPa steps, and from an elastic
 /// uniaxial 160 MPa in 0.1 MPa steps, 240 steps, all through yield and (but the
@@ -568,7 +546,7 @@ fn uniaxial_paths_match_cpu() {
     let mut worst_soft = (0.0f64, 0.0f64);
     let mut bad = Vec::new();
     for ((p, g), &(step, uniaxial)) in paths.iter().zip(&gpu_paths).zip(&load_steps) {
-        let c = cpu_path(p, steps);
+        let c = p.cpu_path(steps);
         let axis = p.dimension.load_axis();
         let axial = |r: &Returned| -(r.mean + r.dev[axis]);
         let tol_zz = 1e-6 * p.strength.sigma_c;
@@ -649,35 +627,10 @@ fn uniaxial_paths_match_cpu() {
                 let r = &g[k - 1].returned;
                 (r.mean, r.dev, r.damage)
             };
-            let step_of = |mean: f64, dev: &Sym6| {
-                update_particle(
-                    p.dimension,
-                    p.elastic,
-                    Some(&p.strength),
-                    mean,
-                    dev,
-                    damage,
-                    &p.l,
-                    p.dt,
-                    p.rotation,
-                )
-            };
-            let c1 = step_of(mean, &dev);
+            let c1 = p.cpu_step(mean, &dev, damage);
             // How far the CPU's own step moves when one component of its input moves
             // by one f32 ulp (2^-24 relative): what an f32 state cannot resolve.
-            let mut spread = 0.0f64;
-            for comp in 0..7 {
-                for sign in [-1.0, 1.0] {
-                    let bump = |x: f64| x + sign * x.abs() * 2f64.powi(-24);
-                    let (mut m1, mut d1) = (mean, dev);
-                    if comp == 6 {
-                        m1 = bump(m1);
-                    } else {
-                        d1[comp] = bump(d1[comp]);
-                    }
-                    spread = spread.max(diff(&step_of(m1, &d1), &c1).0);
-                }
-            }
+            let spread = p.one_ulp_spread(mean, &dev, damage, |a, b| diff(a, b).0);
             let (s, d) = diff(&g[k].returned, &c1);
             // Stress within TOL or twice the spread; D likewise (D moves with the
             // stress as Δεp/εpf: ~2 times its relative error, measured).

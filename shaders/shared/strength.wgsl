@@ -390,49 +390,44 @@ fn utss_return_map(st: Strength, shear: f32, mean: f32, dev_d: vec3<f32>, dev_o:
     if capped {
         d_end = damage + st.damage_cap;
     }
-    if st.explicit_update > 0.5 {
-        // The thesis' return at D_old (3.79-3.80), then D += Δεp/εpf.
-        let de = (sigma_eff - radius_old) / g3;
-        let se = max(radius_old / sigma_eff, 0.0);
-        r.dev_d = dev_d * se;
-        r.dev_o = dev_o * se;
-        r.damage = min(damage + de / eps_f, d_end);
-        r.plastic = de;
-        r.inelastic = true;
-        return r;
-    }
-    // F(Δ) = σeff − 3GΔ − σc (r/rc) σD*(D_old + Δ/εpf)
-    //      = F(0) − 3GΔ + σc (r/rc) (σi* − σf*) (min(D_old + Δ/εpf, 1) − D_old).
-    let f0 = sigma_eff - radius_old;
-    let soft = k * (merid.x - merid.y);
-    var d_full = (1.0 - damage) * eps_f;
-    if capped {
-        d_full = st.damage_cap * eps_f;
-    }
-    let f_full = f0 - g3 * d_full + soft * (min(damage + d_full / eps_f, 1.0) - d_old);
     var delta = 0.0;
     var scale = 0.0;
-    if f_full > 0.0 {
-        // Still outside at D_end: onto that surface, linear in Δ.
-        // σD*(1) as the CPU forms it: σi* − 1 (σi* − σf*).
-        let radius_full = k * (merid.x - d_end * (merid.x - merid.y));
-        delta = (sigma_eff - radius_full) / g3;
-        // = (σeff − 3GΔ)/σeff without the cancellation.
-        scale = max(radius_full / sigma_eff, 0.0);
+    if st.explicit_update > 0.5 {
+        // The thesis' return at D_old (3.79-3.80), then D += Δεp/εpf.
+        delta = (sigma_eff - radius_old) / g3;
+        scale = max(radius_old / sigma_eff, 0.0);
     } else {
-        var lo = 0.0;
-        var hi = d_full;
-        for (var it = 0u; it < UTSS_RETURN_ITERATIONS; it++) {
-            let mid = 0.5 * (lo + hi);
-            let f = f0 - g3 * mid + soft * (min(damage + mid / eps_f, 1.0) - d_old);
-            if f > 0.0 {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
+        // F(Δ) = σeff − 3GΔ − σc (r/rc) σD*(D_old + Δ/εpf)
+        //      = F(0) − 3GΔ + σc (r/rc) (σi* − σf*) (min(D_old + Δ/εpf, 1) − D_old).
+        let f0 = sigma_eff - radius_old;
+        let soft = k * (merid.x - merid.y);
+        var d_full = (1.0 - damage) * eps_f;
+        if capped {
+            d_full = st.damage_cap * eps_f;
         }
-        delta = 0.5 * (lo + hi);
-        scale = max((sigma_eff - g3 * delta) / sigma_eff, 0.0);
+        let f_full = f0 - g3 * d_full + soft * (min(damage + d_full / eps_f, 1.0) - d_old);
+        if f_full > 0.0 {
+            // Still outside at D_end: onto that surface, linear in Δ.
+            // σD*(1) as the CPU forms it: σi* − 1 (σi* − σf*).
+            let radius_full = k * (merid.x - d_end * (merid.x - merid.y));
+            delta = (sigma_eff - radius_full) / g3;
+            // = (σeff − 3GΔ)/σeff without the cancellation.
+            scale = max(radius_full / sigma_eff, 0.0);
+        } else {
+            var lo = 0.0;
+            var hi = d_full;
+            for (var it = 0u; it < UTSS_RETURN_ITERATIONS; it++) {
+                let mid = 0.5 * (lo + hi);
+                let f = f0 - g3 * mid + soft * (min(damage + mid / eps_f, 1.0) - d_old);
+                if f > 0.0 {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            delta = 0.5 * (lo + hi);
+            scale = max((sigma_eff - g3 * delta) / sigma_eff, 0.0);
+        }
     }
     r.dev_d = dev_d * scale;
     r.dev_o = dev_o * scale;

@@ -230,6 +230,64 @@ pub struct StrainPath {
     pub dt: f64,
 }
 
+impl StrainPath {
+    /// The CPU reference of one step of the path from `(mean, dev, damage)`:
+    /// `cpu::constitutive::update_particle` (f64).
+    pub fn cpu_step(&self, mean: f64, dev: &Sym6, damage: f64) -> Returned {
+        crate::cpu::constitutive::update_particle(
+            self.dimension,
+            self.elastic,
+            Some(&self.strength),
+            mean,
+            dev,
+            damage,
+            &self.l,
+            self.dt,
+            self.rotation,
+        )
+    }
+
+    /// The CPU reference of the whole path: `steps` of [`StrainPath::cpu_step`]
+    /// from the path's start.
+    pub fn cpu_path(&self, steps: u32) -> Vec<Returned> {
+        let (mut mean, mut dev, mut damage) = (self.mean, self.dev, self.damage);
+        (0..steps)
+            .map(|_| {
+                let r = self.cpu_step(mean, &dev, damage);
+                (mean, dev, damage) = (r.mean, r.dev, r.damage);
+                r
+            })
+            .collect()
+    }
+
+    /// How far the CPU's step from `(mean, dev, damage)` moves, by `diff`, when
+    /// one component of σm or S moves by one f32 ulp (2^-24 relative): what an
+    /// f32 state cannot resolve.
+    pub fn one_ulp_spread(
+        &self,
+        mean: f64,
+        dev: &Sym6,
+        damage: f64,
+        diff: impl Fn(&Returned, &Returned) -> f64,
+    ) -> f64 {
+        let base = self.cpu_step(mean, dev, damage);
+        let mut spread = 0.0f64;
+        for comp in 0..7 {
+            for sign in [-1.0, 1.0] {
+                let bump = |x: f64| x + sign * x.abs() * 2f64.powi(-24);
+                let (mut m1, mut d1) = (mean, *dev);
+                if comp == 6 {
+                    m1 = bump(m1);
+                } else {
+                    d1[comp] = bump(d1[comp]);
+                }
+                spread = spread.max(diff(&self.cpu_step(m1, &d1, damage), &base));
+            }
+        }
+        spread
+    }
+}
+
 /// A GPU result with its diagnostics.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GpuReturned {
