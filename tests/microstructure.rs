@@ -449,7 +449,9 @@ fn factors_with_reference(json: &str, sets: &[&str], reference: Option<f64>) -> 
         sets.push(format!("heterogeneity.reference_spacing={r}"));
     }
     let sets: Vec<&str> = sets.iter().map(String::as_str).collect();
-    rocksph::setup::build(&case(json, &sets)).strength_factor
+    rocksph::setup::try_build(&case(json, &sets))
+        .expect("build")
+        .strength_factor
 }
 
 /// Weakest-link volume scaling of the strength factors
@@ -495,7 +497,7 @@ fn weakest_link_scaling_of_the_strength_factors() {
         let dx = c.particles.spacing;
         let dims = c.dimension.dims() as f64;
         let shapes = c.heterogeneity.strength_shapes();
-        let material = rocksph::setup::build(&c).material;
+        let material = rocksph::setup::try_build(&c).expect("build").material;
         let base = factors_with_reference(json, sets, None);
         assert_eq!(
             base,
