@@ -1,8 +1,8 @@
 //! rocksph: SPH for the failure of brittle, heterogeneous solids, with a GPU path
 //! (wgpu/WGSL) held against a CPU reference path (f64).
 //!
-//! The physics is restated in `MODEL.md` (shared with the project); the layout in
-//! `DESIGN.md`.
+//! The physics, as the code implements it, is in `docs/MODEL.md`; the layout, the
+//! passes, the buffers and the interfaces in `docs/DESIGN.md`.
 
 pub mod case;
 pub mod cpu;

@@ -255,7 +255,8 @@ pub struct Diagnostics {
     pub damaged: u64,
     /// Particles with D = 1.
     pub failed: u64,
-    /// Total linear momentum of all particles, kg m/s.
+    /// Total linear momentum of the material particles (platen particles, whose
+    /// velocity is a ghost velocity, left out), kg m/s.
     pub momentum: Vec3,
     /// max over particles of (c_i + |v_i|) / h, 1/s; Δt = cfl / max_signal.
     pub max_signal: f64,
