@@ -8,7 +8,8 @@
 //!     within 1e-5 (the bound and its reasons: tests/gpu_strength.rs).
 //! (b) Whole runs, one per law, GPU against CPU through the same driver, with the
 //!     damage model's acceptance figures (peak within 2 %, pre-peak RMS within 1 %
-//!     of the peak; `gpu_common::runs::parity`).
+//!     of the peak; `gpu_common::runs::parity`), on a Weibull UCS block whose
+//!     pre-peak curve has partially damaged particles (CI size, dx = 2 mm).
 //! (c) summary.json's `first_failure_fraction`, `damaged_at_peak` and
 //!     `failed_at_peak` against the run's own history (CPU, no GPU needed).
 
@@ -17,7 +18,8 @@ mod gpu_common;
 use gpu_common::runs::{parity, run_cpu};
 use gpu_common::{case, gpu};
 use rocksph::case::{DamageLaw, DamageUpdate, Dimension, MaterialPreset, MaterialProperties};
-use rocksph::cpu::constitutive::particle_strength;
+use rocksph::cpu::constitutive::{particle_strength, RETURN_ITERATIONS};
+use rocksph::physics::elastic::{elastic_step, strain_rate};
 use rocksph::gpu::strength_points::{run_paths, StrainPath};
 use rocksph::physics::elastic::Elastic;
 use rocksph::physics::strength::Returned;
@@ -57,37 +59,60 @@ fn law(update: DamageUpdate, scale: f64, time: f64) -> DamageLaw {
 /// within twice what the CPU's own step moves when one component of its input
 /// moves by one f32 ulp (D: four times) where that is larger, the criterion and
 /// reason of tests/gpu_strength.rs (an f32 state does not determine a softening
-/// step to 1e-5).
+/// step to 1e-5); on plane-stress steps with plastic flow, the stress within
+/// the σ_zz-band span where that is larger still (below).
+///
+/// The σ_zz band. Both sides stop the plane-stress solve at the first iterate
+/// with |σ_zz| < tol = 1e-6 σc, so the CPU's own answer is any state whose
+/// ε̇_zz lies in the band where |σ_zz(ε̇_zz)| < tol: `szz_band` finds the root
+/// and the band's two ends of the CPU's σ_zz(ε̇_zz) by bisection in f64, and
+/// the span is the largest stress difference (of the peak) between the states at
+/// the two ends. In plastic flow σ_zz moves little with ε̇_zz (the tangent
+/// dσ_zz/dε̇_zz is 1/7 to 1/15 of the elastic (λ + 2G)Δt on these paths, least
+/// under the flat crack-band softening), while σ_yy keeps moving, so the band
+/// spans 8e-6 to 4e-5 of the peak at the worst steps below, more than the 1e-5
+/// bound (and up to 5.5e-5 on the crack-band paths, 4.7e-4 on the local and
+/// rate-limited ones at the few steps near yield or failure where the tangent
+/// nearly vanishes; there the CPU's answer is no better determined). Measured on
+/// lavapipe at the worst one-step difference of each plane-stress path: the
+/// implicit crack band ×10 (step 160) 1.74e-5, with the GPU state 1.75e-5 from
+/// the root and at σ_zz = 0.994 tol (its regula falsi stopped on an iterate
+/// just inside the band), the CPU's 1.1e-7 from it at σ_zz = 0.006 tol, band
+/// span 3.93e-5 (tangent 552 Pa s against the elastic 8356); the explicit crack
+/// band 5.5e-6 (GPU at 0.994 tol, span 1.21e-5). The two sides run the same
+/// bracket and Illinois steps; which iterate first lands inside the band
+/// depends on the last bits of σ_zz (f32 against f64), not on a different
+/// formula: the GPU's state is one the CPU's own solve accepts. The bound on
+/// such steps is therefore the band span (a step outside it, i.e. not a root of
+/// the CPU's σ_zz to the solve's tolerance, still fails), and the tolerance of
+/// the solve itself is the CPU's, unchanged.
 /// Free-running plane-stress paths with plastic flow are held to
 /// PATH_TOL_SOFTENING = 1e-4: each side's σ_zz solve stops anywhere within
 /// |σ_zz| < 1e-6 σc of its root, independently, so the free-running states may
-/// drift apart by up to ~1e-6 σc per plastic step (157 softening steps of the
-/// crack-band path: ~2e-4 of its peak), and the explicit local law's snap-back
+/// drift apart by up to a band span per plastic step (157 softening steps of the
+/// crack-band path), and the explicit local law's snap-back
 /// (D increments ×H/3G per step) amplifies the f32 accumulation, as the
 /// rootless steps of tests/gpu_strength.rs do. Measured on lavapipe:
 /// free-running 1.2e-5 (explicit, plane stress) and 1.8e-5 (implicit crack
-/// band, plane stress), every other path below 6e-6; one step below 1e-5.
+/// band, plane stress), every other path below 6e-6; one step below 1e-5 except
+/// the two crack-band plane-stress paths above, each inside its band span.
 #[test]
 fn damage_law_paths_match_cpu() {
-    law_paths(|label| label != OPEN_PATH);
+    law_paths(|label| label != CRACK_BAND_PS_PATH);
 }
 
-/// The one path of `damage_law_paths_match_cpu` that does not meet its bound: the
-/// implicit crack band ×10 on the plane-stress uniaxial path, one-step stress
-/// difference 1.74e-5 of the peak (bound max(1e-5, 2 × 6.0e-6 one-ulp spread)),
-/// while its D agrees to 2.6e-6 and its free-running stress to 1.8e-5 (bound 1e-4).
-/// Unexplained so far; the suspicion (not verified) is the plane-stress solve's
-/// tolerance |σ_zz| < 1e-6 σc: with the flat crack-band softening σ_zz hardly
-/// moves with ε̇_zz in plastic flow, so that tolerance leaves σ_yy free by more
-/// than 1e-5 of the peak, and the two sides may stop at different iterates.
-/// Kept as a failing check, not folded into a wider tolerance.
+/// The implicit crack band ×10 on the plane-stress uniaxial path on its own
+/// (until the σ_zz-band analysis of `damage_law_paths_match_cpu` it failed the
+/// plain one-step bound, 1.74e-5 against max(1e-5, 2 × 6.0e-6 one-ulp spread),
+/// and was kept ignored): one-step stress 1.74e-5, inside the band span 3.93e-5
+/// of that step (the worst step against its bound: 0.50), D 2.6e-6;
+/// free-running stress 1.8e-5 (bound 1e-4). 2 s on lavapipe.
 #[test]
-#[ignore = "open: one-step difference 1.74e-5 > 1e-5 on the implicit crack-band plane-stress path"]
 fn implicit_crack_band_plane_stress_path_matches_cpu() {
-    law_paths(|label| label == OPEN_PATH);
+    law_paths(|label| label == CRACK_BAND_PS_PATH);
 }
 
-const OPEN_PATH: &str = "implicit crack band x10, uniaxial plane stress, w 1";
+const CRACK_BAND_PS_PATH: &str = "implicit crack band x10, uniaxial plane stress, w 1";
 
 fn law_paths(keep: impl Fn(&str) -> bool) {
     let Some(ctx) = gpu() else { return };
@@ -187,6 +212,8 @@ fn law_paths(keep: impl Fn(&str) -> bool) {
         // One step: every GPU step against the CPU's step from the GPU's previous
         // state (its f32 numbers in f64), which removes what the path accumulates.
         let (mut e1s, mut e1d, mut e1_ratio, mut spread_max) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+        let mut worst_step = (0usize, 0.0f64);
+        let mut band_max = 0.0f64;
         for k in 0..g.len() {
             let (mean, dev, damage) = if k == 0 {
                 (p.mean, p.dev, p.damage)
@@ -204,12 +231,55 @@ fn law_paths(keep: impl Fn(&str) -> bool) {
             let c1 = p.cpu_step(mean, &dev, damage);
             let spread = p.one_ulp_spread(mean, &dev, damage, |a, b| diff(a, b).0);
             let (es1, ed1) = diff(&g[k].returned, &c1);
+            if es1 > worst_step.1 {
+                worst_step = (k, es1);
+            }
             e1s = e1s.max(es1);
             e1d = e1d.max(ed1);
             spread_max = spread_max.max(spread);
+            // Plane stress with plastic flow: the σ_zz solve stops at any ε̇_zz with
+            // |σ_zz| < 1e-6 σc, so the CPU's step determines the stress only to the
+            // span of the states in that band (`szz_band`).
+            let band = if p.dimension == Dimension::PlaneStress && c1.plastic_increment > 0.0 {
+                let b = szz_band(p, mean, &dev, damage);
+                diff(&b.lo, &b.hi).0
+            } else {
+                0.0
+            };
+            band_max = band_max.max(band);
             e1_ratio = e1_ratio
-                .max(es1 / TOL.max(2.0 * spread))
+                .max(es1 / TOL.max(2.0 * spread).max(band))
                 .max(ed1 / TOL.max(4.0 * spread));
+        }
+        if p.dimension == Dimension::PlaneStress {
+            let k = worst_step.0;
+            let (mean, dev, damage) = if k == 0 {
+                (p.mean, p.dev, p.damage)
+            } else {
+                let r = &g[k - 1].returned;
+                (r.mean, r.dev, r.damage)
+            };
+            let band = szz_band(p, mean, &dev, damage);
+            let stress_diff = |a: &Returned, b: &Returned| {
+                let mut d = (a.mean - b.mean).abs();
+                for i in 0..6 {
+                    d = d.max((a.dev[i] - b.dev[i]).abs());
+                }
+                d / peak
+            };
+            let c1 = p.cpu_step(mean, &dev, damage);
+            let szz = |r: &Returned| (r.mean + r.dev[2]) / band.tol;
+            eprintln!(
+                "  {label}, worst one-step stress difference at step {k}: {:.2e}; CPU root of σ_zz(ε̇_zz) (bisection, f64): GPU {:.2e}, CPU {:.2e} from it; states with |σ_zz| < tol span {:.2e}; σ_zz/tol GPU {:.3}, CPU {:.3}; dσ_zz/dε̇_zz at the root {:.3e} (elastic {:.3e}) Pa s",
+                worst_step.1,
+                stress_diff(&g[k].returned, &band.root),
+                stress_diff(&c1, &band.root),
+                stress_diff(&band.lo, &band.hi),
+                szz(&g[k].returned),
+                szz(&c1),
+                band.slope,
+                (p.elastic.lambda() + 2.0 * p.elastic.shear) * p.dt
+            );
         }
         let failed_c = c.iter().position(|r| r.damage >= 1.0);
         let failed_g = g.iter().position(|r| r.returned.damage >= 1.0);
@@ -231,7 +301,7 @@ fn law_paths(keep: impl Fn(&str) -> bool) {
             TOL
         };
         eprintln!(
-            "{label}: free-running stress {es:.2e} of the peak ({:.1} MPa), D {ed:.2e} (bound {tol:.0e}); one step {e1s:.2e}, D {e1d:.2e} (CPU one-ulp spread up to {spread_max:.2e}, {e1_ratio:.2} of the bound); D = 1 at step {failed_c:?} (CPU) / {failed_g:?} (GPU), {softening} steps with 0 < D < 1; {left} rootless plane-stress steps",
+            "{label}: free-running stress {es:.2e} of the peak ({:.1} MPa), D {ed:.2e} (bound {tol:.0e}); one step {e1s:.2e}, D {e1d:.2e} (CPU one-ulp spread up to {spread_max:.2e}, σ_zz-band span up to {band_max:.2e}, {e1_ratio:.2} of the bound); D = 1 at step {failed_c:?} (CPU) / {failed_g:?} (GPU), {softening} steps with 0 < D < 1; {left} rootless plane-stress steps",
             peak / 1e6
         );
         if es > tol || ed > tol || e1_ratio > 1.0 || failed_c != failed_g {
@@ -241,21 +311,105 @@ fn law_paths(keep: impl Fn(&str) -> bool) {
     assert!(bad.is_empty(), "paths off: {bad:?}");
 }
 
+/// The CPU step of a plane-stress path as a function of ε̇_zz (the `eval` of
+/// `cpu::constitutive::update_particle`, whose tensile-cutoff branch these
+/// compressive paths do not reach): the returned state and its σ_zz.
+fn szz_at(p: &StrainPath, mean: f64, dev: &[f64; 6], damage: f64, x: f64) -> (Returned, f64) {
+    let st = p.strength.for_step(p.dt);
+    let mut d = strain_rate(p.dimension, &p.l, p.elastic, mean + dev[2], p.dt);
+    d[2] = x;
+    let (m, sd) = elastic_step(mean, dev, &d, &p.l, p.elastic, p.dt, p.rotation);
+    let r = st.return_map(p.elastic.shear, m, &sd, damage, RETURN_ITERATIONS);
+    let g = r.mean + r.dev[2];
+    (r, g)
+}
+
+/// The root of σ_zz(ε̇_zz) of the CPU step and the band of ε̇_zz where
+/// |σ_zz| < tol = 1e-6 σc (the plane-stress solve's stop), to f64 resolution by
+/// bisection: the states at the root and at the band's two ends.
+struct Band {
+    root: Returned,
+    lo: Returned,
+    hi: Returned,
+    tol: f64,
+    slope: f64,
+}
+
+fn szz_band(p: &StrainPath, mean: f64, dev: &[f64; 6], damage: f64) -> Band {
+    let x0 = strain_rate(p.dimension, &p.l, p.elastic, mean + dev[2], p.dt)[2];
+    let g0 = szz_at(p, mean, dev, damage, x0).1;
+    let elastic = (p.elastic.lambda() + 2.0 * p.elastic.shear) * p.dt;
+    let (mut a, mut b, mut step) = (x0, x0, -g0 / elastic);
+    for _ in 0..60 {
+        b = a + step;
+        if (szz_at(p, mean, dev, damage, b).1 < 0.0) != (g0 < 0.0) {
+            break;
+        }
+        a = b;
+        step *= 2.0;
+    }
+    // The x in [a, b] where σ_zz(x) = level.
+    let solve = |level: f64| {
+        let (mut u, mut v) = (a, b);
+        let gu = szz_at(p, mean, dev, damage, u).1 - level;
+        for _ in 0..200 {
+            let mid = 0.5 * (u + v);
+            if (szz_at(p, mean, dev, damage, mid).1 - level < 0.0) == (gu < 0.0) {
+                u = mid;
+            } else {
+                v = mid;
+            }
+        }
+        0.5 * (u + v)
+    };
+    let tol = 1e-6 * p.strength.sigma_c;
+    let xr = solve(0.0);
+    let (xl, xh) = (solve(-tol), solve(tol));
+    Band {
+        root: szz_at(p, mean, dev, damage, xr).0,
+        lo: szz_at(p, mean, dev, damage, xl).0,
+        hi: szz_at(p, mean, dev, damage, xh).0,
+        tol,
+        slope: 2.0 * tol / (xh - xl),
+    }
+}
+
 /// The thesis' chapter-8 plane-stress UCS specimen (cases/ucs-2d.json), coarsened
-/// to dx = 1 mm (1500 specimen particles, 1700 with platens), 10 /s, to 70 % after
-/// the peak, as tests/gpu_damage.rs runs it with the default law.
+/// to dx = 2 mm (375 specimen particles, 425 with platens), with Weibull model I
+/// strength factors m = 5 (seed 1), 10 /s, to 70 % after the peak: about 1200
+/// steps (CI size). The weak particles damage before the peak, so each law's
+/// own branch (the partial damage 0 < D < 1 that the default law's one-step
+/// failures skip) acts in the compared pre-peak curve: each run must have more
+/// damaged than failed particles at its peak, on both paths (the default law:
+/// 4/4 at this size).
 const UCS_2D: &str = include_str!("../cases/ucs-2d.json");
-const COARSE: [&str; 3] = [
-    "particles.spacing=1e-3",
+const CI_SIZE: [&str; 4] = [
+    "particles.spacing=2e-3",
     "output.vtk_every=0",
     "run.max_steps=10000",
+    r#"heterogeneity={"kind": "weibull", "shape": 5, "seed": 1}"#,
 ];
 
+/// (b) One law's whole run, GPU against CPU through the same driver: the damage
+/// model's acceptance figures (peak within 2 %, pre-peak RMS within 1 % of the
+/// peak, `gpu_common::runs::parity`: the scientific bar for the GPU path, not a
+/// measure of rounding; measured ~1e-7, VALIDATION.md "Damage laws"), the
+/// post-peak stop, and damaged > failed at the peak on both paths.
 fn law_parity(set: &str) {
     let Some(ctx) = gpu() else { return };
-    let mut sets = COARSE.to_vec();
+    let mut sets = CI_SIZE.to_vec();
     sets.push(set);
-    parity(&ctx, &case(UCS_2D, &sets), true, false);
+    let (rc, rg) = parity(&ctx, &case(UCS_2D, &sets), true, true);
+    for r in [&rc, &rg] {
+        let s = &r.summary;
+        assert!(
+            s.damaged_at_peak > s.failed_at_peak,
+            "{}: damaged {} / failed {} at the peak: the law's partial damage is not exercised before the peak",
+            s.backend,
+            s.damaged_at_peak,
+            s.failed_at_peak
+        );
+    }
 }
 
 /// (b) `material.damage_update = "explicit"`: GPU against CPU, whole run.
@@ -264,17 +418,17 @@ fn explicit_update_whole_run_matches_cpu() {
     law_parity("material.damage_update=explicit");
 }
 
-/// (b) Crack band l_c = 3 mm at dx = 1 mm (εpf × 3): GPU against CPU, whole run.
+/// (b) Crack band l_c = 6 mm at dx = 2 mm (εpf × 3): GPU against CPU, whole run.
 #[test]
 fn crack_band_whole_run_matches_cpu() {
-    law_parity(r#"material.regularisation={"kind": "crack-band", "length": 0.003}"#);
+    law_parity(r#"material.regularisation={"kind": "crack-band", "length": 0.006}"#);
 }
 
-/// (b) Damage-rate limit τc = 1 µs (about 20 steps to fail): GPU against CPU,
-/// whole run.
+/// (b) Damage-rate limit τc = 2 µs (about 20 steps of ~1e-7 s to fail): GPU
+/// against CPU, whole run.
 #[test]
 fn damage_rate_whole_run_matches_cpu() {
-    law_parity(r#"material.regularisation={"kind": "damage-rate", "time": 1e-6}"#);
+    law_parity(r#"material.regularisation={"kind": "damage-rate", "time": 2e-6}"#);
 }
 
 /// (c) On a small damage run (cases/ucs-2d.json at dx = 2 mm, 375 specimen
