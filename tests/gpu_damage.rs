@@ -144,21 +144,32 @@ fn ucs_2d_plane_stress_weibull_m5_moduli_m5_10_per_s() {
 }
 
 /// Direct tension (cases/tension-2d.json: the homogeneous plane-stress block,
-/// 20 x 40 particles, bonded laterally free platens pulled apart at 1 /s, to 70 %
-/// after the peak), with the mean pressure over the central half-size box
-/// (`output.pressure_region`): the GPU against the CPU reference through the same
-/// driver, with the acceptance figures of the damage model (peak tensile stress
-/// within 2 %, pre-peak RMS within 1 % of the peak), and the central mean
-/// pressure, a reduction over the particles the host flags for the GPU, within
-/// 1e-4 of the CPU's peak pressure at every pre-peak history row (f32 rounding of
-/// a sum over 200 particles is ~1e-7; the stress curves agree to ~1e-7, so 1e-4
-/// would catch a wrong region, which moves it by percents after the first
-/// failures and by the row-to-row spread of σ before them).
+/// 10 x 20 mm, bonded laterally free platens pulled apart at 1 /s, to 70 %
+/// after the peak), coarsened to dx = 1 mm (10 x 20 specimen particles, 240 with
+/// the platens, about 2300 steps: CI size; the case's dx = 0.5 mm takes ten
+/// minutes on lavapipe), with the mean pressure over the central half-size box
+/// (`output.pressure_region`, 50 particles): the GPU against the CPU reference
+/// through the same driver, with the acceptance figures of the damage model
+/// (peak tensile stress within 2 %, pre-peak RMS within 1 % of the peak: the
+/// scientific bar for the GPU path, not a measure of rounding), and the central
+/// mean pressure, a reduction over the particles the host flags for the GPU,
+/// within 1e-4 of the CPU's peak pressure at every pre-peak history row (f32
+/// rounding of a sum over 50 particles is ~1e-7; the measured difference is
+/// below 1e-5 (VALIDATION.md), and 1e-4 would still catch a wrong region, which
+/// moves the mean by percents after the first damage and by the row-to-row
+/// spread of σ before it). At this size the block is damaged well before its
+/// peak (about 200 particles with 0 < D < 1, none failed, at the peak), so the
+/// softening branch runs in the compared pre-peak curve: asserted, with the
+/// post-peak stop and at least 20 compared pre-peak pressure rows, so the check
+/// cannot become vacuous.
 #[test]
 fn direct_tension_homogeneous_1_per_s() {
     let json = include_str!("../cases/tension-2d.json");
-    let sets = [r#"output.pressure_region={"kind": "central", "fraction": 0.5}"#];
-    let Some((rc, rg)) = check(json, &sets, true, false) else {
+    let sets = [
+        "particles.spacing=1e-3",
+        r#"output.pressure_region={"kind": "central", "fraction": 0.5}"#,
+    ];
+    let Some((rc, rg)) = check(json, &sets, true, true) else {
         return;
     };
     let (tc, tg) = (
@@ -170,16 +181,27 @@ fn direct_tension_homogeneous_1_per_s() {
             .expect("GPU peak tensile stress"),
     );
     let scale = rc.summary.pressure_at_peak.abs();
-    let worst = rc
+    let pre_peak: Vec<f64> = rc
         .history
         .iter()
         .zip(&rg.history)
         .take_while(|(c, _)| c.strain >= rc.summary.strain_at_peak)
         .map(|(c, g)| (g.mean_pressure - c.mean_pressure).abs() / scale)
-        .fold(0.0, f64::max);
+        .collect();
+    let worst = pre_peak.iter().copied().fold(0.0, f64::max);
     eprintln!(
-        "direct tension: peak tensile stress CPU {tc:.6e} GPU {tg:.6e} Pa ({:+.3e}); central mean pressure, largest pre-peak GPU-CPU difference {worst:.3e} of the peak pressure {scale:.4e} Pa",
-        tg / tc - 1.0
+        "direct tension: peak tensile stress CPU {tc:.6e} GPU {tg:.6e} Pa ({:+.3e}); central mean pressure, largest pre-peak GPU-CPU difference {worst:.3e} of the peak pressure {scale:.4e} Pa over {} rows; damaged/failed at the peak CPU {}/{} GPU {}/{}",
+        tg / tc - 1.0,
+        pre_peak.len(),
+        rc.summary.damaged_at_peak,
+        rc.summary.failed_at_peak,
+        rg.summary.damaged_at_peak,
+        rg.summary.failed_at_peak
+    );
+    assert!(pre_peak.len() >= 20, "{} pre-peak rows", pre_peak.len());
+    assert!(
+        rc.summary.damaged_at_peak > rc.summary.failed_at_peak,
+        "the pre-peak curve exercises softening (0 < D < 1)"
     );
     assert!(tc > 0.0 && (tg / tc - 1.0).abs() < 0.02);
     assert!(worst < 1e-4, "central mean pressure differs by {worst:.3e}");
