@@ -19,9 +19,9 @@ use gpu_common::runs::{parity, run_cpu};
 use gpu_common::{case, gpu};
 use rocksph::case::{DamageLaw, DamageUpdate, Dimension, MaterialPreset, MaterialProperties};
 use rocksph::cpu::constitutive::{particle_strength, RETURN_ITERATIONS};
-use rocksph::physics::elastic::{elastic_step, strain_rate};
 use rocksph::gpu::strength_points::{run_paths, StrainPath};
 use rocksph::physics::elastic::Elastic;
+use rocksph::physics::elastic::{elastic_step, strain_rate};
 use rocksph::physics::strength::Returned;
 use rocksph::physics::tensor::Mat3;
 
@@ -375,7 +375,7 @@ fn szz_band(p: &StrainPath, mean: f64, dev: &[f64; 6], damage: f64) -> Band {
 }
 
 /// The thesis' chapter-8 plane-stress UCS specimen (cases/ucs-2d.json), coarsened
-/// to dx = 2 mm (375 specimen particles, 425 with platens), with Weibull model I
+/// to dx = 2 mm (375 specimen particles, 475 with platens), with Weibull model I
 /// strength factors m = 5 (seed 1), 10 /s, to 70 % after the peak: about 1200
 /// steps (CI size). The weak particles damage before the peak, so each law's
 /// own branch (the partial damage 0 < D < 1 that the default law's one-step
