@@ -21,18 +21,25 @@ fn scratch(name: &str) -> PathBuf {
 }
 
 fn case_path() -> String {
-    format!(
-        "{}/cases/brazilian-2d-weibull-m5.json",
-        env!("CARGO_MANIFEST_DIR")
-    )
+    case_file("brazilian-2d-weibull-m5.json")
+}
+
+fn case_file(name: &str) -> String {
+    format!("{}/cases/{name}", env!("CARGO_MANIFEST_DIR"))
 }
 
 fn sweep(out: &Path, extra: &[&str]) -> Output {
+    sweep_of(&case_path(), "50,120", out, extra)
+}
+
+/// `rocksph sweep CASE --rates RATES --backend cpu` at dx = 2 mm (unless `extra`
+/// sets it again), with checkpoints every 100 steps.
+fn sweep_of(case: &str, rates: &str, out: &Path, extra: &[&str]) -> Output {
     let mut args = vec![
         "sweep".to_string(),
-        case_path(),
+        case.to_string(),
         "--rates".into(),
-        "50,120".into(),
+        rates.into(),
         "--backend".into(),
         "cpu".into(),
         "--out".into(),
@@ -178,4 +185,55 @@ fn bad_rates_are_named() {
         assert!(e.contains(want), "{rates}: {e}");
         assert_eq!(e.trim().lines().count(), 1, "{e}");
     }
+}
+
+/// A direct-tension sweep (cases/tension-2d.json at dx = 1 mm, 240 particles,
+/// 1 and 10 /s, a few seconds): the strength column is each run's
+/// `peak_tensile_stress` (positive), not its `peak_stress` (negative in
+/// tension), the table names it, and `rocksph plot` of a rate's folder titles the
+/// curves with the peak tensile stress and draws tension positive.
+#[test]
+fn direct_tension_sweep_reports_the_peak_tensile_stress() {
+    let out = scratch("tension");
+    let o = sweep_of(
+        &case_file("tension-2d.json"),
+        "1,10",
+        &out,
+        &["--set", "particles.spacing=1e-3"],
+    );
+    assert!(o.status.success(), "{}", text(&o));
+    let rows = csv_rows(&out);
+    assert_eq!(rows.len(), 2);
+    for (row, rate) in rows.iter().zip([1.0, 10.0]) {
+        let dir = out.join(format!("rate-{rate}"));
+        let tensile = summary_field(&dir, "peak_tensile_stress");
+        assert!(summary_field(&dir, "peak_stress") < 0.0 && tensile > 0.0);
+        assert!(
+            (num(row, "strength") / tensile - 1.0).abs() < 1e-5,
+            "{rate} /s: strength {} against peak_tensile_stress {tensile}",
+            row["strength"]
+        );
+    }
+    let want = num(&rows[1], "strength") / num(&rows[0], "strength");
+    assert!((num(&rows[1], "dif_strength") / want - 1.0).abs() < 1e-5);
+    let md = std::fs::read_to_string(out.join("sweep.md")).expect("sweep.md");
+    assert!(
+        md.contains("direct tensile strength (peak tensile stress)"),
+        "{md}"
+    );
+
+    let dir = out.join("rate-1");
+    let o = Command::new(BIN)
+        .args(["plot", &dir.display().to_string(), "--format", "svg"])
+        .output()
+        .expect("run rocksph plot");
+    assert!(o.status.success(), "{}", text(&o));
+    let svg = std::fs::read_to_string(dir.join("plots/curves.svg")).expect("curves.svg");
+    let peak = format!(
+        "peak tensile stress {:.2} MPa",
+        summary_field(&dir, "peak_tensile_stress") / 1e6
+    );
+    assert!(svg.contains(&peak), "title: {peak}");
+    assert!(svg.contains("tension positive"), "stress axis");
+    assert!(svg.contains("nominal axial extension"), "strain axis");
 }

@@ -113,6 +113,7 @@ pub(super) fn curves_of(info: &RunInfo, rows: &[HistoryRow]) -> Curves {
         return energy_curves(info, rows);
     }
     let brazilian = info.tensile_strength.is_some();
+    let tension = !brazilian && info.peak_tensile_stress.is_some();
     let case = info.title_case();
     let line = |name: &str, color: RGBColor, width, f: &dyn Fn(&HistoryRow) -> (f64, f64)| Series {
         name: name.into(),
@@ -166,27 +167,57 @@ pub(super) fn curves_of(info: &RunInfo, rows: &[HistoryRow]) -> Curves {
             peak,
         )
     } else {
-        let x = |r: &HistoryRow| r.strain * 100.0;
+        // Direct tension (`peak_tensile_stress` in the summary): stress and strain
+        // drawn tension positive, the peak the largest tensile stress; otherwise
+        // compression positive, as the history stores them.
+        let sign = if tension { -1.0 } else { 1.0 };
+        let x = |r: &HistoryRow| sign * r.strain * 100.0;
         let series = vec![
-            line("average", AVG, 4, &|r| (x(r), r.stress_avg * 1e-6)),
-            line("top", TOP, 2, &|r| (x(r), r.stress_top * 1e-6)),
-            line("bottom", BOTTOM, 2, &|r| (x(r), r.stress_bottom * 1e-6)),
+            line("average", AVG, 4, &|r| (x(r), sign * r.stress_avg * 1e-6)),
+            line("top", TOP, 2, &|r| (x(r), sign * r.stress_top * 1e-6)),
+            line("bottom", BOTTOM, 2, &|r| {
+                (x(r), sign * r.stress_bottom * 1e-6)
+            }),
         ];
-        let peak = match (info.peak_stress, info.strain_at_peak) {
-            (Some(s), Some(e)) => Some((e * 100.0, s * 1e-6)),
+        let peak_stress = if tension {
+            info.peak_tensile_stress
+        } else {
+            info.peak_stress
+        };
+        let peak = match (peak_stress, info.strain_at_peak) {
+            (Some(s), Some(e)) => Some((sign * e * 100.0, s * 1e-6)),
             _ => series[0]
                 .points
                 .iter()
                 .copied()
                 .max_by(|a, b| a.1.total_cmp(&b.1)),
         };
+        let (what, strain, stress) = if tension {
+            (
+                "peak tensile stress",
+                "nominal axial extension (%)",
+                "axial stress (MPa, tension positive)",
+            )
+        } else {
+            (
+                "peak",
+                "nominal axial strain (%)",
+                "axial stress (MPa, compression positive)",
+            )
+        };
         let p = peak
-            .map(|(e, s)| format!(": peak {s:.1} MPa at strain {e:.3} %"))
+            .map(|(e, s)| {
+                if tension {
+                    format!(": {what} {s:.2} MPa at extension {e:.4} %")
+                } else {
+                    format!(": {what} {s:.1} MPa at strain {e:.3} %")
+                }
+            })
             .unwrap_or_default();
         (
             format!("{case}{p}"),
-            "nominal axial strain (%)".to_string(),
-            "axial stress (MPa, compression positive)".to_string(),
+            strain.to_string(),
+            stress.to_string(),
             series,
             peak,
         )
@@ -194,6 +225,8 @@ pub(super) fn curves_of(info: &RunInfo, rows: &[HistoryRow]) -> Curves {
     let xf = |r: &HistoryRow| {
         if brazilian {
             approach(r) * ascale
+        } else if tension {
+            -r.strain * 100.0
         } else {
             r.strain * 100.0
         }

@@ -3,7 +3,9 @@
 //!
 //! - `curves.png` (and/or `.svg`): from `history.csv`, the axial stress of the top
 //!   and bottom boundaries and their average against the nominal strain (MPa
-//!   against %), or for Brazilian scenes (`summary.json` has `tensile_strength`)
+//!   against %; direct tension, where `summary.json` has `peak_tensile_stress`:
+//!   tension and extension positive, the title giving the peak tensile stress),
+//!   or for Brazilian scenes (`summary.json` has `tensile_strength`)
 //!   the boundary forces against the approach of the loading arcs (kN against mm
 //!   or µm), with the damaged and failed particle counts on a second y axis.
 //!   Scenes without loading boundaries (no boundary displacement or force in the
@@ -173,6 +175,8 @@ struct RunInfo {
     strain_at_peak: Option<f64>,
     peak_force: Option<f64>,
     tensile_strength: Option<f64>,
+    /// direct tension only (positive)
+    peak_tensile_stress: Option<f64>,
     spacing: Option<f64>,
     /// the materials by id (heterogeneous runs)
     materials: Vec<MaterialEntry>,
@@ -229,6 +233,7 @@ fn read_info(out_dir: &Path) -> Result<RunInfo> {
         strain_at_peak: num("strain_at_peak"),
         peak_force: num("peak_force"),
         tensile_strength: num("tensile_strength"),
+        peak_tensile_stress: num("peak_tensile_stress"),
         spacing: num("spacing").filter(|h| *h > 0.0),
         materials: match v.get("materials") {
             Some(m) => serde_json::from_value(m.clone())

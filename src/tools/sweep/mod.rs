@@ -13,7 +13,9 @@
 //! rather than mixed in.
 //!
 //! The strength of a run is its `tensile_strength` (Brazilian scenes:
-//! `2 P_max / (π D t)`) or its `peak_stress` (the UCS), and its pressure the
+//! `2 P_max / (π D t)`), its `peak_tensile_stress` (direct tension, positive;
+//! its `peak_stress` is negative there) or its `peak_stress` (the UCS), and its
+//! pressure the
 //! specimen's mean pressure at the peak of stress_avg. The dynamic increase
 //! factors DIF (strength) and DIFp (pressure) are ratios to the values at the
 //! reference rate (default the lowest rate of the sweep: the thesis normalises by
@@ -165,7 +167,8 @@ pub struct SweepRow {
     pub rate: f64,
     /// m/s.
     pub v0: f64,
-    /// Pa: tensile strength (Brazilian) or peak stress (UCS).
+    /// Pa: tensile strength (Brazilian), peak tensile stress (direct tension,
+    /// positive) or peak stress (UCS).
     pub strength: f64,
     /// Pa: mean pressure at the peak.
     pub pressure: f64,
@@ -183,6 +186,9 @@ pub struct SweepRow {
 pub enum StrengthKind {
     /// Brazilian `2 P_max / (π D t)`.
     Tensile,
+    /// Direct tension (`loading.direction = "tension"`): the peak tensile
+    /// stress, the largest −stress_avg, positive.
+    DirectTension,
     /// Peak average platen stress.
     Compressive,
 }
@@ -191,6 +197,8 @@ impl StrengthKind {
     pub fn of(s: &Summary) -> StrengthKind {
         if s.tensile_strength.is_some() {
             StrengthKind::Tensile
+        } else if s.peak_tensile_stress.is_some() {
+            StrengthKind::DirectTension
         } else {
             StrengthKind::Compressive
         }
@@ -199,7 +207,17 @@ impl StrengthKind {
     pub fn name(self) -> &'static str {
         match self {
             StrengthKind::Tensile => "tensile strength 2P/(πDt)",
+            StrengthKind::DirectTension => "direct tensile strength (peak tensile stress)",
             StrengthKind::Compressive => "compressive strength (peak stress)",
+        }
+    }
+
+    /// Pa: the strength of this kind in a run's summary (positive).
+    pub fn strength(self, s: &Summary) -> f64 {
+        match self {
+            StrengthKind::Tensile => s.tensile_strength.unwrap_or(f64::NAN),
+            StrengthKind::DirectTension => s.peak_tensile_stress.unwrap_or(f64::NAN),
+            StrengthKind::Compressive => s.peak_stress,
         }
     }
 }
@@ -207,7 +225,7 @@ impl StrengthKind {
 /// The rows of finished runs `(rate, v0, summary)` in ascending rate, with the
 /// DIFs against the run at `reference_rate`.
 pub fn rows(runs: &[(f64, f64, Summary)], reference_rate: f64) -> Result<Vec<SweepRow>> {
-    let strength = |s: &Summary| s.tensile_strength.unwrap_or(s.peak_stress);
+    let strength = |s: &Summary| StrengthKind::of(s).strength(s);
     let Some((_, _, reference)) = runs.iter().find(|(r, _, _)| *r == reference_rate) else {
         bail!("no finished run at the reference rate {reference_rate} /s");
     };
@@ -331,8 +349,10 @@ fn data_rows(text: &str) -> Vec<Vec<f64>> {
 impl ReferenceData {
     /// The thesis' and the experiments' strengths of `kind`.
     pub fn of(kind: StrengthKind) -> ReferenceData {
+        // Direct tension: beside the tensile (Brazilian) data, the only tensile
+        // strengths the thesis and the experiments have.
         let col = match kind {
-            StrengthKind::Tensile => 1,
+            StrengthKind::Tensile | StrengthKind::DirectTension => 1,
             StrengthKind::Compressive => 2,
         };
         let thesis = data_rows(TABLE_8_4)
@@ -340,7 +360,7 @@ impl ReferenceData {
             .map(|r| (r[0], r[col] * 1e6))
             .collect();
         let exp_text = match kind {
-            StrengthKind::Tensile => APPENDIX_A,
+            StrengthKind::Tensile | StrengthKind::DirectTension => APPENDIX_A,
             StrengthKind::Compressive => APPENDIX_B,
         };
         let all: Vec<RatePoint> = data_rows(exp_text)
@@ -468,11 +488,15 @@ fn sweep(
             }
         };
         eprintln!(
-            "      peak stress {:.4e} Pa{}, {} steps, {:.1} s on {}",
+            "      peak stress {:.4e} Pa{}{}, {} steps, {:.1} s on {}",
             summary.peak_stress,
             summary
                 .tensile_strength
                 .map(|t| format!(", tensile strength {t:.4e} Pa"))
+                .unwrap_or_default(),
+            summary
+                .peak_tensile_stress
+                .map(|t| format!(", peak tensile stress {t:.4e} Pa"))
                 .unwrap_or_default(),
             summary.steps,
             summary.wall_seconds,

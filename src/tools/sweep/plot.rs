@@ -178,6 +178,7 @@ impl Picture for SweepPicture {
         );
         let what = match self.kind {
             StrengthKind::Tensile => "tensile",
+            StrengthKind::DirectTension => "direct tensile",
             StrengthKind::Compressive => "compressive",
         };
         let strength_desc = format!("{what} strength (MPa)");

@@ -1,0 +1,121 @@
+//! The rate effect of the calibrated N1-2 Brazilian disc at CI size (CPU
+//! reference, f64): `cases/brazilian-2d-n1-2-calibrated.json` coarsened to
+//! dx = 2 mm (489 particles, the D = 50 mm disc), at 1 and 120 /s (v0 = ε̇ D / 2,
+//! end time t0 + 0.02 / ε̇ as `rocksph sweep` sets it; every run below stops on
+//! the case's post-peak criterion first, asserted). σt = 2 P_max / (π D t)
+//! (`summary.tensile_strength`). The long runs (dx = 1 and 0.4 mm) are in
+//! VALIDATION.md, "Causes of the rate effect" and "Damage laws".
+
+mod common;
+
+use common::{case, case_file, run_cpu};
+use rocksph::driver::RunResult;
+
+/// Disc diameter (m).
+const DIAMETER: f64 = 0.05;
+
+/// The calibrated disc at dx = 2 mm at `rate` (1/s), with `extra` sets; CPU.
+fn disc(rate: f64, extra: &[&str]) -> RunResult {
+    let json = case_file("brazilian-2d-n1-2-calibrated.json");
+    let mut sets = vec![
+        "particles.spacing=2e-3".to_string(),
+        format!("loading.v0={}", rate * DIAMETER / 2.0),
+        format!("run.end_time={}", 5e-5 + 0.02 / rate),
+        "output.vtk_every=0".to_string(),
+    ];
+    sets.extend(extra.iter().map(|s| s.to_string()));
+    let refs: Vec<&str> = sets.iter().map(|s| s.as_str()).collect();
+    let r = run_cpu(&case(&json, &refs));
+    let s = &r.summary;
+    eprintln!(
+        "{rate} /s {extra:?}: σt {:.4} MPa, damaged/failed at the peak {}/{}, first failure at {:?} of the peak, {} steps ({}), {:.1} s",
+        s.tensile_strength.unwrap_or(f64::NAN) / 1e6,
+        s.damaged_at_peak,
+        s.failed_at_peak,
+        s.first_failure_fraction,
+        s.steps,
+        s.stop_reason,
+        s.wall_seconds
+    );
+    assert!(
+        s.stop_reason.contains("of the peak"),
+        "{rate} /s: the run stopped on '{}', not after its peak",
+        s.stop_reason
+    );
+    r
+}
+
+fn sigma_t(r: &RunResult) -> f64 {
+    r.summary.tensile_strength.expect("a Brazilian summary")
+}
+
+/// DIF(120) = σt(120 /s) / σt(1 /s) of the calibrated disc (seed 1, default
+/// law) above 1.2.
+///
+/// Measured at this size (CPU, `rocksph sweep
+/// cases/brazilian-2d-n1-2-calibrated.json --rates 1,120 --backend cpu --set
+/// particles.spacing=2e-3 --set output.vtk_every=0 [--set
+/// heterogeneity.seed=2|3]`): DIF(120) = 1.334, 1.299, 1.341 over seeds 1, 2, 3
+/// (mean 1.324, sample standard deviation 0.023; σt(1 /s) 25.07, 26.26, 23.34 MPa);
+/// at dx = 1 mm VALIDATION.md has 1.29 ± 0.08 over the same seeds, so the CI
+/// size keeps the figure. The model's strength surface is rate-independent,
+/// so a quasi-static answer would be DIF = 1: the whole 1.3 is the disc's
+/// inertia (at 120 /s it peaks after a few wave transits) with the artificial
+/// viscosity (VALIDATION.md: the largest single contributor). The floor 1.2
+/// fails a rate-independent (quasi-static) result and any loss of most of that
+/// dynamic part, and sits 5.5 standard deviations of the seed spread below the
+/// seed mean (0.13 below this seed's 1.334), so the seed or round-off cannot
+/// cross it. Both runs must reach the post-peak stop and damage particles by
+/// the peak, so the σt compared are peaks of failing discs. About 15 s (1 /s,
+/// 18 660 steps) and 0.5 s (120 /s) alone on one core.
+#[test]
+fn calibrated_disc_dif_120_above_floor() {
+    let slow = disc(1.0, &[]);
+    let fast = disc(120.0, &[]);
+    let dif = sigma_t(&fast) / sigma_t(&slow);
+    eprintln!("DIF(120) = {dif:.4}");
+    assert!(slow.summary.damaged_at_peak > 0 && fast.summary.damaged_at_peak > 0);
+    assert!(dif > 1.2, "DIF(120) = {dif:.4} (floor 1.2)");
+}
+
+/// Damaged > failed at the disc's peak, at 1 and at 120 /s, with the
+/// damage-rate limit τc = 5 µs (`material.regularisation = {"kind":
+/// "damage-rate", "time": 5e-6}`, README "Damage-law options"; seed 1).
+///
+/// With the default law (implicit, local) the calibrated disc has damaged ==
+/// failed at every peak: the feldspar's softening modulus is ~7 × 3G, so a
+/// particle that yields jumps to D = 1 in one step (measured at this size,
+/// damaged/failed at the peak at 1 and 120 /s: 3/3 and 35/35 for seed 1, 5/5
+/// and 19/19 for seed 2, 7/7 and 25/25 for seed 3); it is not asserted there.
+/// The rate limit caps ΔD at Δt/τc per step (~50 steps of ~1e-7 s to fail),
+/// so particles that yield shortly before the peak are still softening at it.
+/// Measured at this size (`rocksph sweep` as in
+/// `calibrated_disc_dif_120_above_floor` plus that `--set`), damaged/failed at
+/// the peak, seeds 1, 2, 3: 3/2, 5/4, 7/4 at 1 /s and 54/14, 32/9, 44/14 at
+/// 120 /s (σt 25.13 / 38.61 MPa for seed 1, DIF 1.54, 1.48, 1.54). At 1 /s the
+/// margin is one to three particles: the few that damage before the peak there
+/// are the first of the splitting crack; the runs are deterministic (f64), so
+/// the assertion fails only if the law stops leaving partially damaged
+/// particles at the peak. The crack band l_c = 20 mm (εpf × 10) gives 3/3 at
+/// 1 /s for seed 1, so it is not the law asserted. About 15 s (1 /s) and 1 s
+/// (120 /s) alone.
+#[test]
+fn damage_rate_disc_has_more_damaged_than_failed_at_the_peak() {
+    for rate in [1.0, 120.0] {
+        let r = disc(
+            rate,
+            &[r#"material.regularisation={"kind": "damage-rate", "time": 5e-6}"#],
+        );
+        let s = &r.summary;
+        assert!(
+            s.failed_at_peak > 0,
+            "{rate} /s: a particle failed by the peak"
+        );
+        assert!(
+            s.damaged_at_peak > s.failed_at_peak,
+            "{rate} /s: damaged {} against failed {} at the peak",
+            s.damaged_at_peak,
+            s.failed_at_peak
+        );
+    }
+}
