@@ -5,7 +5,9 @@
 //!     the WGSL twin (shaders/shared/strength.wgsl through
 //!     shaders/strength_points.wgsl) against `update_particle` on the CPU (f64),
 //!     free-running, stress within 1e-5 of the path's peak stress magnitude and D
-//!     within 1e-5 (the bound and its reasons: tests/gpu_strength.rs).
+//!     within 1e-5 (the bound and its reasons: tests/gpu_strength.rs; plastic
+//!     plane-stress steps: the span of the σ_zz solve's tolerance band, see
+//!     `damage_law_paths_match_cpu`).
 //! (b) Whole runs, one per law, GPU against CPU through the same driver, with the
 //!     damage model's acceptance figures (peak within 2 %, pre-peak RMS within 1 %
 //!     of the peak; `gpu_common::runs::parity`), on a Weibull UCS block whose
