@@ -215,3 +215,214 @@ fn scale_updates_on_synthetic_trials() {
     let f = calibrate::next_scale(Method::Secant, t, &flat);
     assert!((f / (2.0 * 157.0 / 40.0) - 1.0).abs() < 1e-14, "{f}");
 }
+
+mod two_targets {
+    //! Calibration to a UCS and a Brazilian tensile strength together
+    //! (`rocksph::tools::calibrate::two_targets`).
+
+    use super::common::{case, case_file};
+    use rocksph::case::{Case, Heterogeneity};
+    use rocksph::cpu::CpuStepper;
+    use rocksph::driver::{run, RunOptions};
+    use rocksph::output::summary::Summary;
+    use rocksph::state::Scene;
+    use rocksph::tools::calibrate::two_targets::{
+        self as tt, broyden, knobbed, same_rock, Knob, PairOptions, Solver, Test,
+    };
+    use rocksph::tools::calibrate::CalibrateError;
+    use rocksph::tools::sweep::{rate_case, DEFAULT_MAX_STRAIN};
+
+    /// The shipped calibrated N1-2 block and disc coarsened for CI: dx = 2.5 mm
+    /// (the 4 mm grains under two particles across; 240 block and 314 disc
+    /// specimen particles), history every 10 steps, no snapshots.
+    const COARSE: [&str; 3] = [
+        "particles.spacing=2.5e-3",
+        "output.history_every=10",
+        "output.vtk_every=0",
+    ];
+    /// The trials' rate: 10 /s keeps a trial at about a thousand steps at this
+    /// spacing (1 /s would take ten times as many); the iteration is the same.
+    const RATE: f64 = 10.0;
+
+    fn cases() -> (Case, Case) {
+        (
+            case(&case_file("ucs-2d-n1-2-calibrated.json"), &COARSE),
+            case(&case_file("brazilian-2d-n1-2-calibrated.json"), &COARSE),
+        )
+    }
+
+    fn trial(c: &Case) -> anyhow::Result<Summary> {
+        let scene = Scene::new(c);
+        let mut st = CpuStepper::new(&scene);
+        Ok(run(c, &mut st, &RunOptions::default())?.summary)
+    }
+
+    /// The Newton-Broyden iteration on a synthetic pair of strengths whose logs
+    /// are linear in the logs of the knobs, ln σ = ln σ0 + J x with a
+    /// non-diagonal J (as the measured sensitivity of the N1-2 specimens): the
+    /// finite-difference probes give J exactly (to round-off), so the first
+    /// Newton step lands on the root, at iteration 4, to 1e-12. On a nonlinear
+    /// map (a quadratic term in each log) the Broyden steps converge below
+    /// 1e-10 within 10 iterations. Broyden's update satisfies the secant
+    /// condition J' Δx = ΔF exactly.
+    #[test]
+    fn solver_on_synthetic_maps() {
+        let j = [[1.0, -1.8], [1.0, -0.75]];
+        let f0 = [0.1, 0.25];
+        let lin = |x: [f64; 2]| {
+            [
+                f0[0] + j[0][0] * x[0] + j[0][1] * x[1],
+                f0[1] + j[1][0] * x[0] + j[1][1] * x[1],
+            ]
+        };
+        let mut s = Solver::new(Knob::Tension.probe());
+        for k in 0..4 {
+            let x = s.next().expect("step");
+            let f = lin(x);
+            s.push(x, f);
+            if k == 3 {
+                assert!(f[0].abs() < 1e-12 && f[1].abs() < 1e-12, "{f:?}");
+            }
+        }
+        let p = s.probed.expect("probed");
+        for r in 0..2 {
+            for c in 0..2 {
+                assert!((p[r][c] - j[r][c]).abs() < 1e-12, "{p:?}");
+            }
+        }
+        let nonlin = |x: [f64; 2]| {
+            let l = lin(x);
+            [l[0] + 0.3 * x[0] * x[0], l[1] - 0.2 * x[1] * x[1]]
+        };
+        let mut s = Solver::new(Knob::Tension.probe());
+        let mut best = f64::MAX;
+        for _ in 0..10 {
+            let x = s.next().expect("step");
+            let f = nonlin(x);
+            best = best.min(f[0].abs().max(f[1].abs()));
+            s.push(x, f);
+        }
+        assert!(best < 1e-10, "{best}");
+        let (dx, df) = ([0.1, -0.2], [0.05, 0.3]);
+        let b = broyden(j, dx, df);
+        for r in 0..2 {
+            assert!((b[r][0] * dx[0] + b[r][1] * dx[1] - df[r]).abs() < 1e-15);
+        }
+    }
+
+    /// Two knobs that act alike (a synthetic map in which both move the two
+    /// strengths in the same proportion) are refused with the typed error,
+    /// not stepped with a singular Jacobian.
+    #[test]
+    fn dependent_knobs_are_an_error() {
+        let mut s = Solver::new(-0.3);
+        let f = |x: [f64; 2]| [0.3 + x[0] + 2.0 * x[1], 0.8 + x[0] + 2.0 * x[1]];
+        for _ in 0..3 {
+            let x = s.next().expect("probe");
+            s.push(x, f(x));
+        }
+        assert!(matches!(s.next(), Err(CalibrateError::Dependent { .. })));
+    }
+
+    /// The knobs act on every mineral's resolved constants and keep the
+    /// rest: the tension knob multiplies σt alone, the scale both; the disc
+    /// takes the block's constants; a knob that takes rtc below 0.5 (its valid
+    /// range, MODEL.md 5.2) or σt above σc is the typed range error naming the
+    /// field.
+    #[test]
+    fn knobs_act_on_every_mineral_and_check_their_range() {
+        let (b, d) = cases();
+        let k = knobbed(&b, Knob::Tension, [0.8, 0.5]).expect("in range");
+        let (m0, m1) = (b.materials(), k.materials());
+        for (x, y) in m0.iter().zip(&m1) {
+            assert!((y.compressive_strength / x.compressive_strength - 0.8).abs() < 1e-12);
+            assert!((y.tensile_strength / x.tensile_strength - 0.4).abs() < 1e-12);
+            assert_eq!(y.rtc, x.rtc);
+        }
+        let dd = same_rock(&k, &d).expect("same minerals");
+        assert_eq!(dd.materials(), k.materials());
+        let Heterogeneity::Voronoi { grain_size, .. } = dd.heterogeneity else {
+            panic!("voronoi disc");
+        };
+        assert_eq!(grain_size, 4e-3);
+        let e = knobbed(&b, Knob::Rtc, [1.0, 0.8]).expect_err("rtc 0.466");
+        let msg = e.to_string();
+        assert!(msg.contains("rtc") && msg.contains("[0.5, 1]"), "{msg}");
+        let e = knobbed(&b, Knob::Tension, [1.0, 12.0]).expect_err("σt > σc");
+        assert!(
+            e.to_string().contains("reaches its compressive strength"),
+            "{e}"
+        );
+    }
+
+    /// The two-target calibration on real runs (CPU, dx = 2.5 mm, 10 /s), on a
+    /// target pair made by known knob values, so the answer is known: the
+    /// coarse block and disc run with the strength scale 0.75 and the minerals'
+    /// σt × 0.7 give (σc*, σt*); calibrating the cases as given (scale 1,
+    /// tension 1: both strengths then more than the tolerance off) to that pair
+    /// must converge within 1 % of each target in at most 8 iterations, and
+    /// land on the known knobs. The knob bound, 5 % on each factor, is
+    /// what a 1 % strength tolerance allows through the inverse of the
+    /// measured sensitivity at this spacing (its entries are printed); the
+    /// cases written back carry the same strengths.
+    #[test]
+    fn coarse_pair_recovers_known_knobs() {
+        let (b, d) = cases();
+        let known = [0.75, 0.7];
+        let kb = knobbed(&b, Knob::Tension, known).expect("known knobs");
+        let kd = same_rock(&kb, &d).expect("same rock");
+        let rc = |c: &Case| rate_case(c, RATE, DEFAULT_MAX_STRAIN).expect("rate case");
+        let ucs = trial(&rc(&kb)).expect("ucs").peak_stress;
+        let bts = trial(&rc(&kd))
+            .expect("disc")
+            .tensile_strength
+            .expect("tensile strength");
+        println!("targets from knobs {known:?}: UCS {ucs:.6e} Pa, BTS {bts:.6e} Pa");
+        let opts = PairOptions {
+            target_ucs: ucs,
+            target_bts: bts,
+            tolerance: 0.01,
+            max_iterations: 8,
+            rate: RATE,
+            second: Knob::Tension,
+        };
+        let mut runs = 0;
+        let cal = tt::calibrate_pair(
+            &b,
+            &d,
+            &opts,
+            &mut |test: Test, _k, c: &Case| {
+                runs += 1;
+                trial(c).map(|s| {
+                    if test == Test::Disc {
+                        assert!(s.tensile_strength.is_some());
+                    }
+                    s
+                })
+            },
+            &mut |it| println!("{}", tt::pair_row(it)),
+        )
+        .expect("calibration runs");
+        println!("sensitivity {:?}", cal.sensitivity);
+        let first = &cal.iterations[0];
+        assert!(
+            first.errors.iter().all(|e| e.abs() > opts.tolerance),
+            "the cases as given already meet a target: {first:?}"
+        );
+        assert!(cal.converged, "not converged: {:?}", cal.iterations);
+        let last = cal.iterations.last().expect("an iteration");
+        assert_eq!(runs, 2 * cal.iterations.len());
+        for (k, want) in last.knobs.iter().zip(known) {
+            assert!(
+                (k / want - 1.0).abs() < 0.05,
+                "knobs {:?} vs {known:?}",
+                last.knobs
+            );
+        }
+        let (cb, cd) = tt::calibrated_cases(&cal, &opts);
+        assert_eq!(cb.name, "ucs-2d-n1-2-calibrated");
+        assert_eq!(cd.name, "brazilian-2d-n1-2-calibrated");
+        assert_eq!(cb.materials(), cd.materials());
+        assert_eq!(cb.materials(), cal.block.materials());
+    }
+}

@@ -158,6 +158,35 @@ pub fn write_rate_case(dir: &Path, case: &Case) -> Result<()> {
     Ok(())
 }
 
+/// Run `c` in `dir` as its [`RateState`] says: read its summary back, continue
+/// from its checkpoint, or run it afresh (recording the case first). The run's
+/// outputs go to `dir`.
+pub fn run_in(c: &Case, dir: &Path, state: RateState, backend: Backend) -> Result<Summary> {
+    let opts = RunOptions {
+        out_dir: Some(dir.to_path_buf()),
+        progress: true,
+    };
+    let scene = Scene::new(c);
+    Ok(match state {
+        RateState::Done(s) => *s,
+        RateState::Resume => {
+            let header = driver::checkpoint::read_header(dir)?;
+            let mut st = sized_stepper(backend, &scene, header.particles as u64)?;
+            driver::resume(Some(c), st.as_mut(), &opts)
+                .context("resuming from the checkpoint")?
+                .summary
+        }
+        RateState::Fresh => {
+            write_rate_case(dir, c)?;
+            let mut st = sized_stepper(backend, &scene, crate::setup::particle_count(c))?;
+            let state = crate::setup::try_build(c).map_err(anyhow::Error::msg)?;
+            driver::run_from(&scene, state, st.as_mut(), &opts)
+                .context("running")?
+                .summary
+        }
+    })
+}
+
 /// One rate's result.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SweepRow {
@@ -444,29 +473,8 @@ fn sweep(
             c.run.end_time,
             dir.display()
         );
-        let opts = RunOptions {
-            out_dir: Some(dir.clone()),
-            progress: true,
-        };
-        let scene = Scene::new(&c);
-        let summary = match state {
-            RateState::Done(s) => *s,
-            RateState::Resume => {
-                let header = driver::checkpoint::read_header(&dir)?;
-                let mut st = sized_stepper(backend, &scene, header.particles as u64)?;
-                driver::resume(Some(&c), st.as_mut(), &opts)
-                    .with_context(|| format!("resuming {rate} /s in {}", dir.display()))?
-                    .summary
-            }
-            RateState::Fresh => {
-                write_rate_case(&dir, &c)?;
-                let mut st = sized_stepper(backend, &scene, crate::setup::particle_count(&c))?;
-                let state = crate::setup::try_build(&c).map_err(anyhow::Error::msg)?;
-                driver::run_from(&scene, state, st.as_mut(), &opts)
-                    .with_context(|| format!("running {rate} /s in {}", dir.display()))?
-                    .summary
-            }
-        };
+        let summary = run_in(&c, &dir, state, backend)
+            .with_context(|| format!("{rate} /s in {}", dir.display()))?;
         eprintln!(
             "      peak stress {:.4e} Pa{}, {} steps, {:.1} s on {}",
             summary.peak_stress,

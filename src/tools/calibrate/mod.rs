@@ -1,5 +1,6 @@
 //! Calibration of a specimen's strengths to a target uniaxial compressive strength
-//! (MODEL.md 10.2; the thesis' procedure of its tables 7-6 and 7-7):
+//! (MODEL.md 10.2; the thesis' procedure of its tables 7-6 and 7-7), and, in
+//! [`two_targets`], to a UCS and a Brazilian tensile strength together:
 //! run a trial UCS of the case as given, scale the strengths of every material by
 //! one factor, repeat until the simulated UCS is within a tolerance of the target.
 //!
@@ -17,10 +18,13 @@
 //!   last two trials `(s, σ)`; the ratio update where that line is flat or the
 //!   root is not positive.
 
+pub mod two_targets;
+
 use super::backend::{sized_stepper, Backend};
 use crate::case::{Case, Geometry, Heterogeneity, Loading, MaterialModel};
 use crate::driver::RunResult;
 use crate::output::write_atomic;
+use anyhow::Context as _;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -104,6 +108,44 @@ pub enum CalibrateError {
     },
     #[error("writing {path}: {message}")]
     Write { path: String, message: String },
+    #[error(
+        "the knobs left their valid range at scale {scale:.6}, {knob} × {factor:.6}: {message}; the targets may be out of reach of this knob pair (try another --knob)"
+    )]
+    KnobRange {
+        scale: f64,
+        knob: &'static str,
+        factor: f64,
+        message: String,
+    },
+    #[error(
+        "the two knobs do not act independently on the two strengths (d ln(UCS, BTS)/d ln(knobs) = {jacobian}, nearly singular): no step reaches both targets; try another --knob"
+    )]
+    Dependent { jacobian: String },
+    #[error(
+        "iteration {iteration}, {test}: the run stopped before its stress fell after the peak ({reason}); the trial runs to a nominal strain of 2 % at the calibration rate"
+    )]
+    PairNoPeak {
+        iteration: u32,
+        test: &'static str,
+        reason: String,
+    },
+    #[error("iteration {iteration}, {test}: {source:#}")]
+    PairTrial {
+        iteration: u32,
+        test: &'static str,
+        source: anyhow::Error,
+    },
+    #[error(
+        "no convergence in {iterations} iterations: the last UCS {ucs:.6e} Pa ({ucs_error:+.3}%) and tensile strength {bts:.6e} Pa ({bts_error:+.3}%) are not both within ±{tolerance:.3}% of their targets; raise --max-iterations, or see calibration.csv for whether the iteration was still closing in"
+    )]
+    PairNotConverged {
+        iterations: u32,
+        ucs: f64,
+        bts: f64,
+        ucs_error: f64,
+        bts_error: f64,
+        tolerance: f64,
+    },
 }
 
 /// One trial run.
@@ -134,22 +176,34 @@ pub struct Calibration {
 
 /// Why `case` cannot be calibrated by a UCS, or why the options are invalid.
 pub fn check(case: &Case, opts: &Options) -> Result<(), CalibrateError> {
-    let bad = |m: String| Err(CalibrateError::Input(m));
     if !(opts.target.is_finite() && opts.target > 0.0) {
-        return bad(format!(
+        return Err(CalibrateError::Input(format!(
             "--target-ucs {}: must be a positive strength in Pa (e.g. 157e6)",
             opts.target
+        )));
+    }
+    check_options(opts.tolerance, opts.max_iterations)?;
+    check_ucs_case(case)
+}
+
+/// Why a tolerance or an iteration bound is invalid.
+pub fn check_options(tolerance: f64, max_iterations: u32) -> Result<(), CalibrateError> {
+    if !(tolerance.is_finite() && tolerance > 0.0 && tolerance < 1.0) {
+        return Err(CalibrateError::Input(format!(
+            "--tolerance {tolerance}: allowed range (0, 1) (a fraction: 0.02 is 2 %)"
+        )));
+    }
+    if max_iterations == 0 {
+        return Err(CalibrateError::Input(
+            "--max-iterations 0: allowed range [1, ∞)".into(),
         ));
     }
-    if !(opts.tolerance.is_finite() && opts.tolerance > 0.0 && opts.tolerance < 1.0) {
-        return bad(format!(
-            "--tolerance {}: allowed range (0, 1) (a fraction: 0.02 is 2 %)",
-            opts.tolerance
-        ));
-    }
-    if opts.max_iterations == 0 {
-        return bad("--max-iterations 0: allowed range [1, ∞)".into());
-    }
+    Ok(())
+}
+
+/// Why `case` is not a platen UCS case of the strength model.
+pub fn check_ucs_case(case: &Case) -> Result<(), CalibrateError> {
+    let bad = |m: String| Err(CalibrateError::Input(m));
     let need = "calibrate needs a platen UCS case (loading.kind = platens with loading.confinement = 0, geometry.shape = box or cylinder, material.model = utss-damage)";
     match &case.loading {
         Loading::Platens { confinement, .. } if *confinement == 0.0 => {}
@@ -440,26 +494,59 @@ pub fn not_converged(cal: &Calibration, opts: &Options) -> CalibrateError {
 
 #[derive(clap::Args)]
 pub struct Args {
+    /// The platen UCS case (with --target-bts, the UCS half of the pair).
     case: PathBuf,
-    /// Override a case field first, e.g. --set particles.spacing=1e-3.
+    /// Override a case field first, e.g. --set particles.spacing=1e-3 (with
+    /// --disc: applied to both cases).
     #[arg(long = "set", value_name = "PATH=VALUE")]
     sets: Vec<String>,
     /// Target UCS, Pa (e.g. 157e6).
     #[arg(long, value_name = "PA", allow_negative_numbers = true)]
     target_ucs: f64,
-    /// Largest accepted |simulated/target - 1|.
+    /// Target Brazilian tensile strength 2P/(πDt), Pa (e.g. 8.26e6): calibrate to
+    /// the UCS and this together with two knobs, the strength scale and --knob,
+    /// running the UCS case and the --disc case at each iteration.
+    #[arg(
+        long,
+        value_name = "PA",
+        allow_negative_numbers = true,
+        requires = "disc"
+    )]
+    target_bts: Option<f64>,
+    /// The Brazilian disc case of the same rock (with --target-bts); it takes the
+    /// UCS case's material constants, so both calibrated cases hold the same
+    /// strengths.
+    #[arg(long, value_name = "CASE", requires = "target_bts")]
+    disc: Option<PathBuf>,
+    /// The second knob of a two-target calibration, a factor on every material's:
+    /// tension (σt alone, i.e. the tensile-to-compressive strength ratio), rtc
+    /// (the meridian ratio rt/rc, range [0.5, 1]), b (the twin-shear weighting,
+    /// [0, 1]) or N (the intact meridian's exponent).
+    #[arg(long, default_value = "tension")]
+    knob: two_targets::Knob,
+    /// Nominal strain rate of every trial, 1/s (v0 = rate × specimen length / 2,
+    /// end time at a nominal strain of 2 %). Default: 1 /s with --target-bts, else
+    /// the case's own loading.
+    #[arg(long, value_name = "1/S")]
+    rate: Option<f64>,
+    /// Largest accepted |simulated/target - 1| (of each target).
     #[arg(long, default_value = "0.02")]
     tolerance: f64,
-    /// Most trial runs; an error with the last error when none converged.
-    #[arg(long, default_value = "8")]
-    max_iterations: u32,
+    /// Most trial runs (with --target-bts: iterations, each running both cases);
+    /// an error with the last error when none converged. Default 8, or 12 with
+    /// --target-bts.
+    #[arg(long)]
+    max_iterations: Option<u32>,
     /// Trial runs on the CPU, the GPU, or (auto) the GPU if there is one.
     #[arg(long, value_enum, default_value = "auto")]
     backend: Backend,
-    /// Scale update: ratio (the thesis: s <- s target/simulated) or secant.
+    /// Scale update of the one-target form: ratio (the thesis: s <- s
+    /// target/simulated) or secant.
     #[arg(long, default_value = "ratio")]
     method: Method,
-    /// Overwrite an earlier calibration's files in the output folder.
+    /// Overwrite an earlier calibration's files in the output folder (with
+    /// --target-bts: run every trial again instead of reading back the finished
+    /// ones).
     #[arg(long)]
     force: bool,
     /// Output folder (default out/<case name>-calibration).
@@ -471,17 +558,35 @@ pub struct Args {
 /// output folder.
 pub fn execute(args: Args) -> anyhow::Result<()> {
     let case = Case::from_file(&args.case, &args.sets)?;
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("out").join(format!("{}-calibration", case.name)));
+    if let (Some(bts), Some(disc)) = (args.target_bts, &args.disc) {
+        let disc = Case::from_file(disc, &args.sets)?;
+        let opts = two_targets::PairOptions {
+            target_ucs: args.target_ucs,
+            target_bts: bts,
+            tolerance: args.tolerance,
+            max_iterations: args.max_iterations.unwrap_or(12),
+            rate: args.rate.unwrap_or(1.0),
+            second: args.knob,
+        };
+        return execute_pair(&case, &disc, &opts, args.backend, args.force, &out);
+    }
     let opts = Options {
         target: args.target_ucs,
         tolerance: args.tolerance,
-        max_iterations: args.max_iterations,
+        max_iterations: args.max_iterations.unwrap_or(8),
         method: args.method,
     };
-    let out = args
-        .out
-        .unwrap_or_else(|| PathBuf::from("out").join(format!("{}-calibration", case.name)));
     let out = out.as_path();
     check(&case, &opts)?;
+    if let Some(r) = args.rate {
+        if !(r.is_finite() && r > 0.0) {
+            anyhow::bail!("--rate {r}: must be a positive strain rate in 1/s");
+        }
+    }
     let (csv_path, case_path) = output_paths(out, &case);
     if !args.force && (csv_path.exists() || case_path.exists()) {
         anyhow::bail!(
@@ -491,18 +596,27 @@ pub fn execute(args: Args) -> anyhow::Result<()> {
         );
     }
     println!(
-        "calibrating '{}' to a UCS of {:.4} MPa within ±{} % ({:?} update, at most {} trials)",
+        "calibrating '{}' to a UCS of {:.4} MPa within ±{} % ({:?} update, at most {} trials{})",
         case.name,
         opts.target / 1e6,
         100.0 * opts.tolerance,
         opts.method,
-        opts.max_iterations
+        opts.max_iterations,
+        args.rate
+            .map(|r| format!(", at {r} /s"))
+            .unwrap_or_default()
     );
     println!("{}", table_header(&case));
     let mut shown = false;
     let mut trial = |c: &Case| -> anyhow::Result<RunResult> {
-        let scene = crate::state::Scene::new(c);
-        let mut stepper = sized_stepper(args.backend, &scene, crate::setup::particle_count(c))?;
+        let c = match args.rate {
+            Some(r) => {
+                crate::tools::sweep::rate_case(c, r, crate::tools::sweep::DEFAULT_MAX_STRAIN)?
+            }
+            None => c.clone(),
+        };
+        let scene = crate::state::Scene::new(&c);
+        let mut stepper = sized_stepper(args.backend, &scene, crate::setup::particle_count(&c))?;
         if !shown {
             let info = stepper.info();
             eprintln!("trials on {}: {}", info.backend, info.adapter);
@@ -512,7 +626,7 @@ pub fn execute(args: Args) -> anyhow::Result<()> {
             out_dir: None,
             progress: true,
         };
-        crate::driver::run(c, stepper.as_mut(), &opts)
+        crate::driver::run(&c, stepper.as_mut(), &opts)
     };
     let result = calibrate(&case, &opts, &mut trial, &mut |it| {
         println!("{}", table_row(it))
@@ -522,6 +636,83 @@ pub fn execute(args: Args) -> anyhow::Result<()> {
     }
     if !result.converged {
         return Err(not_converged(&result, &opts).into());
+    }
+    Ok(())
+}
+
+/// The two-target form: each trial in `out/iteration-K/{ucs,disc}` (a finished
+/// one is read back when the same command runs again), `calibration.csv` after
+/// every iteration, both calibrated cases once converged.
+fn execute_pair(
+    block: &Case,
+    disc: &Case,
+    opts: &two_targets::PairOptions,
+    backend: Backend,
+    force: bool,
+    out: &Path,
+) -> anyhow::Result<()> {
+    use two_targets::*;
+    check_pair(block, disc, opts)?;
+    std::fs::create_dir_all(out)?;
+    println!(
+        "calibrating '{}' and '{}' to a UCS of {:.4} MPa and a tensile strength of {:.4} MPa within ±{} % at {} /s (knobs: the strength scale and {}; at most {} iterations); trials in {}",
+        block.name,
+        disc.name,
+        opts.target_ucs / 1e6,
+        opts.target_bts / 1e6,
+        100.0 * opts.tolerance,
+        opts.rate,
+        opts.second.name(),
+        opts.max_iterations,
+        out.display()
+    );
+    println!("{}", pair_header(opts.second));
+    let csv_path = out.join("calibration.csv");
+    let mut rows: Vec<PairIteration> = Vec::new();
+    let mut trial =
+        |test: Test, iteration: u32, c: &Case| -> anyhow::Result<crate::output::summary::Summary> {
+            let dir = out.join(format!("iteration-{iteration}")).join(test.name());
+            let state = crate::tools::sweep::rate_state(&dir, c, force)?;
+            crate::tools::sweep::run_in(c, &dir, state, backend)
+                .with_context(|| format!("in {}", dir.display()))
+        };
+    let mut report = |it: &PairIteration| {
+        println!("{}", pair_row(it));
+        rows.push(it.clone());
+        let partial = PairCalibration {
+            iterations: rows.clone(),
+            sensitivity: None,
+            block: block.clone(),
+            disc: disc.clone(),
+            converged: false,
+        };
+        if let Err(e) = write_atomic(&csv_path, pair_csv(&partial, opts.second).as_bytes()) {
+            eprintln!("warning: writing {}: {e}", csv_path.display());
+        }
+    };
+    let result = calibrate_pair(block, disc, opts, &mut trial, &mut report)?;
+    if let Some(j) = result.sensitivity {
+        println!(
+            "sensitivity d ln(UCS, BTS) / d ln(scale, {}) from the probes: [[{:.4}, {:.4}], [{:.4}, {:.4}]]",
+            opts.second.column(),
+            j[0][0],
+            j[0][1],
+            j[1][0],
+            j[1][1]
+        );
+    }
+    write_atomic(&csv_path, pair_csv(&result, opts.second).as_bytes())
+        .with_context(|| format!("writing {}", csv_path.display()))?;
+    println!("wrote {}", csv_path.display());
+    if !result.converged {
+        return Err(pair_not_converged(&result, opts).into());
+    }
+    let (b, d) = calibrated_cases(&result, opts);
+    for c in [&b, &d] {
+        let p = out.join(format!("{}.json", c.name));
+        write_atomic(&p, &serde_json::to_vec_pretty(c)?)
+            .with_context(|| format!("writing {}", p.display()))?;
+        println!("wrote {}", p.display());
     }
     Ok(())
 }
