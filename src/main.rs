@@ -40,9 +40,12 @@ enum Command {
     /// experimental granite data.
     Sweep(tools::sweep::Args),
     /// Calibrate the strengths of a platen UCS case to a target UCS (MODEL.md
-    /// 10.2): trial runs of the case at its own rate, all strengths scaled by one
-    /// factor until the simulated UCS is within the tolerance; writes the
-    /// calibrated case and calibration.csv to the output folder.
+    /// 10.2): trial runs of the case at its own rate (or --rate), all strengths
+    /// scaled by one factor until the simulated UCS is within the tolerance; with
+    /// --target-bts and --disc, to a UCS and a Brazilian tensile strength
+    /// together by two knobs (the strength scale and --knob), both cases run at
+    /// --rate (default 1 /s) each iteration; writes the calibrated case(s) and
+    /// calibration.csv to the output folder.
     Calibrate(tools::calibrate::Args),
     /// Parameter studies: convergence over resolution and numerical options.
     Study {

@@ -231,6 +231,7 @@ mod two_targets {
     };
     use rocksph::tools::calibrate::CalibrateError;
     use rocksph::tools::sweep::{rate_case, DEFAULT_MAX_STRAIN};
+    use std::process::Command;
 
     /// The shipped calibrated N1-2 block and disc coarsened for CI: dx = 2.5 mm
     /// (the 4 mm grains under two particles across; 240 block and 314 disc
@@ -355,20 +356,76 @@ mod two_targets {
         );
     }
 
+    /// The two-target command's bad input, each one `error` line on stderr
+    /// naming what is wrong, before any trial runs (nothing is written): a
+    /// tensile target without a disc, a disc case that is a UCS block, a disc
+    /// of another rock (homogeneous against the Voronoi block), a tensile target
+    /// ≤ 0, an unknown knob.
+    #[test]
+    fn cli_pair_bad_input_errors() {
+        let bin = env!("CARGO_BIN_EXE_rocksph");
+        let root = env!("CARGO_MANIFEST_DIR");
+        let block = format!("{root}/cases/ucs-2d-n1-2-calibrated.json");
+        let disc = format!("{root}/cases/brazilian-2d-n1-2-calibrated.json");
+        let dir = super::scratch("cli-pair");
+        let out = dir.to_string_lossy().into_owned();
+        let s = |v: &[&str]| v.iter().map(|x| x.to_string()).collect::<Vec<_>>();
+        for (extra, needles) in [
+            (s(&["--target-bts", "8.26e6"]), s(&["--disc"])),
+            (
+                s(&["--target-bts", "8.26e6", "--disc", &block]),
+                s(&["--disc needs a Brazilian case"]),
+            ),
+            (
+                s(&["--target-bts", "8.26e6", "--disc", &format!("{root}/cases/brazilian-2d.json")]),
+                s(&["Voronoi", "same rock"]),
+            ),
+            (
+                s(&["--target-bts", "-1", "--disc", &disc]),
+                s(&["--target-bts -1", "positive"]),
+            ),
+            (
+                s(&["--target-bts", "8.26e6", "--disc", &disc, "--knob", "scale"]),
+                s(&["unknown knob"]),
+            ),
+        ] {
+            let mut args = s(&["calibrate", &block, "--target-ucs", "165.75e6", "--backend", "cpu"]);
+            args.extend(s(&["--out", &out]));
+            args.extend(extra);
+            let o = Command::new(bin)
+                .args(&args)
+                .env("NODEVICE_SELECT", "1")
+                .output()
+                .expect("run rocksph");
+            let err = String::from_utf8_lossy(&o.stderr);
+            println!("{}: {err}", args.join(" "));
+            assert!(!o.status.success());
+            assert!(!err.contains("panicked"), "{err}");
+            let lines: Vec<&str> = err.lines().filter(|l| l.starts_with("error")).collect();
+            assert_eq!(lines.len(), 1, "{err}");
+            for n in needles {
+                assert!(err.contains(&n), "'{n}' not in: {err}");
+            }
+            assert!(!dir.join("calibration.csv").exists(), "written before a trial");
+        }
+    }
+
     /// The two-target calibration on real runs (CPU, dx = 2.5 mm, 10 /s), on a
     /// target pair made by known knob values, so the answer is known: the
-    /// coarse block and disc run with the strength scale 0.75 and the minerals'
-    /// σt × 0.7 give (σc*, σt*); calibrating the cases as given (scale 1,
+    /// coarse block and disc run with the strength scale 0.5 and the minerals'
+    /// σt × 0.8 give (σc*, σt*); calibrating the cases as given (scale 1,
     /// tension 1: both strengths then more than the tolerance off) to that pair
     /// must converge within 1 % of each target in at most 8 iterations, and
-    /// land on the known knobs. The knob bound, 5 % on each factor, is
-    /// what a 1 % strength tolerance allows through the inverse of the
-    /// measured sensitivity at this spacing (its entries are printed); the
-    /// cases written back carry the same strengths.
+    /// land on the known knobs. The knob bound, 5 % on each factor, is about
+    /// three times what a 1 % strength tolerance allows through the inverse of
+    /// the sensitivity at this spacing (printed; measured [[1.01, −2.44],
+    /// [0.93, −0.06]], whose inverse has entries up to 1.1), so a pass means
+    /// the iteration found the known knobs, not another pair that happens to
+    /// fit. The cases written back carry the same strengths.
     #[test]
     fn coarse_pair_recovers_known_knobs() {
         let (b, d) = cases();
-        let known = [0.75, 0.7];
+        let known = [0.5, 0.8];
         let kb = knobbed(&b, Knob::Tension, known).expect("known knobs");
         let kd = same_rock(&kb, &d).expect("same rock");
         let rc = |c: &Case| rate_case(c, RATE, DEFAULT_MAX_STRAIN).expect("rate case");
