@@ -377,7 +377,12 @@ mod two_targets {
                 s(&["--disc needs a Brazilian case"]),
             ),
             (
-                s(&["--target-bts", "8.26e6", "--disc", &format!("{root}/cases/brazilian-2d.json")]),
+                s(&[
+                    "--target-bts",
+                    "8.26e6",
+                    "--disc",
+                    &format!("{root}/cases/brazilian-2d.json"),
+                ]),
                 s(&["Voronoi", "same rock"]),
             ),
             (
@@ -389,7 +394,14 @@ mod two_targets {
                 s(&["unknown knob"]),
             ),
         ] {
-            let mut args = s(&["calibrate", &block, "--target-ucs", "165.75e6", "--backend", "cpu"]);
+            let mut args = s(&[
+                "calibrate",
+                &block,
+                "--target-ucs",
+                "165.75e6",
+                "--backend",
+                "cpu",
+            ]);
             args.extend(s(&["--out", &out]));
             args.extend(extra);
             let o = Command::new(bin)
@@ -406,7 +418,10 @@ mod two_targets {
             for n in needles {
                 assert!(err.contains(&n), "'{n}' not in: {err}");
             }
-            assert!(!dir.join("calibration.csv").exists(), "written before a trial");
+            assert!(
+                !dir.join("calibration.csv").exists(),
+                "written before a trial"
+            );
         }
     }
 
@@ -417,11 +432,14 @@ mod two_targets {
     /// tension 1: both strengths then more than the tolerance off) to that pair
     /// must converge within 1 % of each target in at most 8 iterations, and
     /// land on the known knobs. The knob bound, 5 % on each factor, is about
-    /// three times what a 1 % strength tolerance allows through the inverse of
-    /// the sensitivity at this spacing (printed; measured [[1.01, −2.44],
-    /// [0.93, −0.06]], whose inverse has entries up to 1.1), so a pass means
+    /// four times what a 1 % strength tolerance allows through the inverse of
+    /// the sensitivity at this spacing (printed; measured [[1.00, −2.37],
+    /// [0.76, 0.15]], whose inverse's rows sum to 1.3 and 0.9 in magnitude, so
+    /// 1 % on each strength moves a knob by at most 1.3 %), so a pass means
     /// the iteration found the known knobs, not another pair that happens to
-    /// fit. The cases written back carry the same strengths.
+    /// fit (measured: 5 iterations, knobs 0.4928 and 0.7942, 18 s for the
+    /// module's tests on the loaded 2-core machine). The cases written back
+    /// carry the same strengths.
     #[test]
     fn coarse_pair_recovers_known_knobs() {
         let (b, d) = cases();
