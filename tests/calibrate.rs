@@ -115,6 +115,24 @@ fn coarse_n1_2_converges_to_157_mpa() {
     assert_eq!(lines.len(), 2 + its.len());
 }
 
+/// Run the binary with `args`, which must fail without a panic and with exactly
+/// one line starting with `error` on stderr: (the whole stderr, that line).
+fn failing_stderr(bin: &str, args: &[String]) -> (String, String) {
+    let o = Command::new(bin)
+        .args(args)
+        .env("NODEVICE_SELECT", "1")
+        .output()
+        .expect("run rocksph");
+    let err = String::from_utf8_lossy(&o.stderr).into_owned();
+    println!("{}: {err}", args.join(" "));
+    assert!(!o.status.success());
+    assert!(!err.contains("panicked"), "{err}");
+    let lines: Vec<&str> = err.lines().filter(|l| l.starts_with("error")).collect();
+    assert_eq!(lines.len(), 1, "{err}");
+    let line = lines[0].to_string();
+    (err, line)
+}
+
 /// The command's bad input, each one line on stderr naming what is wrong and
 /// what to do: a Brazilian case (not a platen UCS), a target ≤ 0, and a trial that
 /// ends before its peak (run.end_time = 20 µs, far before the peak at ~2e-4 s
@@ -149,19 +167,9 @@ fn cli_bad_input_errors() {
         if let Some(e) = extra {
             args.extend(["--set".into(), e.into()]);
         }
-        let o = Command::new(bin)
-            .args(&args)
-            .env("NODEVICE_SELECT", "1")
-            .output()
-            .expect("run rocksph");
-        let err = String::from_utf8_lossy(&o.stderr);
-        println!("{}: {err}", args.join(" "));
-        assert!(!o.status.success());
-        assert!(!err.contains("panicked"), "{err}");
-        let lines: Vec<&str> = err.lines().filter(|l| l.starts_with("error")).collect();
-        assert_eq!(lines.len(), 1, "{err}");
+        let (err, line) = failing_stderr(bin, &args);
         for n in needles {
-            assert!(lines[0].contains(n), "'{n}' not in: {err}");
+            assert!(line.contains(n), "'{n}' not in: {err}");
         }
         if extra.is_none() {
             assert!(
@@ -231,7 +239,6 @@ mod two_targets {
     };
     use rocksph::tools::calibrate::CalibrateError;
     use rocksph::tools::sweep::{rate_case, DEFAULT_MAX_STRAIN};
-    use std::process::Command;
 
     /// The shipped calibrated N1-2 block and disc coarsened for CI: dx = 2.5 mm
     /// (the 4 mm grains under two particles across; 240 block and 314 disc
@@ -404,17 +411,7 @@ mod two_targets {
             ]);
             args.extend(s(&["--out", &out]));
             args.extend(extra);
-            let o = Command::new(bin)
-                .args(&args)
-                .env("NODEVICE_SELECT", "1")
-                .output()
-                .expect("run rocksph");
-            let err = String::from_utf8_lossy(&o.stderr);
-            println!("{}: {err}", args.join(" "));
-            assert!(!o.status.success());
-            assert!(!err.contains("panicked"), "{err}");
-            let lines: Vec<&str> = err.lines().filter(|l| l.starts_with("error")).collect();
-            assert_eq!(lines.len(), 1, "{err}");
+            let (err, _) = super::failing_stderr(bin, &args);
             for n in needles {
                 assert!(err.contains(&n), "'{n}' not in: {err}");
             }
