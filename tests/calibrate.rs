@@ -285,7 +285,7 @@ mod two_targets {
         };
         let mut s = Solver::new(Knob::Tension.probe());
         for k in 0..4 {
-            let x = s.next().expect("step");
+            let x = s.next_point().expect("step");
             let f = lin(x);
             s.push(x, f);
             if k == 3 {
@@ -305,7 +305,7 @@ mod two_targets {
         let mut s = Solver::new(Knob::Tension.probe());
         let mut best = f64::MAX;
         for _ in 0..10 {
-            let x = s.next().expect("step");
+            let x = s.next_point().expect("step");
             let f = nonlin(x);
             best = best.min(f[0].abs().max(f[1].abs()));
             s.push(x, f);
@@ -326,10 +326,13 @@ mod two_targets {
         let mut s = Solver::new(-0.3);
         let f = |x: [f64; 2]| [0.3 + x[0] + 2.0 * x[1], 0.8 + x[0] + 2.0 * x[1]];
         for _ in 0..3 {
-            let x = s.next().expect("probe");
+            let x = s.next_point().expect("probe");
             s.push(x, f(x));
         }
-        assert!(matches!(s.next(), Err(CalibrateError::Dependent { .. })));
+        assert!(matches!(
+            s.next_point(),
+            Err(CalibrateError::Dependent { .. })
+        ));
     }
 
     /// The knobs act on every mineral's resolved constants and keep the
@@ -361,6 +364,26 @@ mod two_targets {
             e.to_string().contains("reaches its compressive strength"),
             "{e}"
         );
+    }
+
+    /// The shipped two-target calibrated pair (`cases/*-calibrated-dx1mm.json`,
+    /// VALIDATION.md "Calibration to two targets") holds the same material
+    /// constants in the block and the disc (exactly: the disc takes the block's),
+    /// and they are the shipped 0.4 mm strengths times the calibration's factors
+    /// (0.304678 on σc and σt, 0.665929 more on σt, as its descriptions say; to
+    /// 1e-5: the factors are printed to six decimals).
+    #[test]
+    fn shipped_pair_holds_the_same_strengths() {
+        let b = case(&case_file("ucs-2d-n1-2-calibrated-dx1mm.json"), &[]);
+        let d = case(&case_file("brazilian-2d-n1-2-calibrated-dx1mm.json"), &[]);
+        assert_eq!(b.materials(), d.materials());
+        let (orig, _) = cases();
+        for (x, y) in orig.materials().iter().zip(b.materials()) {
+            let sc = y.compressive_strength / x.compressive_strength;
+            let st = y.tensile_strength / x.tensile_strength;
+            assert!((sc / 0.304678 - 1.0).abs() < 1e-5, "{sc}");
+            assert!((st / (0.304678 * 0.665929) - 1.0).abs() < 1e-5, "{st}");
+        }
     }
 
     /// The two-target command's bad input, each one `error` line on stderr
@@ -465,11 +488,10 @@ mod two_targets {
             &opts,
             &mut |test: Test, _k, c: &Case| {
                 runs += 1;
-                trial(c).map(|s| {
+                trial(c).inspect(|s| {
                     if test == Test::Disc {
                         assert!(s.tensile_strength.is_some());
                     }
-                    s
                 })
             },
             &mut |it| println!("{}", tt::pair_row(it)),

@@ -350,7 +350,7 @@ impl Solver {
     }
 
     /// The next x (module docs).
-    pub fn next(&mut self) -> Result<[f64; 2], CalibrateError> {
+    pub fn next_point(&mut self) -> Result<[f64; 2], CalibrateError> {
         let p = &self.points;
         match p.len() {
             0 => return Ok([0.0, 0.0]),
@@ -413,7 +413,7 @@ impl Solver {
 /// Broyden's ("good") rank-one update of `j` by the step `dx` and the change `df`.
 pub fn broyden(j: [[f64; 2]; 2], dx: [f64; 2], df: [f64; 2]) -> [[f64; 2]; 2] {
     let dd = dx[0] * dx[0] + dx[1] * dx[1];
-    if !(dd > 0.0) {
+    if dd.is_nan() || dd <= 0.0 {
         return j;
     }
     let r = [
@@ -488,7 +488,7 @@ pub fn calibrate_pair(
     let mut done = Vec::new();
     let mut last = (block.clone(), disc.clone());
     for iteration in 1..=opts.max_iterations {
-        let x = solver.next()?;
+        let x = solver.next_point()?;
         let k = [x[0].exp(), x[1].exp()];
         let b = knobbed(block, opts.second, k)?;
         let d = same_rock(&b, disc)?;
