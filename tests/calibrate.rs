@@ -457,9 +457,9 @@ mod two_targets {
     /// [0.76, 0.15]], whose inverse's rows sum to 1.3 and 0.9 in magnitude, so
     /// 1 % on each strength moves a knob by at most 1.3 %), so a pass means
     /// the iteration found the known knobs, not another pair that happens to
-    /// fit (measured: 5 iterations, knobs 0.4928 and 0.7942, 18 s for the
-    /// module's tests on the loaded 2-core machine). The cases written back
-    /// carry the same strengths.
+    /// fit (measured: 5 iterations, knobs 0.4928 and 0.7942; 14 s of CPU, 18-63 s
+    /// wall on the loaded 2-core machine). The cases written back carry the same
+    /// strengths.
     #[test]
     fn coarse_pair_recovers_known_knobs() {
         let (b, d) = cases();
