@@ -115,6 +115,24 @@ fn coarse_n1_2_converges_to_157_mpa() {
     assert_eq!(lines.len(), 2 + its.len());
 }
 
+/// Run the binary with `args`, which must fail without a panic and with exactly
+/// one line starting with `error` on stderr: (the whole stderr, that line).
+fn failing_stderr(bin: &str, args: &[String]) -> (String, String) {
+    let o = Command::new(bin)
+        .args(args)
+        .env("NODEVICE_SELECT", "1")
+        .output()
+        .expect("run rocksph");
+    let err = String::from_utf8_lossy(&o.stderr).into_owned();
+    println!("{}: {err}", args.join(" "));
+    assert!(!o.status.success());
+    assert!(!err.contains("panicked"), "{err}");
+    let lines: Vec<&str> = err.lines().filter(|l| l.starts_with("error")).collect();
+    assert_eq!(lines.len(), 1, "{err}");
+    let line = lines[0].to_string();
+    (err, line)
+}
+
 /// The command's bad input, each one line on stderr naming what is wrong and
 /// what to do: a Brazilian case (not a platen UCS), a target ≤ 0, and a trial that
 /// ends before its peak (run.end_time = 20 µs, far before the peak at ~2e-4 s
@@ -149,19 +167,9 @@ fn cli_bad_input_errors() {
         if let Some(e) = extra {
             args.extend(["--set".into(), e.into()]);
         }
-        let o = Command::new(bin)
-            .args(&args)
-            .env("NODEVICE_SELECT", "1")
-            .output()
-            .expect("run rocksph");
-        let err = String::from_utf8_lossy(&o.stderr);
-        println!("{}: {err}", args.join(" "));
-        assert!(!o.status.success());
-        assert!(!err.contains("panicked"), "{err}");
-        let lines: Vec<&str> = err.lines().filter(|l| l.starts_with("error")).collect();
-        assert_eq!(lines.len(), 1, "{err}");
+        let (err, line) = failing_stderr(bin, &args);
         for n in needles {
-            assert!(lines[0].contains(n), "'{n}' not in: {err}");
+            assert!(line.contains(n), "'{n}' not in: {err}");
         }
         if extra.is_none() {
             assert!(
@@ -214,4 +222,301 @@ fn scale_updates_on_synthetic_trials() {
     let flat = [it(1, 1.0, 40e6), it(2, 2.0, 40e6)];
     let f = calibrate::next_scale(Method::Secant, t, &flat);
     assert!((f / (2.0 * 157.0 / 40.0) - 1.0).abs() < 1e-14, "{f}");
+}
+
+mod two_targets {
+    //! Calibration to a UCS and a Brazilian tensile strength together
+    //! (`rocksph::tools::calibrate::two_targets`).
+
+    use super::common::{case, case_file};
+    use rocksph::case::{Case, Heterogeneity};
+    use rocksph::cpu::CpuStepper;
+    use rocksph::driver::{run, RunOptions};
+    use rocksph::output::summary::Summary;
+    use rocksph::state::Scene;
+    use rocksph::tools::calibrate::two_targets::{
+        self as tt, broyden, knobbed, same_rock, Knob, PairOptions, Solver, Test,
+    };
+    use rocksph::tools::calibrate::CalibrateError;
+    use rocksph::tools::sweep::{rate_case, DEFAULT_MAX_STRAIN};
+
+    /// The shipped calibrated N1-2 block and disc coarsened for CI: dx = 2.5 mm
+    /// (the 4 mm grains under two particles across; 240 block and 314 disc
+    /// specimen particles), history every 10 steps, no snapshots.
+    const COARSE: [&str; 3] = [
+        "particles.spacing=2.5e-3",
+        "output.history_every=10",
+        "output.vtk_every=0",
+    ];
+    /// The trials' rate: 10 /s keeps a trial at about a thousand steps at this
+    /// spacing (1 /s would take ten times as many); the iteration is the same.
+    const RATE: f64 = 10.0;
+
+    fn cases() -> (Case, Case) {
+        (
+            case(&case_file("ucs-2d-n1-2-calibrated.json"), &COARSE),
+            case(&case_file("brazilian-2d-n1-2-calibrated.json"), &COARSE),
+        )
+    }
+
+    fn trial(c: &Case) -> anyhow::Result<Summary> {
+        let scene = Scene::new(c);
+        let mut st = CpuStepper::new(&scene);
+        Ok(run(c, &mut st, &RunOptions::default())?.summary)
+    }
+
+    /// The Newton-Broyden iteration on a synthetic pair of strengths whose logs
+    /// are linear in the logs of the knobs, ln σ = ln σ0 + J x with a
+    /// non-diagonal J (as the measured sensitivity of the N1-2 specimens): the
+    /// finite-difference probes give J exactly (to round-off), so the first
+    /// Newton step lands on the root, at iteration 4, to 1e-12. On a nonlinear
+    /// map (a quadratic term in each log) the Broyden steps converge below
+    /// 1e-10 within 10 iterations. Broyden's update satisfies the secant
+    /// condition J' Δx = ΔF exactly.
+    #[test]
+    fn solver_on_synthetic_maps() {
+        let j = [[1.0, -1.8], [1.0, -0.75]];
+        let f0 = [0.1, 0.25];
+        let lin = |x: [f64; 2]| {
+            [
+                f0[0] + j[0][0] * x[0] + j[0][1] * x[1],
+                f0[1] + j[1][0] * x[0] + j[1][1] * x[1],
+            ]
+        };
+        let mut s = Solver::new(Knob::Tension.probe());
+        for k in 0..4 {
+            let x = s.next_point().expect("step");
+            let f = lin(x);
+            s.push(x, f);
+            if k == 3 {
+                assert!(f[0].abs() < 1e-12 && f[1].abs() < 1e-12, "{f:?}");
+            }
+        }
+        let p = s.probed.expect("probed");
+        for r in 0..2 {
+            for c in 0..2 {
+                assert!((p[r][c] - j[r][c]).abs() < 1e-12, "{p:?}");
+            }
+        }
+        let nonlin = |x: [f64; 2]| {
+            let l = lin(x);
+            [l[0] + 0.3 * x[0] * x[0], l[1] - 0.2 * x[1] * x[1]]
+        };
+        let mut s = Solver::new(Knob::Tension.probe());
+        let mut best = f64::MAX;
+        for _ in 0..10 {
+            let x = s.next_point().expect("step");
+            let f = nonlin(x);
+            best = best.min(f[0].abs().max(f[1].abs()));
+            s.push(x, f);
+        }
+        assert!(best < 1e-10, "{best}");
+        let (dx, df) = ([0.1, -0.2], [0.05, 0.3]);
+        let b = broyden(j, dx, df);
+        for r in 0..2 {
+            assert!((b[r][0] * dx[0] + b[r][1] * dx[1] - df[r]).abs() < 1e-15);
+        }
+    }
+
+    /// Two knobs that act alike (a synthetic map in which both move the two
+    /// strengths in the same proportion) are refused with the typed error,
+    /// not stepped with a singular Jacobian.
+    #[test]
+    fn dependent_knobs_are_an_error() {
+        let mut s = Solver::new(-0.3);
+        let f = |x: [f64; 2]| [0.3 + x[0] + 2.0 * x[1], 0.8 + x[0] + 2.0 * x[1]];
+        for _ in 0..3 {
+            let x = s.next_point().expect("probe");
+            s.push(x, f(x));
+        }
+        assert!(matches!(
+            s.next_point(),
+            Err(CalibrateError::Dependent { .. })
+        ));
+    }
+
+    /// The knobs act on every mineral's resolved constants and keep the
+    /// rest: the tension knob multiplies σt alone, the scale both; the disc
+    /// takes the block's constants; a knob that takes rtc below 0.5 (its valid
+    /// range, MODEL.md 5.2) or σt above σc is the typed range error naming the
+    /// field.
+    #[test]
+    fn knobs_act_on_every_mineral_and_check_their_range() {
+        let (b, d) = cases();
+        let k = knobbed(&b, Knob::Tension, [0.8, 0.5]).expect("in range");
+        let (m0, m1) = (b.materials(), k.materials());
+        for (x, y) in m0.iter().zip(&m1) {
+            assert!((y.compressive_strength / x.compressive_strength - 0.8).abs() < 1e-12);
+            assert!((y.tensile_strength / x.tensile_strength - 0.4).abs() < 1e-12);
+            assert_eq!(y.rtc, x.rtc);
+        }
+        let dd = same_rock(&k, &d).expect("same minerals");
+        assert_eq!(dd.materials(), k.materials());
+        let Heterogeneity::Voronoi { grain_size, .. } = dd.heterogeneity else {
+            panic!("voronoi disc");
+        };
+        assert_eq!(grain_size, 4e-3);
+        let e = knobbed(&b, Knob::Rtc, [1.0, 0.8]).expect_err("rtc 0.466");
+        let msg = e.to_string();
+        assert!(msg.contains("rtc") && msg.contains("[0.5, 1]"), "{msg}");
+        let e = knobbed(&b, Knob::Tension, [1.0, 12.0]).expect_err("σt > σc");
+        assert!(
+            e.to_string().contains("reaches its compressive strength"),
+            "{e}"
+        );
+    }
+
+    /// The shipped two-target calibrated pair (`cases/*-calibrated-dx1mm.json`,
+    /// VALIDATION.md "Calibration to two targets") holds the same material
+    /// constants in the block and the disc (exactly: the disc takes the block's),
+    /// and they are the shipped 0.4 mm strengths times the calibration's factors
+    /// (0.304678 on σc and σt, 0.665929 more on σt, as its descriptions say; to
+    /// 1e-5: the factors are printed to six decimals).
+    #[test]
+    fn shipped_pair_holds_the_same_strengths() {
+        let b = case(&case_file("ucs-2d-n1-2-calibrated-dx1mm.json"), &[]);
+        let d = case(&case_file("brazilian-2d-n1-2-calibrated-dx1mm.json"), &[]);
+        assert_eq!(b.materials(), d.materials());
+        let (orig, _) = cases();
+        for (x, y) in orig.materials().iter().zip(b.materials()) {
+            let sc = y.compressive_strength / x.compressive_strength;
+            let st = y.tensile_strength / x.tensile_strength;
+            assert!((sc / 0.304678 - 1.0).abs() < 1e-5, "{sc}");
+            assert!((st / (0.304678 * 0.665929) - 1.0).abs() < 1e-5, "{st}");
+        }
+    }
+
+    /// The two-target command's bad input, each one `error` line on stderr
+    /// naming what is wrong, before any trial runs (nothing is written): a
+    /// tensile target without a disc, a disc case that is a UCS block, a disc
+    /// of another rock (homogeneous against the Voronoi block), a tensile target
+    /// ≤ 0, an unknown knob.
+    #[test]
+    fn cli_pair_bad_input_errors() {
+        let bin = env!("CARGO_BIN_EXE_rocksph");
+        let root = env!("CARGO_MANIFEST_DIR");
+        let block = format!("{root}/cases/ucs-2d-n1-2-calibrated.json");
+        let disc = format!("{root}/cases/brazilian-2d-n1-2-calibrated.json");
+        let dir = super::scratch("cli-pair");
+        let out = dir.to_string_lossy().into_owned();
+        let s = |v: &[&str]| v.iter().map(|x| x.to_string()).collect::<Vec<_>>();
+        for (extra, needles) in [
+            (s(&["--target-bts", "8.26e6"]), s(&["--disc"])),
+            (
+                s(&["--target-bts", "8.26e6", "--disc", &block]),
+                s(&["--disc needs a Brazilian case"]),
+            ),
+            (
+                s(&[
+                    "--target-bts",
+                    "8.26e6",
+                    "--disc",
+                    &format!("{root}/cases/brazilian-2d.json"),
+                ]),
+                s(&["Voronoi", "same rock"]),
+            ),
+            (
+                s(&["--target-bts", "-1", "--disc", &disc]),
+                s(&["--target-bts -1", "positive"]),
+            ),
+            (
+                s(&["--target-bts", "8.26e6", "--disc", &disc, "--knob", "scale"]),
+                s(&["unknown knob"]),
+            ),
+        ] {
+            let mut args = s(&[
+                "calibrate",
+                &block,
+                "--target-ucs",
+                "165.75e6",
+                "--backend",
+                "cpu",
+            ]);
+            args.extend(s(&["--out", &out]));
+            args.extend(extra);
+            let (err, _) = super::failing_stderr(bin, &args);
+            for n in needles {
+                assert!(err.contains(&n), "'{n}' not in: {err}");
+            }
+            assert!(
+                !dir.join("calibration.csv").exists(),
+                "written before a trial"
+            );
+        }
+    }
+
+    /// The two-target calibration on real runs (CPU, dx = 2.5 mm, 10 /s), on a
+    /// target pair made by known knob values, so the answer is known: the
+    /// coarse block and disc run with the strength scale 0.5 and the minerals'
+    /// σt × 0.8 give (σc*, σt*); calibrating the cases as given (scale 1,
+    /// tension 1: both strengths then more than the tolerance off) to that pair
+    /// must converge within 1 % of each target in at most 8 iterations, and
+    /// land on the known knobs. The knob bound, 5 % on each factor, is about
+    /// four times what a 1 % strength tolerance allows through the inverse of
+    /// the sensitivity at this spacing (printed; measured [[1.00, −2.37],
+    /// [0.76, 0.15]], whose inverse's rows sum to 1.3 and 0.9 in magnitude, so
+    /// 1 % on each strength moves a knob by at most 1.3 %), so a pass means
+    /// the iteration found the known knobs, not another pair that happens to
+    /// fit (measured: 5 iterations, knobs 0.4928 and 0.7942; 14 s of CPU, 18-63 s
+    /// wall on the loaded 2-core machine). The cases written back carry the same
+    /// strengths.
+    #[test]
+    fn coarse_pair_recovers_known_knobs() {
+        let (b, d) = cases();
+        let known = [0.5, 0.8];
+        let kb = knobbed(&b, Knob::Tension, known).expect("known knobs");
+        let kd = same_rock(&kb, &d).expect("same rock");
+        let rc = |c: &Case| rate_case(c, RATE, DEFAULT_MAX_STRAIN).expect("rate case");
+        let ucs = trial(&rc(&kb)).expect("ucs").peak_stress;
+        let bts = trial(&rc(&kd))
+            .expect("disc")
+            .tensile_strength
+            .expect("tensile strength");
+        println!("targets from knobs {known:?}: UCS {ucs:.6e} Pa, BTS {bts:.6e} Pa");
+        let opts = PairOptions {
+            target_ucs: ucs,
+            target_bts: bts,
+            tolerance: 0.01,
+            max_iterations: 8,
+            rate: RATE,
+            second: Knob::Tension,
+        };
+        let mut runs = 0;
+        let cal = tt::calibrate_pair(
+            &b,
+            &d,
+            &opts,
+            &mut |test: Test, _k, c: &Case| {
+                runs += 1;
+                trial(c).inspect(|s| {
+                    if test == Test::Disc {
+                        assert!(s.tensile_strength.is_some());
+                    }
+                })
+            },
+            &mut |it| println!("{}", tt::pair_row(it)),
+        )
+        .expect("calibration runs");
+        println!("sensitivity {:?}", cal.sensitivity);
+        let first = &cal.iterations[0];
+        assert!(
+            first.errors.iter().all(|e| e.abs() > opts.tolerance),
+            "the cases as given already meet a target: {first:?}"
+        );
+        assert!(cal.converged, "not converged: {:?}", cal.iterations);
+        let last = cal.iterations.last().expect("an iteration");
+        assert_eq!(runs, 2 * cal.iterations.len());
+        for (k, want) in last.knobs.iter().zip(known) {
+            assert!(
+                (k / want - 1.0).abs() < 0.05,
+                "knobs {:?} vs {known:?}",
+                last.knobs
+            );
+        }
+        let (cb, cd) = tt::calibrated_cases(&cal, &opts);
+        assert_eq!(cb.name, "ucs-2d-n1-2-calibrated");
+        assert_eq!(cd.name, "brazilian-2d-n1-2-calibrated");
+        assert_eq!(cb.materials(), cd.materials());
+        assert_eq!(cb.materials(), cal.block.materials());
+    }
 }
