@@ -9,6 +9,7 @@ pub mod cpu;
 pub mod driver;
 pub mod gpu;
 pub mod output;
+pub mod passes;
 pub mod physics;
 pub mod setup;
 pub mod state;

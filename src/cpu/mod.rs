@@ -1,5 +1,6 @@
 //! The CPU reference stepper (f64): one function per GPU pass, with the same
-//! names, called in the order the GPU runs them.
+//! names, called in the order of the scene's pass list ([`crate::passes`]):
+//! [`CpuStepper`] matches each [`Pass`] to its twin here.
 //!
 //! One step (MODEL.md 7, leap-frog with velocities at half steps):
 //! 1. `neighbours` at `x^n`;  2. `correction` (`B_i`);
@@ -28,6 +29,7 @@ pub mod neighbours;
 pub mod smoothing;
 pub mod velocity_gradient;
 
+use crate::passes::{Pass, PassList};
 use crate::physics::tensor::{Mat3, IDENTITY};
 use crate::state::{
     BackendInfo, Diagnostics, ParticleState, Scene, SolverError, StepControl, Stepper, Vec3,
@@ -66,6 +68,8 @@ pub struct CpuStepper {
     nb: neighbours::Neighbours,
     verlet: neighbours::Verlet,
     steps_done: u64,
+    /// The passes of a step, in order.
+    passes: PassList,
     /// Per-pass wall time accumulated over all steps.
     pub times: PassTimes,
     /// Candidate pairs tested and pairs kept by the last neighbour search.
@@ -87,6 +91,7 @@ impl CpuStepper {
             nb: neighbours::Neighbours::default(),
             verlet: neighbours::Verlet::default(),
             steps_done: 0,
+            passes: PassList::of(scene),
             times: PassTimes::default(),
             last_counts: (0, 0),
         }
@@ -97,91 +102,87 @@ impl CpuStepper {
         &self.state
     }
 
-    fn step(&mut self, ctl: &StepControl) {
+    /// One step: the passes of [`PassList::at_step`] in order, each timed under
+    /// its name. Returns the guard's finding on the new state, if any.
+    fn step(&mut self, ctl: &StepControl) -> Option<(usize, guard::Violation)> {
+        self.steps_done += 1;
+        let mut bad = None;
+        let mut nb = std::mem::take(&mut self.nb);
+        let passes = std::mem::take(&mut self.passes);
+        for pass in passes.at_step(self.steps_done) {
+            let t = Instant::now();
+            self.run_pass(pass, ctl, &mut nb, &mut bad);
+            self.times.add(pass.name(), t.elapsed());
+        }
+        self.passes = passes;
+        self.last_confinement = ctl.confinement;
+        self.last_speed = ctl.boundary_speed;
+        self.nb = nb;
+        bad
+    }
+
+    /// The CPU twin of `pass`.
+    fn run_pass(
+        &mut self,
+        pass: Pass,
+        ctl: &StepControl,
+        nb: &mut neighbours::Neighbours,
+        bad: &mut Option<(usize, guard::Violation)>,
+    ) {
         let sc = &self.scene;
         let dims = sc.dims;
-        let mut t = Instant::now();
-        let mut lap = |times: &mut PassTimes, name: &'static str| {
-            let now = Instant::now();
-            times.add(name, now - t);
-            t = now;
-        };
-        let mut nb = std::mem::take(&mut self.nb);
-        self.verlet.update(&self.state.x, dims, &sc.kernel, &mut nb);
-        self.last_counts = (nb.candidates, nb.pairs.len() as u64);
-        lap(&mut self.times, "neighbours");
-        if sc.correction {
-            correction::correction(
+        match pass {
+            Pass::Neighbours => {
+                self.verlet.update(&self.state.x, dims, &sc.kernel, nb);
+                self.last_counts = (nb.candidates, nb.pairs.len() as u64);
+            }
+            Pass::Correction => correction::correction(
                 &self.state,
-                &nb,
+                nb,
                 dims,
                 sc.numerics.correction_min_eigenvalue,
                 &mut self.b,
-            );
-            lap(&mut self.times, "correction");
-        }
-        if sc.platens {
-            boundary::boundary_stress(&mut self.state, &nb, sc.load_axis, sc.lateral_fixed);
-            lap(&mut self.times, "boundary_stress");
-        }
-        momentum::momentum(
-            sc,
-            &self.state,
-            &nb,
-            &self.b,
-            ctl.confinement,
-            &mut self.acc,
-        );
-        lap(&mut self.times, "momentum");
-        integrate::integrate_velocity(sc, &mut self.state, &self.acc, ctl);
-        lap(&mut self.times, "integrate_velocity");
-        if sc.numerics.energy {
-            energy::energy(
+            ),
+            Pass::BoundaryStress => {
+                boundary::boundary_stress(&mut self.state, nb, sc.load_axis, sc.lateral_fixed)
+            }
+            Pass::Momentum => {
+                momentum::momentum(sc, &self.state, nb, &self.b, ctl.confinement, &mut self.acc)
+            }
+            Pass::IntegrateVelocity => {
+                integrate::integrate_velocity(sc, &mut self.state, &self.acc, ctl)
+            }
+            Pass::Energy => energy::energy(
                 sc,
                 &self.state,
-                &nb,
+                nb,
                 &self.b,
                 &self.acc,
                 ctl.dt,
                 &mut self.de,
-            );
-            lap(&mut self.times, "energy");
-        }
-        if sc.platens {
-            boundary::boundary_velocity(
+            ),
+            Pass::BoundaryVelocity => boundary::boundary_velocity(
                 &mut self.state,
-                &nb,
+                nb,
                 ctl.boundary_speed,
                 sc.load_axis,
                 sc.lateral_fixed,
-            );
-            lap(&mut self.times, "boundary_velocity");
+            ),
+            Pass::VelocityGradient => velocity_gradient::velocity_gradient(
+                &self.state,
+                nb,
+                &self.b,
+                &mut self.l,
+                &mut self.drho,
+            ),
+            Pass::Constitutive => constitutive::constitutive(sc, &mut self.state, &self.l, ctl.dt),
+            Pass::IntegrateState => {
+                integrate::integrate_state(sc, &mut self.state, &self.drho, &self.de, ctl)
+            }
+            Pass::Smoothing => smoothing::smoothing(sc, &mut self.state, nb, sc.numerics.smoothing),
+            Pass::Shepard => smoothing::shepard(sc, &mut self.state, nb),
+            Pass::Guard => *bad = guard::check(sc, &self.state),
         }
-        velocity_gradient::velocity_gradient(
-            &self.state,
-            &nb,
-            &self.b,
-            &mut self.l,
-            &mut self.drho,
-        );
-        lap(&mut self.times, "velocity_gradient");
-        constitutive::constitutive(sc, &mut self.state, &self.l, ctl.dt);
-        lap(&mut self.times, "constitutive");
-        integrate::integrate_state(sc, &mut self.state, &self.drho, &self.de, ctl);
-        lap(&mut self.times, "integrate_state");
-        self.steps_done += 1;
-        if sc.numerics.smoothing > 0.0 {
-            smoothing::smoothing(sc, &mut self.state, &nb, sc.numerics.smoothing);
-            lap(&mut self.times, "smoothing");
-        }
-        let every = sc.numerics.shepard_every as u64;
-        if every > 0 && self.steps_done % every == 0 {
-            smoothing::shepard(sc, &mut self.state, &nb);
-            lap(&mut self.times, "shepard");
-        }
-        self.last_confinement = ctl.confinement;
-        self.last_speed = ctl.boundary_speed;
-        self.nb = nb;
     }
 }
 
@@ -211,14 +212,17 @@ impl Stepper for CpuStepper {
     }
 
     fn advance(&mut self, steps: &[StepControl]) -> Result<(), SolverError> {
-        // The guard on the state given (taken = 0), then after every step.
+        // The guard on the state given (taken = 0), then as the last pass of
+        // every step.
         for k in 0..=steps.len() {
-            if k > 0 {
-                self.step(&steps[k - 1]);
-            }
-            let t = Instant::now();
-            let bad = guard::check(&self.scene, &self.state);
-            self.times.add("guard", t.elapsed());
+            let bad = if k == 0 {
+                let t = Instant::now();
+                let bad = guard::check(&self.scene, &self.state);
+                self.times.add(Pass::Guard.name(), t.elapsed());
+                bad
+            } else {
+                self.step(&steps[k - 1])
+            };
             if let Some((particle, v)) = bad {
                 return Err(SolverError::Guard {
                     taken: k,
