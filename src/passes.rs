@@ -2,7 +2,7 @@
 //! the scene ([`PassList::of`]). Both steppers follow it: the CPU stepper
 //! (`cpu::CpuStepper`) matches each [`Pass`] to its twin function in `src/cpu/`,
 //! the GPU stepper maps each to its entry points in `shaders/`
-//! (`gpu::stepper::entry_points`), so the order is written here only
+//! (`gpu::dispatch::entry_points`), so the order is written here only
 //! (docs/DESIGN.md, "The pass list").
 //!
 //! Physics options that live inside a pass (damage, artificial stress, rotation,

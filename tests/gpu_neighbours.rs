@@ -33,7 +33,8 @@ fn check_binning(g: &mut GpuStepper, s: &ParticleState, cell: f64) {
     let n = s.len();
     let (starts, sorted, cellc) = g.debug_bin().expect("binning");
     let hp = g.hash_params().expect("hash");
-    let (table, counts_len, _) = GpuStepper::buffer_plan(n);
+    let sizes = rocksph::gpu::buffers::Sizes::new(n, 1, 65_535);
+    let (table, counts_len) = (sizes.table, sizes.counts_len);
     assert_eq!(starts.len(), counts_len);
     // Every particle exactly once.
     let mut seen = vec![0u32; n];

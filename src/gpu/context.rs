@@ -199,3 +199,62 @@ impl GpuContext {
         self.adapter_info.device_type == wgpu::DeviceType::Cpu
     }
 }
+
+fn err(what: &str, e: impl std::fmt::Display) -> SolverError {
+    SolverError::Gpu(format!("{what}: {e}"))
+}
+
+/// Copy several buffers to the host in one submission.
+pub fn read_buffers(
+    ctx: &GpuContext,
+    srcs: &[(&wgpu::Buffer, u64)],
+) -> Result<Vec<Vec<u8>>, SolverError> {
+    let device = &ctx.device;
+    let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+        label: Some("read back"),
+    });
+    let mut stages = Vec::new();
+    for (src, size) in srcs {
+        let size = size.next_multiple_of(4);
+        let st = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("staging"),
+            size,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        enc.copy_buffer_to_buffer(src, 0, &st, 0, size);
+        stages.push(st);
+    }
+    ctx.queue.submit([enc.finish()]);
+    let (tx, rx) = std::sync::mpsc::channel();
+    for (k, st) in stages.iter().enumerate() {
+        let tx = tx.clone();
+        st.slice(..).map_async(wgpu::MapMode::Read, move |r| {
+            let _ = tx.send((k, r));
+        });
+    }
+    drop(tx);
+    let polled = device.poll(wgpu::PollType::wait_indefinitely());
+    // A lost device or an error in the work just waited for: say so, rather
+    // than what it did to the mapping.
+    ctx.check()?;
+    polled.map_err(|e| err("waiting for the device", e))?;
+    for _ in 0..stages.len() {
+        let (_, r) = rx
+            .recv()
+            .map_err(|e| err("mapping a read-back buffer", e))?;
+        r.map_err(|e| err("mapping a read-back buffer", e))?;
+    }
+    ctx.check()?;
+    let mut out = Vec::new();
+    for st in &stages {
+        let view = st
+            .slice(..)
+            .get_mapped_range()
+            .map_err(|e| err("reading a mapped buffer", e))?;
+        out.push(view.to_vec());
+        drop(view);
+        st.unmap();
+    }
+    Ok(out)
+}

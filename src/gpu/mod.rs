@@ -2,8 +2,8 @@
 //! the [`GpuStepper`], which computes in f32 what the CPU reference (`src/cpu`)
 //! computes in f64, pass for pass (DESIGN.md, MODEL.md 13).
 //!
-//! One step is the dispatch sequence of [`GpuStepper::step_passes`] after the
-//! binning (`shaders/neighbours.wgsl` + `scan.wgsl`: per-slot atomic counts of a
+//! One step is the scene's pass list (`src/passes.rs`), each pass mapped to its
+//! dispatches by [`dispatch::entry_points`], starting with the binning (`shaders/neighbours.wgsl` + `scan.wgsl`: per-slot atomic counts of a
 //! hashed cell grid, an exclusive prefix sum, a scatter into slot order), each
 //! pass a gather loop over the 9 (2-D) or 27 (3-D) neighbour cells with no
 //! atomics in the physics. `advance` encodes up to 256 steps into one compute
@@ -19,8 +19,14 @@
 //! still add up. The diagnostics are reduced per workgroup on the GPU and the
 //! partials added in f64 on the host.
 
+pub mod buffers;
 pub mod context;
+mod debug;
+pub mod dispatch;
 pub mod layout;
+pub mod pack;
+pub mod pipelines;
+pub mod profile;
 pub mod shaders;
 pub mod stepper;
 pub mod strength_points;

@@ -12,7 +12,7 @@
 //! from the same [`Strength`] the CPU uses (`particle_strength(m, w)`).
 
 use crate::case::Dimension;
-use crate::gpu::stepper::read_buffers;
+use crate::gpu::context::read_buffers;
 use crate::gpu::GpuContext;
 use crate::physics::elastic::Elastic;
 use crate::physics::strength::{Returned, Strength};

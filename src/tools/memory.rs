@@ -17,11 +17,11 @@
 //!   cgroup (v2) memory limit less its use; where neither is readable the check is
 //!   skipped without error. `ROCKSPH_HOST_MEMORY_GIB` states the figure instead
 //!   (batch jobs with a memory allowance, tests).
-//! - GPU bytes ([`MemoryEstimate::gpu_buffers`]): the buffers of
-//!   [`GpuStepper::buffer_plan`] plus those it leaves out (the damage state
-//!   `damage`, `plastic_strain`, `strength_factor`, `strengths` in utss-damage
-//!   scenes; the uniforms, materials, reduction partials and scan levels) and the
-//!   staging buffers of a download. Each is checked against the adapter's
+//! - GPU bytes ([`MemoryEstimate::gpu_buffers`]): the rows of the GPU buffer
+//!   table (`gpu::buffers::TABLE`) that the scene's shader variant has (the damage
+//!   state in utss-damage scenes, the modulus factor with the moduli scatter),
+//!   the buffers outside it (scan levels, step uniforms) and one staging buffer
+//!   per row a download reads back, all sized as the stepper allocates them. Each is checked against the adapter's
 //!   `max_buffer_size`, and each storage buffer against
 //!   `max_storage_buffer_binding_size` ([`MemoryEstimate::check_gpu`]).
 //! - Total GPU memory: wgpu reports no memory size for hardware adapters, so the
@@ -38,10 +38,8 @@
 
 use crate::case::MaterialModel;
 use crate::cpu::neighbours::Pair;
-use crate::gpu::layout::{MaterialGpu, Params, PARTIAL_VEC4S, STEP_STRIDE};
-use crate::gpu::shaders::{SCAN_BLOCK, WORKGROUP};
-use crate::gpu::stepper::{GpuStepper, MAX_BATCH};
-use crate::gpu::strength_points::StrengthGpu;
+use crate::gpu::buffers::{self, Sizes};
+use crate::gpu::shaders::Variant;
 use crate::state::{Group, Scene, SolverError, Sym6, Vec3};
 use std::mem::size_of;
 use thiserror::Error;
@@ -82,7 +80,7 @@ pub struct Item {
 /// One GPU buffer of the estimate.
 #[derive(Debug, Clone, PartialEq)]
 pub struct GpuBuffer {
-    pub name: &'static str,
+    pub name: String,
     /// Bytes, rounded as the stepper allocates them.
     pub bytes: u64,
     /// Bound as a storage buffer (then `max_storage_buffer_binding_size` applies).
@@ -145,22 +143,6 @@ pub fn neighbours_per_particle(dims: usize, h_over_dx: f64) -> f64 {
 /// velocity, displacement, the 9-component stress, scalars, ids, connectivity)
 /// and the encoded XML (about twice the arrays: the text and its copy).
 const VTK_BYTES_PER_PARTICLE: u64 = 3 * (4 * 24 + 72 + 6 * 8 + 2 * 4 + 2 * 8 + 1);
-
-/// The workgroups the stepper's reductions use for `n` particles (at most the
-/// 65 535 per dimension that every adapter allows; a rounding high at worst).
-fn partial_groups(n: u64) -> u64 {
-    let groups = n.div_ceil(WORKGROUP as u64).max(1);
-    let max = 65_535;
-    if groups <= max {
-        groups
-    } else {
-        max * groups.div_ceil(max)
-    }
-}
-
-fn round16(b: u64) -> u64 {
-    b.max(16).next_multiple_of(16)
-}
 
 impl MemoryEstimate {
     /// The estimate for `particles` particles of `scene`.
@@ -237,7 +219,7 @@ impl MemoryEstimate {
             neighbours: nb,
             cpu_host,
             gpu_host,
-            gpu_buffers: gpu_buffers(scene, n, damage),
+            gpu_buffers: gpu_buffers(scene, n),
         }
     }
 
@@ -404,82 +386,40 @@ impl MemoryEstimate {
     }
 }
 
-/// The GPU buffers of `n` particles (see the module doc).
-fn gpu_buffers(scene: &Scene, n: u64, damage: bool) -> Vec<GpuBuffer> {
-    let storage = |name, bytes| GpuBuffer {
-        name,
-        bytes,
-        storage: true,
-    };
-    let other = |name, bytes| GpuBuffer {
-        name,
-        bytes,
-        storage: false,
-    };
-    let (_, counts_len, plan) = GpuStepper::buffer_plan(n as usize);
-    let mut v: Vec<GpuBuffer> = plan
-        .into_iter()
-        .map(|(name, bytes)| {
-            // `counts` is allocated at its exact size (the scan reads arrayLength).
-            storage(
-                name,
-                if name == "counts" {
-                    bytes
-                } else {
-                    round16(bytes)
-                },
-            )
+/// The GPU buffers of `n` particles (see the module doc): the rows of the
+/// buffer table the scene's variant has, the buffers outside the table, and
+/// one staging buffer per downloaded row.
+fn gpu_buffers(scene: &Scene, n: u64) -> Vec<GpuBuffer> {
+    let variant = Variant::of(scene);
+    // The grid limit every adapter allows (a rounding high at worst).
+    let sizes = Sizes::new(n as usize, scene.materials.len(), 65_535);
+    let mut v: Vec<GpuBuffer> = buffers::of_variant(&variant)
+        .map(|b| GpuBuffer {
+            name: b.name.to_string(),
+            bytes: sizes.bytes(b),
+            storage: b.kind != buffers::Kind::Uniform,
         })
         .collect();
-    let m = scene.materials.len() as u64;
-    v.push(other("params", round16(size_of::<Params>() as u64)));
-    v.push(storage(
-        "materials",
-        round16(m * size_of::<MaterialGpu>() as u64),
-    ));
-    if damage {
-        v.push(storage("damage", round16(4 * n)));
-        v.push(storage("plastic_strain", round16(8 * n)));
-        v.push(storage("strength_factor", round16(4 * n)));
-        v.push(storage(
-            "strengths",
-            round16(m * size_of::<StrengthGpu>() as u64),
-        ));
-    }
-    if scene.moduli_vary {
-        v.push(storage("modulus_factor", round16(4 * n)));
-    }
-    v.push(storage(
-        "partials",
-        round16(partial_groups(n) * PARTIAL_VEC4S as u64 * 16),
-    ));
-    let mut len = counts_len;
-    while len > SCAN_BLOCK as usize {
-        let next = (len / SCAN_BLOCK as usize).div_ceil(SCAN_BLOCK as usize) * SCAN_BLOCK as usize;
-        v.push(storage("scan level", 4 * next as u64));
-        len = next;
-    }
-    v.push(storage("scan total", 16));
-    v.push(other("step params", STEP_STRIDE * MAX_BATCH as u64));
-    v.push(other("diagnostics step params", STEP_STRIDE));
+    v.extend(
+        sizes
+            .unbound()
+            .into_iter()
+            .map(|(name, bytes, storage)| GpuBuffer {
+                name: name.to_string(),
+                bytes,
+                storage,
+            }),
+    );
     // A download maps one staging buffer per array read back, all at once.
-    let mut staging = vec![
-        ("staging disp", 16),
-        ("staging vel", 16),
-        ("staging dens", 8),
-        ("staging stress_a", 16),
-        ("staging stress_b", 16),
-        ("staging energy", 4),
-        ("staging disp_lo", 16),
-        ("staging stress_lo_a", 16),
-        ("staging stress_lo_b", 16),
-        ("staging perm", 4),
-    ];
-    if damage {
-        staging.push(("staging damage", 4));
-        staging.push(("staging plastic_strain", 8));
-    }
-    v.extend(staging.into_iter().map(|(name, per)| other(name, per * n)));
+    v.extend(
+        buffers::of_variant(&variant)
+            .filter(|b| b.downloaded)
+            .map(|b| GpuBuffer {
+                name: format!("staging {}", b.name),
+                bytes: b.bytes_per_particle() * n,
+                storage: false,
+            }),
+    );
     v
 }
 

@@ -1,0 +1,164 @@
+//! Work counts and timings for `rocksph bench`: host time per batch
+//! ([`GpuStats`]), the neighbour search's pair counts, the bytes each step
+//! binds, and per-pass GPU times with timestamp queries.
+
+use super::buffers::{COUNTERS, MATERIALS, PARAMS};
+use super::dispatch::{entry_points, Dispatch, Over};
+use super::stepper::GpuStepper;
+use crate::passes::Pass;
+use crate::state::{SolverError, StepControl};
+use std::time::Duration;
+
+/// Work counts and timings for `rocksph bench`.
+#[derive(Debug, Clone, Default)]
+pub struct GpuStats {
+    /// Host wall time of `advance` (including the wait at the end of a batch when
+    /// `sync_each_batch`), summed.
+    pub advance_time: Duration,
+    pub steps: u64,
+    /// Compute dispatches per step.
+    pub dispatches_per_step: u32,
+}
+
+impl GpuStepper {
+    /// The dispatches of a step without Shepard and the guard (those profiled
+    /// and counted), in step order.
+    fn profiled_dispatches(&self) -> Vec<Dispatch> {
+        self.passes
+            .passes()
+            .iter()
+            .filter(|p| !matches!(p, Pass::Shepard | Pass::Guard))
+            .flat_map(|p| entry_points(*p).iter().copied())
+            .collect()
+    }
+
+    /// Candidate pairs tested and pairs kept by the neighbour search at the
+    /// current positions (counted on the GPU; for `rocksph bench`).
+    pub fn count_pairs(&self) -> Result<(u64, u64), SolverError> {
+        let b = self.bufs()?;
+        let counters = b.get(&COUNTERS)?;
+        let mut enc = self
+            .ctx
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("pair counts"),
+            });
+        enc.clear_buffer(counters, 0, None);
+        {
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor::default());
+            self.encode_pass(&mut pass, b, Pass::Neighbours, 0)?;
+            let d = Dispatch {
+                file: "pair_counts",
+                entry: "main",
+                over: Over::Particles,
+            };
+            self.encode_dispatch(&mut pass, b, &d, 0, &b.step_group)?;
+        }
+        self.ctx.queue.submit([enc.finish()]);
+        let raw = self.read_back(counters, 8)?;
+        let c: &[u32] = bytemuck::cast_slice(&raw);
+        Ok((c[0] as u64, c[1] as u64))
+    }
+
+    /// Time per pass with GPU timestamps (one compute pass per dispatch) over
+    /// `steps`, when the adapter has TIMESTAMP_QUERY; else `None`. The state
+    /// advances by these steps.
+    pub fn profile_passes(
+        &mut self,
+        ctl: &StepControl,
+        steps: usize,
+    ) -> Result<Option<Vec<(String, f64)>>, SolverError> {
+        if !self.has_timestamps() {
+            return Ok(None);
+        }
+        self.write_steps(std::slice::from_ref(ctl))?;
+        let b = self.bufs()?;
+        let list = self.profiled_dispatches();
+        let q = list.len() as u32 * 2;
+        let qs = self.ctx.device.create_query_set(&wgpu::QuerySetDescriptor {
+            label: Some("pass times"),
+            ty: wgpu::QueryType::Timestamp,
+            count: q,
+        });
+        let resolve = self.ctx.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("timestamps"),
+            size: 8 * q as u64,
+            usage: wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
+            mapped_at_creation: false,
+        });
+        let period = self.ctx.queue.get_timestamp_period() as f64 * 1e-9;
+        let mut totals = vec![0.0f64; list.len()];
+        for _ in 0..steps {
+            let mut enc = self
+                .ctx
+                .device
+                .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                    label: Some("profile"),
+                });
+            for (k, d) in list.iter().enumerate() {
+                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                    label: Some(d.file),
+                    timestamp_writes: Some(wgpu::ComputePassTimestampWrites {
+                        query_set: &qs,
+                        beginning_of_pass_write_index: Some(2 * k as u32),
+                        end_of_pass_write_index: Some(2 * k as u32 + 1),
+                    }),
+                });
+                self.encode_dispatch(&mut pass, b, d, 0, &b.step_group)?;
+            }
+            enc.resolve_query_set(&qs, 0..q, &resolve, 0);
+            self.ctx.queue.submit([enc.finish()]);
+            let raw = self.read_back(&resolve, 8 * q as u64)?;
+            let t: &[u64] = bytemuck::cast_slice(&raw);
+            for k in 0..list.len() {
+                totals[k] += t[2 * k + 1].saturating_sub(t[2 * k]) as f64 * period;
+            }
+        }
+        self.steps_done += steps as u64;
+        self.last_confinement = ctl.confinement;
+        self.last_speed = ctl.boundary_speed;
+        Ok(Some(
+            list.iter()
+                .zip(totals)
+                .map(|(d, t)| {
+                    // Named as the CPU passes where there is a twin.
+                    let name = match (d.file, d.entry) {
+                        (n, "main") | (n @ "scan", _) => n.to_string(),
+                        ("boundary", e) => e.to_string(),
+                        (n, e) => format!("{n}::{e}"),
+                    };
+                    (name, t / steps.max(1) as f64)
+                })
+                .collect(),
+        ))
+    }
+
+    /// Whether the adapter has timestamp queries (per-pass GPU times).
+    pub fn has_timestamps(&self) -> bool {
+        self.ctx.features.contains(wgpu::Features::TIMESTAMP_QUERY)
+    }
+
+    /// Bytes bound by each dispatch of one step (an estimate of the memory
+    /// traffic: every bound buffer's particle-sized range read or written once;
+    /// neighbour reads that hit caches are not counted), per particle.
+    pub fn bytes_per_particle_step(&self) -> Result<f64, SolverError> {
+        let b = self.bufs()?;
+        let mut total = 0u64;
+        for d in self
+            .profiled_dispatches()
+            .iter()
+            .filter(|d| d.over == Over::Particles)
+        {
+            let p = self.pipes.get(d.file, d.entry)?;
+            for u in p.uses.iter().filter(|u| u.group == 0) {
+                if let Some(buf) = b.by_slot.get(&u.binding) {
+                    if u.binding != PARAMS.binding && u.binding != MATERIALS.binding {
+                        total += buf.size();
+                    }
+                }
+            }
+        }
+        let scan_bytes: u64 = 4 * b.sizes.counts_len as u64 * 3;
+        Ok((total + scan_bytes) as f64 / b.n().max(1) as f64)
+    }
+}
