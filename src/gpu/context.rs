@@ -173,6 +173,7 @@ impl GpuContext {
     /// Fault injection for tests: destroy the device, as a driver reset or a
     /// removed card would lose it. Every later use of this context (and of every
     /// stepper on it) fails with [`SolverError::DeviceLost`].
+    #[cfg(any(test, feature = "testing"))]
     pub fn destroy_device_for_test(&self) {
         self.device.destroy();
     }

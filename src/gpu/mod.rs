@@ -21,6 +21,7 @@
 
 pub mod buffers;
 pub mod context;
+#[cfg(any(test, feature = "testing"))]
 mod debug;
 pub mod dispatch;
 pub mod layout;

@@ -21,6 +21,7 @@ use std::collections::HashMap;
 use std::time::Instant;
 
 pub use super::buffers::check_limits;
+#[cfg(any(test, feature = "testing"))]
 pub use super::debug::BinDump;
 pub use super::profile::GpuStats;
 
