@@ -3,9 +3,10 @@
 //! computes in f64, pass for pass (DESIGN.md, MODEL.md 13).
 //!
 //! One step is the scene's pass list (`src/passes.rs`), each pass mapped to its
-//! dispatches by [`dispatch::entry_points`], starting with the binning (`shaders/neighbours.wgsl` + `scan.wgsl`: per-slot atomic counts of a
-//! hashed cell grid, an exclusive prefix sum, a scatter into slot order), each
-//! pass a gather loop over the 9 (2-D) or 27 (3-D) neighbour cells with no
+//! dispatches by [`dispatch::entry_points`], starting with the binning
+//! (`shaders/neighbours.wgsl` + `scan.wgsl`: per-slot atomic counts of a hashed
+//! cell grid, an exclusive prefix sum, a scatter into slot order), each pass a
+//! gather loop over the 9 (2-D) or 27 (3-D) neighbour cells with no
 //! atomics in the physics. `advance` encodes up to 256 steps into one compute
 //! pass and one submission; per-step values (Δt, boundary speed, confinement)
 //! sit in 256-byte slots of a uniform buffer bound with a dynamic offset. Every
