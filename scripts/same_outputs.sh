@@ -11,7 +11,11 @@
 # binaries on the CPU path, and compares every output file byte for byte
 # (history.csv and each VTK snapshot; summary.json without its timing and
 # adapter keys). BACKEND=gpu runs them on the GPU path instead (lavapipe
-# here); GPU outputs should also be bitwise equal when no shader changed.
+# here); GPU outputs should also be bitwise equal when no shader changed, but
+# only with lavapipe on one thread (LP_NUM_THREADS=1, set here unless given):
+# the binning ranks the particles of a cell with atomics, so on several
+# threads the order of the neighbour sums, and the last bits, vary from run to
+# run of the same binary.
 # SCENES="name1 name2" runs a subset. Exit status: 0 when every scene matches,
 # 1 otherwise (the differing files are listed).
 set -uo pipefail
@@ -20,6 +24,7 @@ old=${1:?usage: same_outputs.sh OLD_BIN NEW_BIN [OUT_DIR]}
 new=${2:?usage: same_outputs.sh OLD_BIN NEW_BIN [OUT_DIR]}
 out=${3:-/tmp/rocksph-same-outputs}
 backend=${BACKEND:-cpu}
+if [ "$backend" = gpu ]; then export LP_NUM_THREADS=${LP_NUM_THREADS:-1}; fi
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 c="$root/cases"
 
