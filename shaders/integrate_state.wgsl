@@ -1,4 +1,4 @@
-// Leap-frog drift (MODEL.md 7); CPU twin src/cpu/integrate.rs::integrate_state:
+// Leap-frog drift (MODEL.md 7); CPU twin src/cpu/integrate_state.rs:
 // u^{n+1} = u^n + Δt v^{n+½} (position as x0 + u, compensated; MODEL.md 13),
 // δρ^{n+1} = δρ^n + Δt ρ̇, e^{n+1} = e^n + Δt ė. Platen particles (PLATENS) move
 // with the prescribed speed along the load axis (their v there is the ghost

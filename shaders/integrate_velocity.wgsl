@@ -1,5 +1,5 @@
 // Leap-frog kick (thesis 3.40-3.43; MODEL.md 7); CPU twin
-// src/cpu/integrate.rs::integrate_velocity: v^{n+½} = v^{n-½} + Δt a^n.
+// src/cpu/integrate_velocity.rs: v^{n+½} = v^{n-½} + Δt a^n.
 // Platen particles (PLATENS scenes) are left to boundary_velocity.wgsl; loaded
 // specimen particles (diametral arcs) get the prescribed axial speed (top −v,
 // bottom +v) and move freely laterally; with LATERAL_FIXED (a clamp) their

@@ -1,5 +1,5 @@
 // Shepard density re-initialisation (thesis 3.18; MODEL.md 6); CPU twin
-// src/cpu/smoothing.rs::shepard, on the neighbour lists of the step's start:
+// src/cpu/shepard.rs, on the neighbour lists of the step's start:
 //   ρ_i = Σ_j m_j W_ij / Σ_j V_j W_ij   (j = i included)
 // kept relative to ρ_ref,i: δρ_i = [V_i δρ_i W_0 + Σ_{j≠i} V_j W_ij ((ρ_ref,j − ρ_ref,i) + δρ_j)]
 // / [V_i W_0 + Σ_{j≠i} V_j W_ij] (the same quotient minus ρ_ref,i).

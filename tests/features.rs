@@ -4,7 +4,7 @@
 
 mod common;
 use common::*;
-use rocksph::cpu::{neighbours, smoothing, CpuStepper};
+use rocksph::cpu::{neighbours, shepard, smoothing, CpuStepper};
 use rocksph::state::{Group, Scene, StepControl, Stepper};
 
 fn block(extra: &[&str]) -> rocksph::case::Case {
@@ -85,7 +85,7 @@ fn shepard_keeps_uniform_density() {
     let scene = Scene::new(&c);
     let mut s = rocksph::setup::try_build(&c).expect("build");
     let nb = neighbours::find(&s.x, scene.dims, &scene.kernel);
-    smoothing::shepard(&scene, &mut s, &nb);
+    shepard::shepard(&scene, &mut s, &nb);
     let rho0 = c.material_properties().density;
     let worst = s
         .rho
@@ -94,7 +94,7 @@ fn shepard_keeps_uniform_density() {
         .fold(0.0, f64::max);
     assert!(worst < 1e-12, "uniform density changed by {worst}");
     s.rho[40] *= 1.1;
-    smoothing::shepard(&scene, &mut s, &nb);
+    shepard::shepard(&scene, &mut s, &nb);
     assert!(s.rho[40] < 1.1 * rho0 && s.rho[40] > rho0);
 }
 

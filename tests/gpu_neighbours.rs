@@ -10,7 +10,7 @@
 mod gpu_common;
 
 use gpu_common::{case, gpu, perturb, rel_max, Lcg, BLOCK_2D, BLOCK_3D};
-use rocksph::cpu::{correction, integrate, momentum, neighbours, velocity_gradient};
+use rocksph::cpu::{correction, integrate_velocity, momentum, neighbours, velocity_gradient};
 use rocksph::gpu::GpuStepper;
 use rocksph::physics::tensor::IDENTITY;
 use rocksph::state::{Group, ParticleState, Scene, StepControl, Stepper};
@@ -215,7 +215,7 @@ fn flung_particles_are_found_and_nothing_is_lost() {
     let mut acc = vec![[0.0; 3]; n];
     momentum::momentum(&scene, &s, &nb, &b, 0.0, &mut acc);
     let mut sv = s.clone();
-    integrate::integrate_velocity(&scene, &mut sv, &acc, &ctl);
+    integrate_velocity::integrate_velocity(&scene, &mut sv, &acc, &ctl);
     let mut l = vec![[[0.0; 3]; 3]; n];
     let mut drho = vec![0.0; n];
     // velocity_gradient runs after boundary_velocity on the GPU list below; compare

@@ -12,8 +12,8 @@ mod gpu_common;
 
 use gpu_common::{case, gpu, perturb, rel_max, BLOCK_2D, BLOCK_3D, DISC_2D};
 use rocksph::cpu::{
-    boundary, constitutive, correction, energy, integrate, momentum, neighbours, smoothing,
-    velocity_gradient,
+    boundary, constitutive, correction, energy, integrate_state, integrate_velocity, momentum,
+    neighbours, shepard, smoothing, velocity_gradient,
 };
 use rocksph::gpu::shaders::WORKGROUP;
 use rocksph::gpu::GpuStepper;
@@ -138,7 +138,7 @@ fn twin(json: &str, sets: &[&str], seed: u64) {
         &xyz(&ga),
         &acc.iter().flatten().copied().collect::<Vec<_>>(),
     );
-    integrate::integrate_velocity(&scene, &mut s, &acc, &ctl);
+    integrate_velocity::integrate_velocity(&scene, &mut s, &acc, &ctl);
     list.push(("integrate_velocity", "main"));
     if scene.numerics.energy {
         energy::energy(&scene, &s, &nb, &b, &acc, ctl.dt, &mut de);
@@ -181,7 +181,7 @@ fn twin(json: &str, sets: &[&str], seed: u64) {
     list.push(("constitutive", "main"));
     let gs = run_gpu(&list);
     check("constitutive stress", &gpu_stress(&gs), &stress(&s));
-    integrate::integrate_state(&scene, &mut s, &drho, &de, &ctl);
+    integrate_state::integrate_state(&scene, &mut s, &drho, &de, &ctl);
     list.push(("integrate_state", "main"));
     let gs = run_gpu(&list);
     let rho_ref: Vec<f64> = (0..n)
@@ -221,7 +221,7 @@ fn twin(json: &str, sets: &[&str], seed: u64) {
         check("smoothing rho - rho0", &gdens(&gs), &cdens(&s));
     }
     if scene.numerics.shepard_every > 0 {
-        smoothing::shepard(&scene, &mut s, &nb);
+        shepard::shepard(&scene, &mut s, &nb);
         list.push(("shepard", "main"));
         list.push(("shepard", "apply"));
         let gs = run_gpu(&list);

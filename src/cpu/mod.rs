@@ -22,9 +22,11 @@ pub mod correction;
 pub mod diagnostics;
 pub mod energy;
 pub mod guard;
-pub mod integrate;
+pub mod integrate_state;
+pub mod integrate_velocity;
 pub mod momentum;
 pub mod neighbours;
+pub mod shepard;
 pub mod smoothing;
 pub mod velocity_gradient;
 
@@ -133,7 +135,7 @@ impl CpuStepper {
             &mut self.acc,
         );
         lap(&mut self.times, "momentum");
-        integrate::integrate_velocity(sc, &mut self.state, &self.acc, ctl);
+        integrate_velocity::integrate_velocity(sc, &mut self.state, &self.acc, ctl);
         lap(&mut self.times, "integrate_velocity");
         if sc.numerics.energy {
             energy::energy(
@@ -167,7 +169,7 @@ impl CpuStepper {
         lap(&mut self.times, "velocity_gradient");
         constitutive::constitutive(sc, &mut self.state, &self.l, ctl.dt);
         lap(&mut self.times, "constitutive");
-        integrate::integrate_state(sc, &mut self.state, &self.drho, &self.de, ctl);
+        integrate_state::integrate_state(sc, &mut self.state, &self.drho, &self.de, ctl);
         lap(&mut self.times, "integrate_state");
         self.steps_done += 1;
         if sc.numerics.smoothing > 0.0 {
@@ -176,7 +178,7 @@ impl CpuStepper {
         }
         let every = sc.numerics.shepard_every as u64;
         if every > 0 && self.steps_done % every == 0 {
-            smoothing::shepard(sc, &mut self.state, &nb);
+            shepard::shepard(sc, &mut self.state, &nb);
             lap(&mut self.times, "shepard");
         }
         self.last_confinement = ctl.confinement;

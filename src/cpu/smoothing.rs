@@ -1,9 +1,6 @@
-//! Conservative smoothing (thesis 3.33) and Shepard density re-initialisation
-//! (3.18); MODEL.md 6.
-//!
+//! Conservative smoothing (thesis 3.33; MODEL.md 6):
 //! `Ū_i = Σ_{j≠i} V_j U_j W_ij / Σ_{j≠i} V_j W_ij`, `U_i ← U_i + α (Ū_i − U_i)` for
-//! density, velocity (not of prescribed particles) and energy;
-//! `ρ_i = Σ_j m_j W_ij / Σ_j V_j W_ij` with `j = i` included.
+//! density, velocity (not of prescribed particles) and energy.
 
 use super::neighbours::Neighbours;
 use crate::state::{ParticleState, Scene, Vec3};
@@ -48,22 +45,4 @@ pub fn smoothing(scene: &Scene, s: &mut ParticleState, nb: &Neighbours, alpha: f
         s.v[i] = v;
         s.energy[i] = e;
     }
-}
-
-pub fn shepard(scene: &Scene, s: &mut ParticleState, nb: &Neighbours) {
-    let w0 = scene.kernel.w(0.0);
-    let new: Vec<f64> = (0..s.len())
-        .into_par_iter()
-        .map(|i| {
-            let mut num = s.mass[i] * w0;
-            let mut den = s.mass[i] / s.rho[i] * w0;
-            for p in nb.of(i) {
-                let j = p.j as usize;
-                num += s.mass[j] * p.w;
-                den += s.mass[j] / s.rho[j] * p.w;
-            }
-            num / den
-        })
-        .collect();
-    s.rho = new;
 }
