@@ -5,12 +5,8 @@ use crate::case::{
     Case, Dimension, KernelCorrection, Lateral, Loading, MaterialProperties, Numerics,
 };
 use crate::physics::kernel::CubicSpline;
+pub use crate::physics::tensor::{Sym6, Vec3};
 use thiserror::Error;
-
-/// Symmetric 3x3 tensor stored as `[xx, yy, zz, xy, yz, zx]`.
-pub type Sym6 = [f64; 6];
-/// A 3-vector (z = 0 in 2-D).
-pub type Vec3 = [f64; 3];
 
 /// Which boundary a particle belongs to.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -104,6 +100,9 @@ pub struct Scene {
     pub platens: bool,
     /// Whether any particle carries a confining traction.
     pub confined: bool,
+    /// The strength model is on (`material.model = "utss-damage"`): the
+    /// constitutive pass returns onto the UTSS surface and carries damage.
+    pub damage: bool,
     /// Specimen length along the load axis, m.
     pub specimen_length: f64,
     /// Initial cross-section normal to the load axis, m².
@@ -161,6 +160,7 @@ impl Scene {
             lateral_fixed,
             platens: matches!(case.loading, Loading::Platens { .. }),
             confined,
+            damage: case.material.model == crate::case::MaterialModel::UtssDamage,
             specimen_length: case.specimen_length(),
             cross_section: case.cross_section(),
             guard: GuardLimits::default(),

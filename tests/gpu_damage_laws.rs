@@ -17,7 +17,7 @@ mod gpu_common;
 use gpu_common::runs::{parity, run_cpu};
 use gpu_common::{case, gpu};
 use rocksph::case::{DamageLaw, DamageUpdate, Dimension, MaterialPreset, MaterialProperties};
-use rocksph::cpu::constitutive::particle_strength;
+use rocksph::physics::strength::particle_strength;
 use rocksph::gpu::strength_points::{run_paths, StrainPath};
 use rocksph::physics::elastic::Elastic;
 use rocksph::physics::strength::Returned;
@@ -121,10 +121,7 @@ fn law_paths(keep: impl Fn(&str) -> bool) {
     let mut labels = Vec::new();
     for (name, l, w) in laws {
         let m = granite(l);
-        let el = Elastic {
-            bulk: m.bulk_modulus,
-            shear: m.shear_modulus,
-        };
+        let el = Elastic::of(&m);
         // Shear: yield near step 70 (εxy at yield ∝ w).
         let g = 2e-6 * w / dt;
         let shear: Mat3 = [[0.0, g, 0.0], [g, 0.0, 0.0], [0.0, 0.0, 0.0]];

@@ -30,7 +30,8 @@ mod gpu_common;
 
 use gpu_common::{gpu, Lcg};
 use rocksph::case::{Dimension, MaterialPreset, MaterialProperties};
-use rocksph::cpu::constitutive::{particle_strength, RETURN_ITERATIONS};
+use rocksph::cpu::constitutive::RETURN_ITERATIONS;
+use rocksph::physics::strength::particle_strength;
 use rocksph::gpu::shaders::{pass, reflect, validate, Variant};
 use rocksph::gpu::strength_points::{
     host_layouts, points_source, rounded, run_paths, run_return_map, StrainPath, StressPoint,
@@ -58,11 +59,7 @@ fn strength(b: f64, w: f64) -> Strength {
 }
 
 fn elastic() -> Elastic {
-    let m = granite();
-    Elastic {
-        bulk: m.bulk_modulus,
-        shear: m.shear_modulus,
-    }
+    Elastic::of(&granite())
 }
 
 /// Deviator with Lode angle θ and radius ρ = sqrt(2 J2), principal axes x, y, z.

@@ -17,7 +17,7 @@ mod gpu_common;
 use gpu_common::runs::{curve_rms, Invariants};
 use gpu_common::{case, gpu};
 use rocksph::case::Case;
-use rocksph::cpu::constitutive::particle_strength;
+use rocksph::physics::strength::particle_strength;
 use rocksph::cpu::CpuStepper;
 use rocksph::driver::{run_from, RunOptions, RunResult};
 use rocksph::gpu::GpuStepper;
@@ -336,7 +336,7 @@ fn ucs_weibull_m1_5_coarse() {
 
 /// Strength factors of exactly 0 (a Weibull draw at u = 0) on ten specimen
 /// particles of the m = 1.5 specimen: the run stays finite on both paths (the
-/// floor STRENGTH_FACTOR_MIN, src/cpu/constitutive.rs; without it pT = 0 and the
+/// floor STRENGTH_FACTOR_MIN, src/physics/strength.rs; without it pT = 0 and the
 /// return gives Δεp = ∞, zero_strength_factor_stress_point), and those particles
 /// damage as zero-strength ones: all of them D > 0 by the post-peak stop (620
 /// steps, measured; the cap of 2000 is not reached).

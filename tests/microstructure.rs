@@ -8,6 +8,7 @@ mod gpu_common;
 
 use common::{case, case_file, slope};
 use rocksph::cpu::CpuStepper;
+use rocksph::physics::elastic::Elastic;
 use rocksph::setup::microstructure::{
     self, assign, generators, nearest_brute, realised_fractions, VoronoiParams,
 };
@@ -322,7 +323,7 @@ fn bimaterial_block_between_voigt_and_reuss() {
             .iter()
             .zip(&f)
             .map(|(m, fk)| {
-                fk * (m.lame_lambda() * (1.0 - t) * (1.0 - t)
+                fk * (Elastic::of(m).lambda() * (1.0 - t) * (1.0 - t)
                     + 2.0 * m.shear_modulus * (1.0 + t * t))
             })
             .sum()
@@ -334,8 +335,8 @@ fn bimaterial_block_between_voigt_and_reuss() {
         .zip(&f)
         .fold((0.0, 0.0), |acc, (m, fk)| {
             (
-                acc.0 + fk * (m.lame_lambda() + 2.0 * m.shear_modulus),
-                acc.1 + fk * m.lame_lambda(),
+                acc.0 + fk * (Elastic::of(m).lambda() + 2.0 * m.shear_modulus),
+                acc.1 + fk * Elastic::of(m).lambda(),
             )
         });
     let voigt = w(a1 / a2);

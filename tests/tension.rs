@@ -6,7 +6,8 @@ mod common;
 
 use common::{case, case_file, run_cpu};
 use rocksph::case::{Case, Dimension, LoadDirection, PressureRegion};
-use rocksph::cpu::constitutive::{particle_strength, update_particle};
+use rocksph::cpu::constitutive::update_particle;
+use rocksph::physics::strength::particle_strength;
 use rocksph::physics::elastic::Elastic;
 use rocksph::physics::strength::Strength;
 
@@ -70,10 +71,7 @@ fn uniaxial_tension_yield_of_the_stress_point_model() {
     assert!((y / 7.2955e6 - 1.0).abs() < 1e-4, "yield {y}");
 
     let m = c.material_properties();
-    let mat = Elastic {
-        bulk: m.bulk_modulus,
-        shear: m.shear_modulus,
-    };
+    let mat = Elastic::of(&m);
     let nu = m.poisson_ratio;
     // A load step of E ε̇ Δt = 2 kPa.
     let dt = 1e-8;

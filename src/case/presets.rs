@@ -287,11 +287,6 @@ impl MaterialProperties {
             ..self
         }
     }
-
-    /// Lamé's first constant λ = K - 2G/3, Pa.
-    pub fn lame_lambda(&self) -> f64 {
-        self.bulk_modulus - 2.0 * self.shear_modulus / 3.0
-    }
 }
 
 impl super::MaterialSpec {

@@ -13,9 +13,9 @@
 //! first and the force dropped at 2P/(πDt) = 5.7 MPa with no damage inside 0.8 R;
 //! with elastic arcs the disc splits along the loaded diameter at 8.9 MPa.
 
-use crate::case::{DamageUpdate, Dimension, MaterialModel, MaterialProperties};
+use crate::case::Dimension;
 use crate::physics::elastic::{elastic_step, strain_rate, Elastic};
-use crate::physics::strength::{Returned, Strength};
+use crate::physics::strength::{particle_strength, Returned, Strength};
 use crate::physics::tensor::Mat3;
 use crate::state::{ParticleState, Scene, Sym6};
 use rayon::prelude::*;
@@ -25,44 +25,6 @@ pub const RETURN_ITERATIONS: u32 = 50;
 /// Bracket expansions of the plane-stress `ε̇_zz` solve (the regula falsi takes at
 /// most four times as many steps).
 pub const PLANE_STRESS_ITERATIONS: u32 = 8;
-
-/// The smallest strength factor the strength model uses. A Weibull draw
-/// `(−ln(1 − u))^{1/m}` is exactly 0 at `u = 0` (and tiny for small `u` at small m,
-/// e.g. m = 1.5, cases/ucs-2d-weibull-m1.5.json); w = 0 would make pT = 0, so
-/// `p* = σm / pT` infinite and `σc (A (1 − p*)^N − D (…))` = 0 · ∞ = NaN (MODEL.md
-/// 5.2). At 1e-6 the uniaxial strengths are 1e-6 of the material's (157 Pa in
-/// compression for granite); under a confining σm the radius scales as
-/// `w^{1−N}` (σc w A (−σm / (pT w))^N for |σm| ≫ pT w; N = 0.8536 for granite),
-/// so the floor changes only draws with w < 1e-6, probability
-/// `1 − exp(−1e-6^m)` ≈ 1e-9 per particle at m = 1.5. Every term stays finite in
-/// f32 too (|p*| ≈ |σm| / 5.4 Pa ≲ 1e8). Twin: `STRENGTH_FACTOR_MIN` in
-/// shaders/shared/strength.wgsl.
-pub const STRENGTH_FACTOR_MIN: f64 = 1e-6;
-
-/// The strength of a particle of material `m` with strength factor `w` (MODEL.md
-/// 10.1: σc and σt, hence pT, scale with w), w floored at [`STRENGTH_FACTOR_MIN`],
-/// with the material's damage law (`case::DamageUpdate`, `case::Regularisation`:
-/// D1 times the crack band's l_c/dx; the damage-rate cap is set per step by
-/// `Strength::for_step`).
-pub fn particle_strength(m: &MaterialProperties, w: f64) -> Strength {
-    let w = w.max(STRENGTH_FACTOR_MIN);
-    let law = &m.damage_law;
-    Strength {
-        sigma_c: m.compressive_strength * w,
-        sigma_t: m.tensile_strength * w,
-        b: m.twin_shear_b,
-        rtc: m.rtc,
-        a: m.intact_a,
-        n: m.intact_n,
-        bf: m.fractured_b,
-        m: m.fractured_m,
-        d1: m.damage_d1 * law.fracture_strain_scale,
-        d2: m.damage_d2,
-        explicit: law.update == DamageUpdate::Explicit,
-        damage_cap: f64::INFINITY,
-        damage_rate_time: law.damage_rate_time,
-    }
-}
 
 /// Update one particle's `(σm, S, D)` over `dt`; returns the state and Δεp.
 #[allow(clippy::too_many_arguments)]
@@ -183,18 +145,11 @@ fn plane_stress_solve(
 }
 
 pub fn constitutive(scene: &Scene, s: &mut ParticleState, l: &[Mat3], dt: f64) {
-    let damage_model = scene.case.material.model == MaterialModel::UtssDamage;
+    let damage_model = scene.damage;
     let dim = scene.dimension;
     let rotation = scene.numerics.rotation;
     let platens = scene.platens;
-    let mats: Vec<Elastic> = scene
-        .materials
-        .iter()
-        .map(|m| Elastic {
-            bulk: m.bulk_modulus,
-            shear: m.shear_modulus,
-        })
-        .collect();
+    let mats: Vec<Elastic> = scene.materials.iter().map(Elastic::of).collect();
     let (material, group, w) = (&s.material, &s.group, &s.strength_factor);
     let mf = &s.modulus_factor;
     s.mean_stress
@@ -212,10 +167,7 @@ pub fn constitutive(scene: &Scene, s: &mut ParticleState, l: &[Mat3], dt: f64) {
             let f = scene.modulus_factor(mf, i);
             let r = update_particle(
                 dim,
-                Elastic {
-                    bulk: f * mats[k].bulk,
-                    shear: f * mats[k].shear,
-                },
+                mats[k].scaled(f),
                 strength.as_ref(),
                 *m,
                 dev,
@@ -249,10 +201,7 @@ mod tests {
         let mut c = MaterialPreset::Granite.constants();
         c.damage_d1 = Some(1.5e-3);
         let props = MaterialProperties::from_constants(&c);
-        let mat = Elastic {
-            bulk: props.bulk_modulus,
-            shear: props.shear_modulus,
-        };
+        let mat = Elastic::of(&props);
         for w in [1.0, 0.6] {
             let st = particle_strength(&props, w);
             let tol = 1e-6 * st.sigma_c;
@@ -338,10 +287,7 @@ mod law_tests {
     /// Steps the plane-strain pure-shear path (ε̇xy only: σm stays 0, θ = 30°)
     /// from rest until D = 1 and the stress is gone (or `max` steps).
     fn shear_path(m: &MaterialProperties, w: f64, max: usize) -> Vec<Step> {
-        let mat = Elastic {
-            bulk: m.bulk_modulus,
-            shear: m.shear_modulus,
-        };
+        let mat = Elastic::of(m);
         let st = particle_strength(m, w);
         let l: Mat3 = [[0.0, RATE, 0.0], [RATE, 0.0, 0.0], [0.0, 0.0, 0.0]];
         let (mut mean, mut dev, mut d) = (0.0, [0.0; 6], 0.0);

@@ -10,7 +10,7 @@
 use super::neighbours::{Neighbours, Pair};
 use crate::physics::artificial_stress;
 use crate::physics::tensor::{dot, mat_t_vec, sub, sym_vec, Mat3};
-use crate::physics::viscosity::pi_ij;
+use crate::physics::viscosity::{eta2, pi_ij};
 use crate::state::{ParticleState, Scene, Vec3};
 use rayon::prelude::*;
 
@@ -39,7 +39,7 @@ pub fn pair_force(
         dot(vij, xij),
         dot(xij, xij),
         h,
-        (n.av_eta * h).powi(2),
+        eta2(n.av_eta, h),
         0.5 * (ci + cj),
         0.5 * (rho_i + rho_j),
         n.av_alpha,

@@ -151,7 +151,7 @@ impl Candidates {
     /// with `W_ij` and `∇_i W_ij` at the positions `x`) from these candidates.
     fn fill(&self, x: &[Vec3], kernel: &CubicSpline, out: &mut Neighbours) {
         let n = x.len();
-        let support2 = kernel.support() * kernel.support();
+        let support2 = kernel.support2();
         let close = |i: usize, j: u32| {
             let (xi, xj) = (x[i], x[j as usize]);
             let d = [xi[0] - xj[0], xi[1] - xj[1], xi[2] - xj[2]];

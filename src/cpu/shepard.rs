@@ -6,7 +6,7 @@ use crate::state::{ParticleState, Scene};
 use rayon::prelude::*;
 
 pub fn shepard(scene: &Scene, s: &mut ParticleState, nb: &Neighbours) {
-    let w0 = scene.kernel.w(0.0);
+    let w0 = scene.kernel.w0();
     let new: Vec<f64> = (0..s.len())
         .into_par_iter()
         .map(|i| {

@@ -15,7 +15,8 @@ use crate::state::Scene;
 
 /// Workgroup size of the particle passes (a power of two, for the reduction).
 pub const WORKGROUP: u32 = 64;
-/// Workgroup size and block length of the prefix sum (`shaders/scan.wgsl`).
+/// Workgroup size and block length of the prefix sum (`shaders/scan.wgsl`, which
+/// reads it from the header as `SCAN_BLOCK`).
 pub const SCAN_BLOCK: u32 = 256;
 
 const PARAMS: &str = include_str!("../../shaders/shared/params.wgsl");
@@ -242,7 +243,7 @@ impl Variant {
             lateral_fixed: scene.lateral_fixed,
             platens: scene.platens,
             smooth: scene.numerics.smoothing > 0.0 || scene.numerics.shepard_every > 0,
-            damage: scene.case.material.model == crate::case::MaterialModel::UtssDamage,
+            damage: scene.damage,
             moduli: scene.moduli_vary,
             artificial_stress: scene.artificial_stress.is_some(),
             pressure_central: scene.case.output.pressure_region
@@ -309,7 +310,8 @@ impl Variant {
              const PLATENS: bool = {pl};\n\
              const ARTIFICIAL_STRESS: bool = {art};\n\
              const PRESSURE_CENTRAL: bool = {pc};\n\
-             const WG: u32 = {wg}u;\n",
+             const WG: u32 = {wg}u;\n\
+             const SCAN_BLOCK: u32 = {scan}u;\n",
             axis = self.dimension.load_axis(),
             ps = self.dimension == Dimension::PlaneStress,
             pe = self.dimension == Dimension::PlaneStrain,
@@ -323,6 +325,7 @@ impl Variant {
             art = self.artificial_stress,
             pc = self.pressure_central,
             wg = WORKGROUP,
+            scan = SCAN_BLOCK,
         )
     }
 

@@ -74,11 +74,11 @@ impl StrengthGpu {
     /// `particle_strength` (f64), so both paths start from the same numbers. With
     /// `w = 1` this is the per-material entry that `utss_scaled` scales on the GPU.
     pub fn of_material(m: &crate::case::MaterialProperties, w: f64) -> StrengthGpu {
-        StrengthGpu::from_strength(&crate::cpu::constitutive::particle_strength(m, w))
+        StrengthGpu::from_strength(&crate::physics::strength::particle_strength(m, w))
     }
 
     /// From the CPU's strength constants (σc, σt already scaled by the particle's
-    /// strength factor, as `cpu::constitutive::particle_strength`).
+    /// strength factor, as `physics::strength::particle_strength`).
     pub fn from_strength(s: &Strength) -> StrengthGpu {
         StrengthGpu {
             sigma_c: s.sigma_c as f32,

@@ -11,7 +11,7 @@
 //! 2-D only: the in-plane principal frame of `σ_xx, σ_yy, σ_xy` (the out-of-
 //! plane `σ_zz` pairs with a zero kernel-gradient component and is not needed).
 
-use crate::state::Sym6;
+use super::tensor::Sym6;
 
 /// Exponent n of `f_ijⁿ` (Gray, Monaghan & Swift 2001: n = 4).
 pub const EXPONENT: i32 = 4;

@@ -4,9 +4,8 @@
 //! `dσm/dt = K tr ε̇` (the linear EOS), and the deviator follows the Jaumann rate
 //! `dS/dt = 2G (ε̇ - tr(ε̇)/3 I) + S Ωᵀ + Ω S`.
 
-use super::tensor::{sym_part, Mat3};
-use crate::case::Dimension;
-use crate::state::Sym6;
+use super::tensor::{sym_part, Mat3, Sym6};
+use crate::case::{Dimension, MaterialProperties};
 
 /// Elastic constants of one particle.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -16,7 +15,25 @@ pub struct Elastic {
 }
 
 impl Elastic {
-    /// Lamé's λ = K - 2G/3.
+    /// The moduli of material `m` (before any per-particle modulus factor).
+    pub fn of(m: &MaterialProperties) -> Elastic {
+        Elastic {
+            bulk: m.bulk_modulus,
+            shear: m.shear_modulus,
+        }
+    }
+
+    /// The moduli times the particle's modulus factor `f` (heterogeneity model
+    /// I's moduli scatter; `f = 1` otherwise).
+    pub fn scaled(self, f: f64) -> Elastic {
+        Elastic {
+            bulk: f * self.bulk,
+            shear: f * self.shear,
+        }
+    }
+
+    /// Lamé's first constant λ = K - 2G/3, Pa (the one definition: the CPU
+    /// plane-stress solve reads it, the GPU uploads it per material).
     pub fn lambda(&self) -> f64 {
         self.bulk - 2.0 * self.shear / 3.0
     }

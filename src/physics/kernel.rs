@@ -29,6 +29,16 @@ impl CubicSpline {
         2.0 * self.h
     }
 
+    /// The support radius squared, m²: pairs with `r² <` this are neighbours.
+    pub fn support2(&self) -> f64 {
+        self.support() * self.support()
+    }
+
+    /// `W(0)`, a particle's weight on itself (Shepard's `j = i` term).
+    pub fn w0(&self) -> f64 {
+        self.w(0.0)
+    }
+
     /// `W(r)`.
     pub fn w(&self, r: f64) -> f64 {
         let q = r / self.h;

@@ -7,7 +7,8 @@
 //! Sign convention: stress positive in tension, `σm = tr σ / 3`,
 //! `p* = σm / pT` (negative in compression), `pT = σt / 3`.
 
-use crate::state::Sym6;
+use super::tensor::Sym6;
+use crate::case::{DamageUpdate, MaterialProperties};
 
 const SIN60: f64 = 0.866_025_403_784_438_6;
 const SQRT_2_3: f64 = 0.816_496_580_927_726;
@@ -53,6 +54,44 @@ pub struct Returned {
     pub damage: f64,
     /// Effective plastic strain increment Δεp.
     pub plastic_increment: f64,
+}
+
+/// The smallest strength factor the strength model uses. A Weibull draw
+/// `(−ln(1 − u))^{1/m}` is exactly 0 at `u = 0` (and tiny for small `u` at small m,
+/// e.g. m = 1.5, cases/ucs-2d-weibull-m1.5.json); w = 0 would make pT = 0, so
+/// `p* = σm / pT` infinite and `σc (A (1 − p*)^N − D (…))` = 0 · ∞ = NaN (MODEL.md
+/// 5.2). At 1e-6 the uniaxial strengths are 1e-6 of the material's (157 Pa in
+/// compression for granite); under a confining σm the radius scales as
+/// `w^{1−N}` (σc w A (−σm / (pT w))^N for |σm| ≫ pT w; N = 0.8536 for granite),
+/// so the floor changes only draws with w < 1e-6, probability
+/// `1 − exp(−1e-6^m)` ≈ 1e-9 per particle at m = 1.5. Every term stays finite in
+/// f32 too (|p*| ≈ |σm| / 5.4 Pa ≲ 1e8). Twin: `STRENGTH_FACTOR_MIN` in
+/// shaders/shared/strength.wgsl.
+pub const STRENGTH_FACTOR_MIN: f64 = 1e-6;
+
+/// The strength of a particle of material `m` with strength factor `w` (MODEL.md
+/// 10.1: σc and σt, hence pT, scale with w), w floored at [`STRENGTH_FACTOR_MIN`],
+/// with the material's damage law (`case::DamageUpdate`, `case::Regularisation`:
+/// D1 times the crack band's l_c/dx; the damage-rate cap is set per step by
+/// `Strength::for_step`).
+pub fn particle_strength(m: &MaterialProperties, w: f64) -> Strength {
+    let w = w.max(STRENGTH_FACTOR_MIN);
+    let law = &m.damage_law;
+    Strength {
+        sigma_c: m.compressive_strength * w,
+        sigma_t: m.tensile_strength * w,
+        b: m.twin_shear_b,
+        rtc: m.rtc,
+        a: m.intact_a,
+        n: m.intact_n,
+        bf: m.fractured_b,
+        m: m.fractured_m,
+        d1: m.damage_d1 * law.fracture_strain_scale,
+        d2: m.damage_d2,
+        explicit: law.update == DamageUpdate::Explicit,
+        damage_cap: f64::INFINITY,
+        damage_rate_time: law.damage_rate_time,
+    }
 }
 
 /// `J2 = S:S / 2` of a deviator.

@@ -1,6 +1,10 @@
-//! Small dense tensor helpers (3x3, symmetric 3x3 as `[xx, yy, zz, xy, yz, zx]`).
+//! Small dense tensor types and helpers (3-vectors, 3x3, symmetric 3x3 as
+//! `[xx, yy, zz, xy, yz, zx]`). The particle state (`crate::state`) stores these.
 
-use crate::state::{Sym6, Vec3};
+/// Symmetric 3x3 tensor stored as `[xx, yy, zz, xy, yz, zx]`.
+pub type Sym6 = [f64; 6];
+/// A 3-vector (z = 0 in 2-D).
+pub type Vec3 = [f64; 3];
 
 /// A 3x3 matrix, rows first: `m[a][b]`.
 pub type Mat3 = [[f64; 3]; 3];

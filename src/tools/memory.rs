@@ -36,7 +36,6 @@
 //! resident memory of a run, meant to catch a scene that is several times too
 //! large before it takes the machine down, not to budget the last gigabyte.
 
-use crate::case::MaterialModel;
 use crate::cpu::neighbours::Pair;
 use crate::gpu::layout::{MaterialGpu, Params, PARTIAL_VEC4S, STEP_STRIDE};
 use crate::gpu::shaders::{SCAN_BLOCK, WORKGROUP};
@@ -168,7 +167,7 @@ impl MemoryEstimate {
         let n = particles;
         let state = state_bytes_per_particle() * n;
         let nb = neighbours_per_particle(scene.dims, scene.case.particles.h_over_dx);
-        let damage = scene.case.material.model == MaterialModel::UtssDamage;
+        let damage = scene.damage;
         let vtk = VTK_BYTES_PER_PARTICLE * n;
         let cpu_host = vec![
             Item {
