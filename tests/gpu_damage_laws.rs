@@ -17,10 +17,9 @@ mod gpu_common;
 use gpu_common::runs::{parity, run_cpu};
 use gpu_common::{case, gpu};
 use rocksph::case::{DamageLaw, DamageUpdate, Dimension, MaterialPreset, MaterialProperties};
-use rocksph::physics::strength::particle_strength;
 use rocksph::gpu::strength_points::{run_paths, StrainPath};
 use rocksph::physics::elastic::Elastic;
-use rocksph::physics::strength::Returned;
+use rocksph::physics::strength::{particle_strength, Returned};
 use rocksph::physics::tensor::Mat3;
 
 const TOL: f64 = 1e-5;

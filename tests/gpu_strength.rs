@@ -31,14 +31,13 @@ mod gpu_common;
 use gpu_common::{gpu, Lcg};
 use rocksph::case::{Dimension, MaterialPreset, MaterialProperties};
 use rocksph::cpu::constitutive::RETURN_ITERATIONS;
-use rocksph::physics::strength::particle_strength;
 use rocksph::gpu::shaders::{pass, reflect, validate, Variant};
 use rocksph::gpu::strength_points::{
     host_layouts, points_source, rounded, run_paths, run_return_map, StrainPath, StressPoint,
     POINTS_WG, STRENGTH_WGSL,
 };
 use rocksph::physics::elastic::Elastic;
-use rocksph::physics::strength::{j2, lode_angle, Returned, Strength};
+use rocksph::physics::strength::{j2, lode_angle, particle_strength, Returned, Strength};
 use rocksph::physics::tensor::Mat3;
 use rocksph::state::Sym6;
 

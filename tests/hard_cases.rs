@@ -17,11 +17,11 @@ mod gpu_common;
 use gpu_common::runs::{curve_rms, Invariants};
 use gpu_common::{case, gpu};
 use rocksph::case::Case;
-use rocksph::physics::strength::particle_strength;
 use rocksph::cpu::CpuStepper;
 use rocksph::driver::{run_from, RunOptions, RunResult};
 use rocksph::gpu::GpuStepper;
 use rocksph::output::history::HistoryRow;
+use rocksph::physics::strength::particle_strength;
 use rocksph::state::{Group, ParticleState, Scene, Stepper};
 
 const UCS_1000: &str = include_str!("../cases/ucs-2d-1000-per-s.json");

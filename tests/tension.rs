@@ -7,8 +7,8 @@ mod common;
 use common::{case, case_file, run_cpu};
 use rocksph::case::{Case, Dimension, LoadDirection, PressureRegion};
 use rocksph::cpu::constitutive::update_particle;
-use rocksph::physics::strength::particle_strength;
 use rocksph::physics::elastic::Elastic;
+use rocksph::physics::strength::particle_strength;
 use rocksph::physics::strength::Strength;
 
 const SQRT_2_3: f64 = 0.816_496_580_927_726;
