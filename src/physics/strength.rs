@@ -57,7 +57,8 @@ pub struct Returned {
 }
 
 /// The smallest strength factor the strength model uses. A Weibull draw
-/// `(−ln(1 − u))^{1/m}` is exactly 0 at `u = 0` (and tiny for small `u` at small m,
+/// `(−ln x)^{1/m}` (rand_distr, `x` on (0, 1]) is exactly 0 at `x = 1` (and tiny for
+/// `x` near 1 at small m,
 /// e.g. m = 1.5, cases/ucs-2d-weibull-m1.5.json); w = 0 would make pT = 0, so
 /// `p* = σm / pT` infinite and `σc (A (1 − p*)^N − D (…))` = 0 · ∞ = NaN (MODEL.md
 /// 5.2). At 1e-6 the uniaxial strengths are 1e-6 of the material's (157 Pa in

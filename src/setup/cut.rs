@@ -28,12 +28,11 @@
 
 use super::lattice::box_lattice;
 use super::microstructure::{
-    draw_minerals, generators, stream, weibull_factor, GeneratorGrid, Microstructure, MineralDraw,
-    VoronoiParams, STREAM_STRENGTH,
+    draw_minerals, generators, stream, GeneratorGrid, Microstructure, MineralDraw, VoronoiParams,
+    STREAM_STRENGTH,
 };
 use crate::case::ParentBlock;
 use crate::state::{Group, Vec3};
-use rand::RngExt;
 use rayon::prelude::*;
 
 /// Largest distance of a particle from its parent lattice point, in dx, that
@@ -259,6 +258,8 @@ pub fn build_cut(
         .iter()
         .map(|g| parent.draw.grain_mineral[*g as usize])
         .collect();
+    let dists = super::heterogeneity::weibull_per_shape(&p.weibull_shapes)
+        .map_err(|e| format!("minerals: {e}"))?;
     let strength_factor: Vec<f64> = index
         .par_iter()
         .zip(&material)
@@ -272,7 +273,7 @@ pub fn build_cut(
                         rng.set_word_pos(2 * u128::from(*l));
                     }
                     *next = l + 1;
-                    weibull_factor(rng.random(), p.weibull_shapes[*k as usize])
+                    super::heterogeneity::sample_factor(&dists[*k as usize], rng)
                 }
                 None => 1.0,
             },
@@ -339,6 +340,7 @@ pub fn parent_report(case: &crate::case::Case) -> Option<Result<ParentReport, St
 #[cfg(test)]
 mod tests {
     use super::*;
+    use rand::RngExt;
 
     /// The counter-based uniform of lattice index l equals the l-th value of the
     /// sequential strength stream (the seek is exact, block edges included).

@@ -1,10 +1,14 @@
 //! Heterogeneity model I: a Weibull strength factor per particle (thesis 3.3;
 //! MODEL.md 10.1). σc and σt (hence pT) of particle i are multiplied by w_i.
 //!
-//! `w = λ (−ln(1 − u))^{1/m}` (inverse CDF of the Weibull distribution with shape
-//! m and scale λ) with `u` uniform on [0, 1) from a ChaCha8 stream seeded with the
-//! case's seed: the same case and seed give the same factors on every machine and
-//! backend (the factors are drawn on the host in f64 and uploaded).
+//! `w = λ (−ln x)^{1/m}` (inverse CDF of the Weibull distribution with shape m and
+//! scale λ), rand_distr's `Weibull` sampling `x` uniform on (0, 1] (`OpenClosed01`,
+//! one `u64` of the stream per draw) from a ChaCha8 stream seeded with the case's
+//! seed: the same case and seed give the same factors on every machine and backend
+//! (the factors are drawn on the host in f64 and uploaded; the test
+//! `weibull_draws_are_pinned` holds the first draws to literal values). Figures
+//! recorded before rand_distr came in used `λ (−ln(1 − u))^{1/m}` with `u` on
+//! [0, 1), a different sequence from the same seed (VALIDATION.md).
 //! Normalisation: `unit-scale` λ = 1 (the thesis; mean Γ(1 + 1/m)), or `unit-mean`
 //! λ = 1/Γ(1 + 1/m) (mean 1).
 //!
@@ -24,7 +28,36 @@
 
 use crate::case::{WeibullModuli, WeibullNormalisation};
 use crate::state::ParticleState;
-use rand::{RngExt, SeedableRng};
+use rand::{Rng, SeedableRng};
+use rand_distr::{Distribution, Weibull};
+use thiserror::Error;
+
+/// Weibull parameters rand_distr refuses (a shape or scale not positive and finite).
+#[derive(Debug, Error, Clone, Copy, PartialEq)]
+#[error("Weibull shape {shape} and scale {scale} must be positive and finite")]
+pub struct WeibullError {
+    pub shape: f64,
+    pub scale: f64,
+}
+
+/// The Weibull distribution of shape `shape` (m) and scale `scale` (λ):
+/// `λ (−ln x)^{1/m}`, `x` on (0, 1] (rand_distr).
+pub fn weibull(shape: f64, scale: f64) -> Result<Weibull<f64>, WeibullError> {
+    if !(shape > 0.0 && shape.is_finite() && scale > 0.0 && scale.is_finite()) {
+        return Err(WeibullError { shape, scale });
+    }
+    Weibull::new(scale, shape).map_err(|_| WeibullError { shape, scale })
+}
+
+/// One Weibull distribution of scale 1 per shape (per mineral, model II).
+pub fn weibull_per_shape(shapes: &[f64]) -> Result<Vec<Weibull<f64>>, WeibullError> {
+    shapes.iter().map(|m| weibull(*m, 1.0)).collect()
+}
+
+/// One draw of `dist` from `rng` (one `u64` of the stream).
+pub fn sample_factor(dist: &Weibull<f64>, rng: &mut impl Rng) -> f64 {
+    dist.sample(rng)
+}
 
 /// Γ(x) for x > 0 by the Lanczos approximation (g = 7, n = 9; relative error
 /// below 1e-13 on [0.5, 10]).
@@ -62,16 +95,22 @@ pub fn weibull_scale(shape: f64, norm: WeibullNormalisation) -> f64 {
     }
 }
 
-/// Fill `out` with Weibull factors `λ (−ln(1 − u))^{1/m}`, in index order, from
-/// ChaCha8 stream `stream` of `seed`.
-fn weibull_fill(out: &mut [f64], shape: f64, seed: u64, stream: u64, norm: WeibullNormalisation) {
-    let scale = weibull_scale(shape, norm);
+/// Fill `out` with Weibull factors `λ (−ln x)^{1/m}` ([`weibull`]), in index
+/// order, from ChaCha8 stream `stream` of `seed`.
+fn weibull_fill(
+    out: &mut [f64],
+    shape: f64,
+    seed: u64,
+    stream: u64,
+    norm: WeibullNormalisation,
+) -> Result<(), WeibullError> {
+    let dist = weibull(shape, weibull_scale(shape, norm))?;
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
     rng.set_stream(stream);
     for w in out.iter_mut() {
-        let u: f64 = rng.random();
-        *w = scale * (-(1.0 - u).ln()).powf(1.0 / shape);
+        *w = sample_factor(&dist, &mut rng);
     }
+    Ok(())
 }
 
 /// Draw the strength factors of all particles, in index order, from stream 0 of
@@ -81,21 +120,25 @@ pub fn weibull_strength(
     shape: f64,
     seed: u64,
     norm: WeibullNormalisation,
-) {
-    weibull_fill(&mut state.strength_factor, shape, seed, 0, norm);
+) -> Result<(), WeibullError> {
+    weibull_fill(&mut state.strength_factor, shape, seed, 0, norm)
 }
 
 /// Draw the elastic-modulus factors of all particles (the optional moduli
 /// scatter of model I, MODEL.md 10.1), in index order, from stream 1 of the seed,
 /// so they are independent of the strength factors.
-pub fn weibull_moduli(state: &mut ParticleState, moduli: &WeibullModuli, seed: u64) {
+pub fn weibull_moduli(
+    state: &mut ParticleState,
+    moduli: &WeibullModuli,
+    seed: u64,
+) -> Result<(), WeibullError> {
     weibull_fill(
         &mut state.modulus_factor,
         moduli.shape,
         seed,
         1,
         moduli.normalisation,
-    );
+    )
 }
 
 /// The weakest-link factor (reference_spacing/dx)^{D/m} of a particle of shape m
@@ -146,6 +189,85 @@ mod tests {
         }
     }
 
+    /// Reproducibility across machines and releases: the first draws of each
+    /// stream for fixed seeds, as literal values (the shortest decimals that give
+    /// back the f64, 15-17 digits), compared to 1e-15 relative (the ln and powf of another libm
+    /// may round the last bit differently). Model I's strength factors (stream 0,
+    /// seed 7, m = 10) and moduli factors (stream 1, seed 7, m = 5), both
+    /// `unit-scale`, and model II's strength stream (stream 2, seed 1, m = 10 and
+    /// m = 1.5). The values were drawn with rand_chacha 0.10.0 and rand_distr
+    /// 0.6.0 (the Cargo.lock's) by a separate program that calls only those
+    /// crates; a change of either crate's sampling, of the seeding or of the
+    /// stream layout fails here.
+    #[test]
+    fn weibull_draws_are_pinned() {
+        let close = |got: &[f64], want: &[f64], what: &str| {
+            for (g, w) in got.iter().zip(want) {
+                assert!((g / w - 1.0).abs() < 1e-15, "{what}: {got:?} vs {want:?}");
+            }
+        };
+        let mut s = ParticleState {
+            strength_factor: vec![0.0; 4],
+            modulus_factor: vec![0.0; 4],
+            ..Default::default()
+        };
+        weibull_strength(&mut s, 10.0, 7, WeibullNormalisation::UnitScale).expect("shape");
+        close(
+            &s.strength_factor,
+            &[
+                1.0632460866286608,
+                1.059585351635647,
+                0.9004908512593814,
+                0.8920808335702783,
+            ],
+            "model I strength",
+        );
+        let moduli = WeibullModuli {
+            shape: 5.0,
+            normalisation: WeibullNormalisation::UnitScale,
+        };
+        weibull_moduli(&mut s, &moduli, 7).expect("shape");
+        close(
+            &s.modulus_factor,
+            &[
+                0.37999048902302646,
+                1.3630408569337176,
+                0.79930938257418,
+                0.9141691616160326,
+            ],
+            "model I moduli",
+        );
+        let micro = |m: f64| -> Vec<f64> {
+            let dist = weibull(m, 1.0).expect("shape");
+            let mut rng = crate::setup::microstructure::stream(
+                1,
+                crate::setup::microstructure::STREAM_STRENGTH,
+            );
+            (0..4).map(|_| sample_factor(&dist, &mut rng)).collect()
+        };
+        close(
+            &micro(10.0),
+            &[
+                0.8166527768610315,
+                0.9081662907175195,
+                1.008531217550873,
+                0.960715719797858,
+            ],
+            "model II, m = 10",
+        );
+        close(
+            &micro(1.5),
+            &[
+                0.25916894105100674,
+                0.5261414511042485,
+                1.0582679361375114,
+                0.7655366363825086,
+            ],
+            "model II, m = 1.5",
+        );
+        assert!(weibull(0.0, 1.0).is_err() && weibull(10.0, f64::NAN).is_err());
+    }
+
     /// Sample mean and variance of 200 000 draws against the Weibull moments
     /// λΓ(1+1/m) and λ²(Γ(1+2/m) − Γ(1+1/m)²): within 5 standard errors.
     #[test]
@@ -162,7 +284,7 @@ mod tests {
                 WeibullNormalisation::UnitScale,
                 WeibullNormalisation::UnitMean,
             ] {
-                weibull_strength(&mut s, m, 7, norm);
+                weibull_strength(&mut s, m, 7, norm).expect("valid shape");
                 let lam = if norm == WeibullNormalisation::UnitMean {
                     1.0 / gamma(1.0 + 1.0 / m)
                 } else {
@@ -185,7 +307,7 @@ mod tests {
             }
         }
         let first = s.strength_factor.clone();
-        weibull_strength(&mut s, 10.0, 7, WeibullNormalisation::UnitMean);
+        weibull_strength(&mut s, 10.0, 7, WeibullNormalisation::UnitMean).expect("valid shape");
         assert_eq!(first, s.strength_factor, "same seed, same factors");
     }
 }

@@ -18,9 +18,9 @@
 //!   mineral's realised fraction by specimen particle count is within the tolerance
 //!   of its target ([`draw_minerals`]).
 //! - **Strengths**: particle `i` of mineral `k` gets the Weibull strength factor
-//!   `(−ln(1 − u_i))^{1/m_k}` (scale 1, model I's default normalisation
-//!   `unit-scale`, MODEL.md 10.1) with `u_i` from its own stream (stream 2), one
-//!   per particle in index order, so the factors do not depend on how many mineral
+//!   `(−ln x_i)^{1/m_k}` (scale 1, model I's default normalisation `unit-scale`,
+//!   MODEL.md 10.1; rand_distr's `Weibull`, `x_i` on (0, 1]) with `x_i` from its own
+//!   stream (stream 2), one per particle in index order, so the factors do not depend on how many mineral
 //!   draws were needed. With `heterogeneity.reference_spacing` set, setup then
 //!   multiplies each by its mineral's weakest-link factor
 //!   `(reference_spacing/dx)^{D/m_k}` ([`super::heterogeneity::weakest_link`],
@@ -29,6 +29,7 @@
 //! Everything is drawn on the host in f64 from the seed, so the same case gives the
 //! same microstructure on every machine and backend.
 
+use super::heterogeneity::{sample_factor, weibull_per_shape};
 use crate::state::{Group, Vec3};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -402,10 +403,11 @@ pub fn build(
         .iter()
         .map(|g| draw.grain_mineral[*g as usize])
         .collect();
+    let dists = weibull_per_shape(&p.weibull_shapes).map_err(|e| format!("minerals: {e}"))?;
     let mut rng = stream(p.seed, STREAM_STRENGTH);
     let strength_factor = material
         .iter()
-        .map(|k| weibull_factor(rng.random(), p.weibull_shapes[*k as usize]))
+        .map(|k| sample_factor(&dists[*k as usize], &mut rng))
         .collect();
     Ok(Microstructure {
         generators: gens,
@@ -415,12 +417,6 @@ pub fn build(
         realised: draw.realised,
         draws: draw.draws,
     })
-}
-
-/// The Weibull strength factor `(−ln(1 − u))^{1/m}` (scale 1) of a uniform
-/// `u ∈ [0, 1)` (MODEL.md 10.1, 10.2).
-pub(crate) fn weibull_factor(u: f64, m: f64) -> f64 {
-    (-(1.0 - u).ln()).powf(1.0 / m)
 }
 
 /// Realised fraction of each of `n_materials` materials among the specimen

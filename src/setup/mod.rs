@@ -123,9 +123,11 @@ pub fn try_build(case: &Case) -> Result<ParticleState, String> {
         ..
     } = case.heterogeneity
     {
-        heterogeneity::weibull_strength(&mut state, shape, seed, normalisation);
+        heterogeneity::weibull_strength(&mut state, shape, seed, normalisation)
+            .map_err(|e| format!("heterogeneity.shape: {e}"))?;
         if let Some(m) = moduli {
-            heterogeneity::weibull_moduli(&mut state, &m, seed);
+            heterogeneity::weibull_moduli(&mut state, &m, seed)
+                .map_err(|e| format!("heterogeneity.moduli.shape: {e}"))?;
         }
     }
     if let Some(r) = case.heterogeneity.reference_spacing() {
