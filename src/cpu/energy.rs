@@ -11,7 +11,7 @@
 
 use super::momentum::pair_force;
 use super::neighbours::Neighbours;
-use crate::physics::tensor::{dot, Mat3};
+use crate::physics::tensor::{v3, Mat3};
 use crate::state::{ParticleState, Scene, Vec3};
 use rayon::prelude::*;
 
@@ -25,30 +25,21 @@ pub fn energy(
     de: &mut [f64],
 ) {
     let old = |k: usize| -> Vec3 {
-        let v = s.v[k];
         if s.group[k].is_prescribed() {
-            v
+            s.v[k]
         } else {
-            [
-                v[0] - dt * acc[k][0],
-                v[1] - dt * acc[k][1],
-                v[2] - dt * acc[k][2],
-            ]
+            (v3(s.v[k]) - dt * v3(acc[k])).to_array()
         }
     };
     de.par_iter_mut().enumerate().for_each(|(i, e)| {
         let mut sum = 0.0;
-        let (vi_old, vi) = (old(i), s.v[i]);
+        let (vi_old, vi) = (v3(old(i)), v3(s.v[i]));
         for p in nb.of(i) {
             let j = p.j as usize;
             let f = pair_force(scene, s, b, i, p, old);
-            let vj_old = old(j);
-            let vbar = [
-                0.5 * (vi_old[0] + vi[0] - vj_old[0] - s.v[j][0]),
-                0.5 * (vi_old[1] + vi[1] - vj_old[1] - s.v[j][1]),
-                0.5 * (vi_old[2] + vi[2] - vj_old[2] - s.v[j][2]),
-            ];
-            sum -= 0.5 * s.mass[j] * dot(f, vbar);
+            // v̄_ij = (v_i^{n-½} + v_i^{n+½} − v_j^{n-½} − v_j^{n+½}) / 2.
+            let vbar = 0.5 * (vi_old + vi - v3(old(j)) - v3(s.v[j]));
+            sum -= 0.5 * s.mass[j] * f.dot(vbar);
         }
         *e = sum;
     });

@@ -9,9 +9,10 @@
 
 use super::neighbours::{Neighbours, Pair};
 use crate::physics::artificial_stress;
-use crate::physics::tensor::{dot, mat_t_vec, sub, sym_vec, Mat3};
+use crate::physics::tensor::{sym, transposed, v3, Mat3};
 use crate::physics::viscosity::{eta2, pi_ij};
 use crate::state::{ParticleState, Scene, Vec3};
+use glam::DVec3;
 use rayon::prelude::*;
 
 /// The pair force per unit mass product `F_ij` of particle `i` and neighbour
@@ -24,20 +25,21 @@ pub fn pair_force(
     i: usize,
     p: &Pair,
     v: impl Fn(usize) -> Vec3,
-) -> Vec3 {
+) -> DVec3 {
     let n = &scene.numerics;
     let h = scene.h;
     let j = p.j as usize;
     let (rho_i, rho_j) = (s.rho[i], s.rho[j]);
-    let ti = sym_vec(&s.stress(i), mat_t_vec(&b[i], p.grad));
-    let tj = sym_vec(&s.stress(j), mat_t_vec(&b[j], p.grad));
-    let vij = sub(v(i), v(j));
-    let xij = sub(s.x[i], s.x[j]);
+    let grad = v3(p.grad);
+    // The corrected gradients B_iᵀ ∇_iW_ij, B_jᵀ ∇_iW_ij.
+    let (gi, gj) = (transposed(&b[i]) * grad, transposed(&b[j]) * grad);
+    let vij = v3(v(i)) - v3(v(j));
+    let xij = v3(s.x[i]) - v3(s.x[j]);
     let ci = scene.sound_speed(s, i);
     let cj = scene.sound_speed(s, j);
     let pi = pi_ij(
-        dot(vij, xij),
-        dot(xij, xij),
+        vij.dot(xij),
+        xij.dot(xij),
         h,
         eta2(n.av_eta, h),
         0.5 * (ci + cj),
@@ -45,24 +47,22 @@ pub fn pair_force(
         n.av_alpha,
         n.av_beta,
     );
-    let mut f = [0.0; 3];
-    for d in 0..3 {
-        f[d] = ti[d] / (rho_i * rho_i) + tj[d] / (rho_j * rho_j) - pi * p.grad[d];
-    }
+    let mut f = sym(&s.stress(i)) * gi / (rho_i * rho_i) + sym(&s.stress(j)) * gj / (rho_j * rho_j)
+        - pi * grad;
     if let Some((eps, inv_w_dx)) = scene.artificial_stress {
         // (R_i B_iᵀ + R_j B_jᵀ) ∇_iW_ij f_ijⁿ (Gray, Monaghan & Swift 2001, 4.11).
         let fn_ij = artificial_stress::pair_factor(p.w, inv_w_dx);
-        let ri = sym_vec(
-            &artificial_stress::artificial_stress(&s.stress(i), rho_i, eps),
-            mat_t_vec(&b[i], p.grad),
-        );
-        let rj = sym_vec(
-            &artificial_stress::artificial_stress(&s.stress(j), rho_j, eps),
-            mat_t_vec(&b[j], p.grad),
-        );
-        for d in 0..3 {
-            f[d] += fn_ij * (ri[d] + rj[d]);
-        }
+        let ri = sym(&artificial_stress::artificial_stress(
+            &s.stress(i),
+            rho_i,
+            eps,
+        )) * gi;
+        let rj = sym(&artificial_stress::artificial_stress(
+            &s.stress(j),
+            rho_j,
+            eps,
+        )) * gj;
+        f += fn_ij * (ri + rj);
     }
     f
 }
@@ -78,20 +78,13 @@ pub fn momentum(
     acc: &mut [Vec3],
 ) {
     acc.par_iter_mut().enumerate().for_each(|(i, a_out)| {
-        let mut a = [0.0; 3];
+        let mut a = DVec3::ZERO;
         for p in nb.of(i) {
-            let f = pair_force(scene, s, b, i, p, |k| s.v[k]);
-            let mj = s.mass[p.j as usize];
-            for d in 0..3 {
-                a[d] += mj * f[d];
-            }
+            a += s.mass[p.j as usize] * pair_force(scene, s, b, i, p, |k| s.v[k]);
         }
         if scene.confined {
-            let area = s.surface[i];
-            for d in 0..3 {
-                a[d] -= confinement * area[d] / s.mass[i];
-            }
+            a -= confinement * v3(s.surface[i]) / s.mass[i];
         }
-        *a_out = a;
+        *a_out = a.to_array();
     });
 }

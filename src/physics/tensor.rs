@@ -1,15 +1,37 @@
 //! Small dense tensor types and helpers (3-vectors, 3x3, symmetric 3x3 as
-//! `[xx, yy, zz, xy, yz, zx]`). The particle state (`crate::state`) stores these.
+//! `[xx, yy, zz, xy, yz, zx]`). The particle state (`crate::state`) stores these;
+//! the pair force works in glam's `DVec3`/`DMat3`, converted at the function's
+//! boundary ([`v3`], [`transposed`], [`sym`]).
+
+use glam::{DMat3, DVec3};
 
 /// Symmetric 3x3 tensor stored as `[xx, yy, zz, xy, yz, zx]`.
 pub type Sym6 = [f64; 6];
 /// A 3-vector (z = 0 in 2-D).
 pub type Vec3 = [f64; 3];
 
+/// A stored 3-vector as glam's `DVec3`.
+pub fn v3(a: Vec3) -> DVec3 {
+    DVec3::from_array(a)
+}
+
 /// A 3x3 matrix, rows first: `m[a][b]`.
 pub type Mat3 = [[f64; 3]; 3];
 
 pub const IDENTITY: Mat3 = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+
+/// `mᵀ` as a glam matrix (glam is column-major: the rows of `m` become its
+/// columns), so that `transposed(m) * v` is `mᵀ v` summed in the order of
+/// [`mat_t_vec`] (bit for bit).
+pub fn transposed(m: &Mat3) -> DMat3 {
+    DMat3::from_cols_array_2d(m)
+}
+
+/// A symmetric tensor as a glam matrix: `sym(s) * v` is `σ · v` summed in the
+/// order of [`sym_vec`] (bit for bit).
+pub fn sym(s: &Sym6) -> DMat3 {
+    DMat3::from_cols_array_2d(&sym_to_mat(s))
+}
 
 pub fn dot(a: Vec3, b: Vec3) -> f64 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
