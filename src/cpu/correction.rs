@@ -4,25 +4,22 @@
 //! falls back to the plain gradient (`B_i = I`).
 
 use super::neighbours::Neighbours;
-use crate::physics::tensor::{det, inverse, min_eigenvalue_sym, Mat3, IDENTITY};
-use crate::state::{ParticleState, Vec3};
+use crate::physics::tensor::{det, inverse, min_eigenvalue_sym, outer, rows, v3, Mat3, IDENTITY};
+use crate::state::ParticleState;
+use glam::DMat3;
 use rayon::prelude::*;
 
 /// `M_i` of one particle.
 pub fn moment_matrix(i: usize, s: &ParticleState, nb: &Neighbours) -> Mat3 {
-    let xi = s.x[i];
-    let mut m = [[0.0; 3]; 3];
+    let xi = v3(s.x[i]);
+    // M_i = Σ_j V_j (x_j − x_i) ⊗ ∇_iW_ij.
+    let mut m = DMat3::ZERO;
     for p in nb.of(i) {
         let j = p.j as usize;
         let vj = s.mass[j] / s.rho[j];
-        let xj: Vec3 = s.x[j];
-        for a in 0..3 {
-            for b in 0..3 {
-                m[a][b] += vj * (xj[a] - xi[a]) * p.grad[b];
-            }
-        }
+        m += outer(vj * (v3(s.x[j]) - xi), v3(p.grad));
     }
-    m
+    rows(m)
 }
 
 /// `B_i`, or the identity when `M_i` is ill-conditioned (the guard).

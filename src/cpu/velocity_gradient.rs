@@ -4,8 +4,9 @@
 //! `ρ_i Σ_j V_j v_ij·∇_i W_ij`.
 
 use super::neighbours::Neighbours;
-use crate::physics::tensor::{mat_mul, Mat3};
+use crate::physics::tensor::{m3, outer, rows, v3, Mat3};
 use crate::state::ParticleState;
+use glam::DMat3;
 use rayon::prelude::*;
 
 pub fn velocity_gradient(
@@ -20,20 +21,16 @@ pub fn velocity_gradient(
         .zip(drho.par_iter_mut())
         .enumerate()
         .for_each(|(i, (l, dr))| {
-            let vi = s.v[i];
-            let mut a = [[0.0; 3]; 3];
+            let vi = v3(s.v[i]);
+            // L_i = (Σ_j V_j (v_j − v_i) ⊗ ∇_iW_ij) B_i.
+            let mut a = DMat3::ZERO;
             for p in nb.of(i) {
                 let j = p.j as usize;
                 let vol = s.mass[j] / s.rho[j];
-                let vj = s.v[j];
-                for r in 0..3 {
-                    let dv = vol * (vj[r] - vi[r]);
-                    for c in 0..3 {
-                        a[r][c] += dv * p.grad[c];
-                    }
-                }
+                a += outer(vol * (v3(s.v[j]) - vi), v3(p.grad));
             }
-            *l = mat_mul(&a, &b[i]);
-            *dr = -s.rho[i] * (l[0][0] + l[1][1] + l[2][2]);
+            let li = a * m3(&b[i]);
+            *l = rows(li);
+            *dr = -s.rho[i] * (li.x_axis.x + li.y_axis.y + li.z_axis.z);
         });
 }

@@ -27,6 +27,21 @@ pub fn transposed(m: &Mat3) -> DMat3 {
     DMat3::from_cols_array_2d(m)
 }
 
+/// A stored (rows-first) matrix as the glam matrix of the same tensor.
+pub fn m3(m: &Mat3) -> DMat3 {
+    DMat3::from_cols_array_2d(m).transpose()
+}
+
+/// A glam matrix back to the stored rows-first form.
+pub fn rows(m: DMat3) -> Mat3 {
+    m.transpose().to_cols_array_2d()
+}
+
+/// The outer product `a ⊗ b` (element `(r, c)` = `a_r b_c`).
+pub fn outer(a: DVec3, b: DVec3) -> DMat3 {
+    DMat3::from_cols(b.x * a, b.y * a, b.z * a)
+}
+
 /// A symmetric tensor as a glam matrix: `sym(s) * v` is `σ · v` summed in the
 /// order of [`sym_vec`] (bit for bit).
 pub fn sym(s: &Sym6) -> DMat3 {
