@@ -3,23 +3,15 @@
 //! whose `M_i` has its smallest eigenvalue below the threshold, or `det M_i ≤ 0`,
 //! falls back to the plain gradient (`B_i = I`).
 
-use super::neighbours::Neighbours;
-use crate::physics::tensor::{det, inverse, min_eigenvalue_sym, outer, rows, v3, Mat3, IDENTITY};
+use super::neighbours::{gradient_sum, Neighbours};
+use crate::physics::tensor::{det, inverse, min_eigenvalue_sym, rows, Mat3, IDENTITY};
 use crate::state::ParticleState;
-use glam::DMat3;
 use rayon::prelude::*;
 
 /// `M_i` of one particle.
 pub fn moment_matrix(i: usize, s: &ParticleState, nb: &Neighbours) -> Mat3 {
-    let xi = v3(s.x[i]);
     // M_i = Σ_j V_j (x_j − x_i) ⊗ ∇_iW_ij.
-    let mut m = DMat3::ZERO;
-    for p in nb.of(i) {
-        let j = p.j as usize;
-        let vj = s.mass[j] / s.rho[j];
-        m += outer(vj * (v3(s.x[j]) - xi), v3(p.grad));
-    }
-    rows(m)
+    rows(gradient_sum(i, s, nb, &s.x))
 }
 
 /// `B_i`, or the identity when `M_i` is ill-conditioned (the guard).

@@ -12,7 +12,9 @@
 //! are the same whichever way they were found.
 
 use crate::physics::kernel::CubicSpline;
-use crate::state::Vec3;
+use crate::physics::tensor::{outer, v3};
+use crate::state::{ParticleState, Vec3};
+use glam::DMat3;
 use rayon::prelude::*;
 
 /// One neighbour `j` of a particle `i` with `W_ij` and `∇_i W_ij`.
@@ -37,6 +39,21 @@ impl Neighbours {
     pub fn of(&self, i: usize) -> &[Pair] {
         &self.pairs[self.start[i]..self.start[i + 1]]
     }
+}
+
+/// `Σ_j V_j (f_j − f_i) ⊗ ∇_i W_ij` over the neighbours of `i` (`V_j = m_j/ρ_j`),
+/// the uncorrected gradient of the field `f`: of the positions it is the moment
+/// matrix `M_i` (`correction`), of the velocities the raw velocity gradient
+/// (`velocity_gradient`).
+pub fn gradient_sum(i: usize, s: &ParticleState, nb: &Neighbours, f: &[Vec3]) -> DMat3 {
+    let fi = v3(f[i]);
+    let mut m = DMat3::ZERO;
+    for p in nb.of(i) {
+        let j = p.j as usize;
+        let vol = s.mass[j] / s.rho[j];
+        m += outer(vol * (v3(f[j]) - fi), v3(p.grad));
+    }
+    m
 }
 
 /// Integer cell coordinates of a position for cells of size `cell`.

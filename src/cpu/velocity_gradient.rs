@@ -3,10 +3,9 @@
 //! `dρ_i/dt = −ρ_i tr L_i`, which for `B = I` is the Gray form (3.37)
 //! `ρ_i Σ_j V_j v_ij·∇_i W_ij`.
 
-use super::neighbours::Neighbours;
-use crate::physics::tensor::{m3, outer, rows, v3, Mat3};
+use super::neighbours::{gradient_sum, Neighbours};
+use crate::physics::tensor::{m3, rows, Mat3};
 use crate::state::ParticleState;
-use glam::DMat3;
 use rayon::prelude::*;
 
 pub fn velocity_gradient(
@@ -21,15 +20,8 @@ pub fn velocity_gradient(
         .zip(drho.par_iter_mut())
         .enumerate()
         .for_each(|(i, (l, dr))| {
-            let vi = v3(s.v[i]);
             // L_i = (Σ_j V_j (v_j − v_i) ⊗ ∇_iW_ij) B_i.
-            let mut a = DMat3::ZERO;
-            for p in nb.of(i) {
-                let j = p.j as usize;
-                let vol = s.mass[j] / s.rho[j];
-                a += outer(vol * (v3(s.v[j]) - vi), v3(p.grad));
-            }
-            let li = a * m3(&b[i]);
+            let li = gradient_sum(i, s, nb, &s.v) * m3(&b[i]);
             *l = rows(li);
             *dr = -s.rho[i] * (li.x_axis.x + li.y_axis.y + li.z_axis.z);
         });
