@@ -279,6 +279,16 @@ impl Verlet {
 mod tests {
     use super::*;
 
+    /// A 64-bit LCG (Knuth's MMIX constants) giving uniform values on [-0.5, 0.5).
+    fn jitter(mut seed: u64) -> impl FnMut() -> f64 {
+        move || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((seed >> 11) as f64 / (1u64 << 53) as f64) - 0.5
+        }
+    }
+
     /// The cell search finds exactly the pairs of a brute-force O(n²) search, in
     /// ascending-cell order, for a jittered cloud with particles far outside the
     /// main block and at negative coordinates (2-D and 3-D); buffers reused
@@ -289,13 +299,7 @@ mod tests {
             let h = 1.0e-3;
             let kernel = CubicSpline::new(dims, h);
             let mut x: Vec<Vec3> = Vec::new();
-            let mut seed = 12345u64;
-            let mut rnd = || {
-                seed = seed
-                    .wrapping_mul(6364136223846793005)
-                    .wrapping_add(1442695040888963407);
-                ((seed >> 11) as f64 / (1u64 << 53) as f64) - 0.5
-            };
+            let mut rnd = jitter(12345);
             let side = if dims == 2 { 30 } else { 10 };
             for k in 0..side * side * if dims == 3 { side } else { 1 } {
                 let (i, j, l) = (k % side, (k / side) % side, k / (side * side));
@@ -348,13 +352,7 @@ mod tests {
             let h = 1.0e-3;
             let kernel = CubicSpline::new(dims, h);
             let side = if dims == 2 { 24 } else { 8 };
-            let mut seed = 99u64;
-            let mut rnd = || {
-                seed = seed
-                    .wrapping_mul(6364136223846793005)
-                    .wrapping_add(1442695040888963407);
-                ((seed >> 11) as f64 / (1u64 << 53) as f64) - 0.5
-            };
+            let mut rnd = jitter(99);
             let mut x: Vec<Vec3> = (0..side * side * if dims == 3 { side } else { 1 })
                 .map(|k| {
                     let (i, j, l) = (k % side, (k / side) % side, k / (side * side));
