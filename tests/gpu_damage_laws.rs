@@ -20,11 +20,11 @@ mod gpu_common;
 use gpu_common::runs::{parity, run_cpu};
 use gpu_common::{case, gpu};
 use rocksph::case::{DamageLaw, DamageUpdate, Dimension, MaterialPreset, MaterialProperties};
-use rocksph::cpu::constitutive::{particle_strength, RETURN_ITERATIONS};
+use rocksph::cpu::constitutive::RETURN_ITERATIONS;
 use rocksph::gpu::strength_points::{run_paths, StrainPath};
 use rocksph::physics::elastic::Elastic;
 use rocksph::physics::elastic::{elastic_step, strain_rate};
-use rocksph::physics::strength::Returned;
+use rocksph::physics::strength::{particle_strength, Returned};
 use rocksph::physics::tensor::Mat3;
 
 const TOL: f64 = 1e-5;
@@ -148,10 +148,7 @@ fn law_paths(keep: impl Fn(&str) -> bool) {
     let mut labels = Vec::new();
     for (name, l, w) in laws {
         let m = granite(l);
-        let el = Elastic {
-            bulk: m.bulk_modulus,
-            shear: m.shear_modulus,
-        };
+        let el = Elastic::of(&m);
         // Shear: yield near step 70 (εxy at yield ∝ w).
         let g = 2e-6 * w / dt;
         let shear: Mat3 = [[0.0, g, 0.0], [g, 0.0, 0.0], [0.0, 0.0, 0.0]];

@@ -3,26 +3,15 @@
 //! whose `M_i` has its smallest eigenvalue below the threshold, or `det M_i ≤ 0`,
 //! falls back to the plain gradient (`B_i = I`).
 
-use super::neighbours::Neighbours;
-use crate::physics::tensor::{det, inverse, min_eigenvalue_sym, Mat3, IDENTITY};
-use crate::state::{ParticleState, Vec3};
+use super::neighbours::{gradient_sum, Neighbours};
+use crate::physics::tensor::{det, inverse, min_eigenvalue_sym, rows, Mat3, IDENTITY};
+use crate::state::ParticleState;
 use rayon::prelude::*;
 
 /// `M_i` of one particle.
 pub fn moment_matrix(i: usize, s: &ParticleState, nb: &Neighbours) -> Mat3 {
-    let xi = s.x[i];
-    let mut m = [[0.0; 3]; 3];
-    for p in nb.of(i) {
-        let j = p.j as usize;
-        let vj = s.mass[j] / s.rho[j];
-        let xj: Vec3 = s.x[j];
-        for a in 0..3 {
-            for b in 0..3 {
-                m[a][b] += vj * (xj[a] - xi[a]) * p.grad[b];
-            }
-        }
-    }
-    m
+    // M_i = Σ_j V_j (x_j − x_i) ⊗ ∇_iW_ij.
+    rows(gradient_sum(i, s, nb, &s.x))
 }
 
 /// `B_i`, or the identity when `M_i` is ill-conditioned (the guard).

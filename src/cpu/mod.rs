@@ -23,9 +23,11 @@ pub mod correction;
 pub mod diagnostics;
 pub mod energy;
 pub mod guard;
-pub mod integrate;
+pub mod integrate_state;
+pub mod integrate_velocity;
 pub mod momentum;
 pub mod neighbours;
+pub mod shepard;
 pub mod smoothing;
 pub mod velocity_gradient;
 
@@ -150,7 +152,7 @@ impl CpuStepper {
                 momentum::momentum(sc, &self.state, nb, &self.b, ctl.confinement, &mut self.acc)
             }
             Pass::IntegrateVelocity => {
-                integrate::integrate_velocity(sc, &mut self.state, &self.acc, ctl)
+                integrate_velocity::integrate_velocity(sc, &mut self.state, &self.acc, ctl)
             }
             Pass::Energy => energy::energy(
                 sc,
@@ -177,10 +179,10 @@ impl CpuStepper {
             ),
             Pass::Constitutive => constitutive::constitutive(sc, &mut self.state, &self.l, ctl.dt),
             Pass::IntegrateState => {
-                integrate::integrate_state(sc, &mut self.state, &self.drho, &self.de, ctl)
+                integrate_state::integrate_state(sc, &mut self.state, &self.drho, &self.de, ctl)
             }
             Pass::Smoothing => smoothing::smoothing(sc, &mut self.state, nb, sc.numerics.smoothing),
-            Pass::Shepard => smoothing::shepard(sc, &mut self.state, nb),
+            Pass::Shepard => shepard::shepard(sc, &mut self.state, nb),
             Pass::Guard => *bad = guard::check(sc, &self.state),
         }
     }

@@ -12,7 +12,9 @@
 //! are the same whichever way they were found.
 
 use crate::physics::kernel::CubicSpline;
-use crate::state::Vec3;
+use crate::physics::tensor::{outer, v3};
+use crate::state::{ParticleState, Vec3};
+use glam::DMat3;
 use rayon::prelude::*;
 
 /// One neighbour `j` of a particle `i` with `W_ij` and `∇_i W_ij`.
@@ -37,6 +39,21 @@ impl Neighbours {
     pub fn of(&self, i: usize) -> &[Pair] {
         &self.pairs[self.start[i]..self.start[i + 1]]
     }
+}
+
+/// `Σ_j V_j (f_j − f_i) ⊗ ∇_i W_ij` over the neighbours of `i` (`V_j = m_j/ρ_j`),
+/// the uncorrected gradient of the field `f`: of the positions it is the moment
+/// matrix `M_i` (`correction`), of the velocities the raw velocity gradient
+/// (`velocity_gradient`).
+pub fn gradient_sum(i: usize, s: &ParticleState, nb: &Neighbours, f: &[Vec3]) -> DMat3 {
+    let fi = v3(f[i]);
+    let mut m = DMat3::ZERO;
+    for p in nb.of(i) {
+        let j = p.j as usize;
+        let vol = s.mass[j] / s.rho[j];
+        m += outer(vol * (v3(f[j]) - fi), v3(p.grad));
+    }
+    m
 }
 
 /// Integer cell coordinates of a position for cells of size `cell`.
@@ -151,7 +168,7 @@ impl Candidates {
     /// with `W_ij` and `∇_i W_ij` at the positions `x`) from these candidates.
     fn fill(&self, x: &[Vec3], kernel: &CubicSpline, out: &mut Neighbours) {
         let n = x.len();
-        let support2 = kernel.support() * kernel.support();
+        let support2 = kernel.support2();
         let close = |i: usize, j: u32| {
             let (xi, xj) = (x[i], x[j as usize]);
             let d = [xi[0] - xj[0], xi[1] - xj[1], xi[2] - xj[2]];
@@ -262,6 +279,16 @@ impl Verlet {
 mod tests {
     use super::*;
 
+    /// A 64-bit LCG (Knuth's MMIX constants) giving uniform values on [-0.5, 0.5).
+    fn jitter(mut seed: u64) -> impl FnMut() -> f64 {
+        move || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((seed >> 11) as f64 / (1u64 << 53) as f64) - 0.5
+        }
+    }
+
     /// The cell search finds exactly the pairs of a brute-force O(n²) search, in
     /// ascending-cell order, for a jittered cloud with particles far outside the
     /// main block and at negative coordinates (2-D and 3-D); buffers reused
@@ -272,13 +299,7 @@ mod tests {
             let h = 1.0e-3;
             let kernel = CubicSpline::new(dims, h);
             let mut x: Vec<Vec3> = Vec::new();
-            let mut seed = 12345u64;
-            let mut rnd = || {
-                seed = seed
-                    .wrapping_mul(6364136223846793005)
-                    .wrapping_add(1442695040888963407);
-                ((seed >> 11) as f64 / (1u64 << 53) as f64) - 0.5
-            };
+            let mut rnd = jitter(12345);
             let side = if dims == 2 { 30 } else { 10 };
             for k in 0..side * side * if dims == 3 { side } else { 1 } {
                 let (i, j, l) = (k % side, (k / side) % side, k / (side * side));
@@ -331,13 +352,7 @@ mod tests {
             let h = 1.0e-3;
             let kernel = CubicSpline::new(dims, h);
             let side = if dims == 2 { 24 } else { 8 };
-            let mut seed = 99u64;
-            let mut rnd = || {
-                seed = seed
-                    .wrapping_mul(6364136223846793005)
-                    .wrapping_add(1442695040888963407);
-                ((seed >> 11) as f64 / (1u64 << 53) as f64) - 0.5
-            };
+            let mut rnd = jitter(99);
             let mut x: Vec<Vec3> = (0..side * side * if dims == 3 { side } else { 1 })
                 .map(|k| {
                     let (i, j, l) = (k % side, (k / side) % side, k / (side * side));

@@ -3,8 +3,8 @@
 //! `dρ_i/dt = −ρ_i tr L_i`, which for `B = I` is the Gray form (3.37)
 //! `ρ_i Σ_j V_j v_ij·∇_i W_ij`.
 
-use super::neighbours::Neighbours;
-use crate::physics::tensor::{mat_mul, Mat3};
+use super::neighbours::{gradient_sum, Neighbours};
+use crate::physics::tensor::{m3, rows, Mat3};
 use crate::state::ParticleState;
 use rayon::prelude::*;
 
@@ -20,20 +20,9 @@ pub fn velocity_gradient(
         .zip(drho.par_iter_mut())
         .enumerate()
         .for_each(|(i, (l, dr))| {
-            let vi = s.v[i];
-            let mut a = [[0.0; 3]; 3];
-            for p in nb.of(i) {
-                let j = p.j as usize;
-                let vol = s.mass[j] / s.rho[j];
-                let vj = s.v[j];
-                for r in 0..3 {
-                    let dv = vol * (vj[r] - vi[r]);
-                    for c in 0..3 {
-                        a[r][c] += dv * p.grad[c];
-                    }
-                }
-            }
-            *l = mat_mul(&a, &b[i]);
-            *dr = -s.rho[i] * (l[0][0] + l[1][1] + l[2][2]);
+            // L_i = (Σ_j V_j (v_j − v_i) ⊗ ∇_iW_ij) B_i.
+            let li = gradient_sum(i, s, nb, &s.v) * m3(&b[i]);
+            *l = rows(li);
+            *dr = -s.rho[i] * (li.x_axis.x + li.y_axis.y + li.z_axis.z);
         });
 }
