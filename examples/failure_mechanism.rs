@@ -90,7 +90,7 @@ fn main() -> Result<()> {
         failures: Vec::new(),
         partial: Vec::new(),
     };
-    let r = rocksph::driver::run(&case, &mut w, &rocksph::driver::RunOptions::default())?;
+    let r = rocksph::tools::run::run_case(&case, &mut w, &rocksph::driver::RunOptions::default())?;
     let peak = r
         .history
         .iter()

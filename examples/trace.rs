@@ -71,6 +71,6 @@ fn main() {
         id: 12702,
         h2: (2.0 * h).powi(2),
     };
-    let r = rocksph::driver::run(&c, &mut t, &rocksph::driver::RunOptions::default());
+    let r = rocksph::tools::run::run_case(&c, &mut t, &rocksph::driver::RunOptions::default());
     println!("{:?}", r.err());
 }

@@ -8,6 +8,7 @@ pub mod case;
 pub mod cpu;
 pub mod driver;
 pub mod gpu;
+pub mod guard;
 pub mod output;
 pub mod physics;
 pub mod setup;

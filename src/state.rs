@@ -181,7 +181,7 @@ impl Scene {
         self.guard = GuardLimits {
             max_speed: l.max_speed.unwrap_or(c0),
             density_ratio: l.density_ratio,
-            min_dt: l.min_dt_fraction * self.numerics.cfl * self.h / c0,
+            min_dt: l.min_dt_fraction * self.at_rest_dt(),
         };
         self
     }
@@ -215,6 +215,15 @@ impl Scene {
             .iter()
             .map(|m| m.sound_speed)
             .fold(0.0, f64::max)
+    }
+
+    /// The at-rest Δt, s: `Δt = ξ h / c_max` (MODEL.md 7), the CFL bound of a
+    /// state with no velocity at unit modulus factors. The benchmarks that need
+    /// one Δt for a whole run (and on both backends) run at it, the guard's Δt
+    /// floor is a fraction of it, `rocksph check` prints it, and the driver falls
+    /// back to it where a stepper reports no signal speed.
+    pub fn at_rest_dt(&self) -> f64 {
+        self.numerics.cfl * self.h / self.max_sound_speed()
     }
 }
 

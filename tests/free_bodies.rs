@@ -97,7 +97,7 @@ fn run_rings(sets: &[&str]) -> Vec<Sample> {
         steps: 0,
         samples: Vec::new(),
     };
-    rocksph::driver::run(&case, &mut w, &Default::default()).expect("run");
+    rocksph::tools::run::run_case(&case, &mut w, &Default::default()).expect("run");
     for s in w.samples.iter().step_by(5) {
         eprintln!("{s:?}");
     }

@@ -160,8 +160,9 @@ fn device_loss_mid_run_names_the_last_checkpoint() {
         let opts = RunOptions {
             out_dir: Some(out),
             progress: false,
+            ..Default::default()
         };
-        match rocksph::driver::run(&case, &mut s, &opts) {
+        match rocksph::tools::run::run_case(&case, &mut s, &opts) {
             Ok(r) => panic!("the run went on after the loss: {} steps", r.summary.steps),
             Err(e) => format!("{e:#}"),
         }

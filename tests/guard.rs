@@ -71,6 +71,7 @@ fn failing_run(scene: &Scene, stepper: &mut dyn Stepper, dir: &Path) -> (String,
     let opts = RunOptions {
         out_dir: Some(dir.to_path_buf()),
         progress: false,
+        ..Default::default()
     };
     let Err(err) = run_from(scene, state, stepper, &opts) else {
         panic!("the run must fail");
@@ -284,6 +285,7 @@ fn failed_particles_are_held_only_to_the_upper_density_bound() {
         let opts = RunOptions {
             out_dir: Some(out_dir(&format!("guard-thin-failed-{name}"))),
             progress: false,
+            ..Default::default()
         };
         let r = run_from(&scene, state, &mut st, &opts)
             .unwrap_or_else(|e| panic!("{name}: a thinned failed particle stopped the run: {e:#}"));

@@ -6,7 +6,8 @@
 
 use rocksph::case::Case;
 use rocksph::cpu::CpuStepper;
-use rocksph::driver::{run, RunOptions};
+use rocksph::driver::RunOptions;
+use rocksph::tools::run::run_case as run;
 use rocksph::output::history::{self, COLUMNS};
 use rocksph::output::vtk::POINT_FIELDS;
 use rocksph::output::VtkSeries;
@@ -192,6 +193,7 @@ fn history_csv_columns_units_and_round_trip() {
         &RunOptions {
             out_dir: Some(dir.clone()),
             progress: false,
+            ..Default::default()
         },
     )
     .expect("run");

@@ -15,7 +15,8 @@
 
 use rocksph::case::Case;
 use rocksph::cpu::CpuStepper;
-use rocksph::driver::{run, RunOptions};
+use rocksph::driver::RunOptions;
+use rocksph::tools::run::run_case as run;
 use rocksph::output::{HistoryRow, HistoryWriter, VtkSeries};
 use rocksph::state::{Group, Scene};
 use rocksph::tools::plot::{damage_color, mineral_color, read_snapshot, SnapshotParticles};
@@ -112,6 +113,7 @@ fn tiny_run(name: &str) -> (PathBuf, Vec<u64>) {
         &RunOptions {
             out_dir: Some(dir.clone()),
             progress: false,
+            ..Default::default()
         },
     )
     .expect("the tiny run succeeds");

@@ -181,6 +181,7 @@ fn injected_nan_is_reported() {
     let opts = rocksph::driver::RunOptions {
         out_dir: Some(dir.clone()),
         progress: false,
+        ..Default::default()
     };
     let err = rocksph::driver::run_from(&scene, state, &mut st, &opts).expect_err("must fail");
     let msg = format!("{err:#}");

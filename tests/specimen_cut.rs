@@ -205,9 +205,13 @@ fn parent_fractions_within_tolerance() {
 /// checked at every history sample.
 fn run_checked(c: &Case, stepper: &mut dyn Stepper) -> (RunResult, usize, usize) {
     let scene = Scene::new(c);
-    let state = rocksph::setup::try_build(c).expect("build");
+    let (state, extras) = rocksph::tools::run::prepare(c).expect("build");
     let mut inv = Invariants::new(stepper, u64::from(c.output.history_every));
-    let r = run_from(&scene, state, &mut inv, &RunOptions::default()).expect("run");
+    let opts = RunOptions {
+        extras,
+        ..Default::default()
+    };
+    let r = run_from(&scene, state, &mut inv, &opts).expect("run");
     (r, inv.checks, inv.max_damaged)
 }
 

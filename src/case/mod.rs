@@ -843,7 +843,7 @@ pub struct RunLimits {
     pub max_speed: Option<f64>,
     /// Allowed range [low, high] of `ρ/ρ0`. The default [0.5, 2] is far outside
     /// what rock reaches (ρ/ρ0 = 1.01 is already p ≈ K/100 ≈ 0.3 GPa). A failed
-    /// particle (D = 1) is held only to `high` (`cpu::guard`).
+    /// particle (D = 1) is held only to `high` (`guard`).
     pub density_ratio: [f64; 2],
     /// Smallest allowed Δt as a fraction of the at-rest Δt.
     pub min_dt_fraction: f64,

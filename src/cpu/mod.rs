@@ -21,7 +21,7 @@ pub mod constitutive;
 pub mod correction;
 pub mod diagnostics;
 pub mod energy;
-pub mod guard;
+use crate::guard;
 pub mod integrate;
 pub mod momentum;
 pub mod neighbours;

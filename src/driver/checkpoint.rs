@@ -12,10 +12,54 @@
 
 use crate::case::Case;
 use crate::state::{Group, ParticleState, Vec3};
-use anyhow::{bail, Context, Result};
+use crate::output::WriteError;
 use serde::{Deserialize, Serialize};
 use std::io::Write;
 use std::path::{Path, PathBuf};
+use thiserror::Error;
+
+/// Why a checkpoint could not be read or written (each one line, the cause's
+/// text included).
+#[derive(Debug, Error)]
+pub enum CheckpointError {
+    /// The file could not be opened or read: what was being done, the file, the
+    /// OS reason.
+    #[error("{what} {}: {error}", path.display())]
+    Io {
+        what: &'static str,
+        path: PathBuf,
+        error: std::io::Error,
+    },
+    #[error("checkpoint is truncated")]
+    Truncated,
+    #[error("{} has an implausible header length {len}", path.display())]
+    HeaderLength { path: PathBuf, len: usize },
+    #[error(
+        "{} is a checkpoint of another rocksph version (format {found}, this one reads {}); \
+         rerun the case from the start",
+        path.display(),
+        String::from_utf8_lossy(MAGIC)
+    )]
+    Version { path: PathBuf, found: String },
+    #[error("{} is not a rocksph checkpoint", path.display())]
+    NotACheckpoint { path: PathBuf },
+    #[error("checkpoint header: {0}")]
+    Header(serde_json::Error),
+    #[error("checkpoint has an invalid particle group {0}")]
+    Group(u32),
+    #[error("checkpoint has {0} trailing bytes")]
+    Trailing(usize),
+    /// Writing failed (the previous checkpoint is intact).
+    #[error(transparent)]
+    Write(#[from] WriteError),
+}
+
+type Result<T> = std::result::Result<T, CheckpointError>;
+
+fn io_error(what: &'static str, path: &Path) -> impl FnOnce(std::io::Error) -> CheckpointError {
+    let path = path.to_path_buf();
+    move |error| CheckpointError::Io { what, path, error }
+}
 
 /// Version 2 added the modulus factors (after the strength factors).
 const MAGIC: &[u8; 8] = b"RSPHCKP2";
@@ -125,7 +169,7 @@ struct Reader<'a> {
 impl Reader<'_> {
     fn take(&mut self, n: usize) -> Result<&[u8]> {
         if self.at + n > self.b.len() {
-            bail!("checkpoint is truncated");
+            return Err(CheckpointError::Truncated);
         }
         let s = &self.b[self.at..self.at + n];
         self.at += n;
@@ -158,20 +202,17 @@ impl Reader<'_> {
 pub fn read_header(out_dir: &Path) -> Result<Header> {
     use std::io::Read;
     let p = path(out_dir);
-    let mut f =
-        std::fs::File::open(&p).with_context(|| format!("opening checkpoint {}", p.display()))?;
+    let mut f = std::fs::File::open(&p).map_err(io_error("opening checkpoint", &p))?;
     let mut head = [0u8; 16];
-    f.read_exact(&mut head)
-        .with_context(|| format!("reading {}", p.display()))?;
+    f.read_exact(&mut head).map_err(io_error("reading", &p))?;
     check_magic(&head[..8], &p)?;
     let hlen = u64::from_le_bytes(head[8..16].try_into().expect("8 bytes")) as usize;
     if hlen > 1 << 30 {
-        bail!("{} has an implausible header length {hlen}", p.display());
+        return Err(CheckpointError::HeaderLength { path: p, len: hlen });
     }
     let mut json = vec![0u8; hlen];
-    f.read_exact(&mut json)
-        .with_context(|| format!("reading {}", p.display()))?;
-    serde_json::from_slice(&json).context("checkpoint header")
+    f.read_exact(&mut json).map_err(io_error("reading", &p))?;
+    serde_json::from_slice(&json).map_err(CheckpointError::Header)
 }
 
 /// The file starts with this version's magic; an older version's is named.
@@ -179,26 +220,26 @@ fn check_magic(head: &[u8], p: &Path) -> Result<()> {
     if head == MAGIC {
         Ok(())
     } else if head.starts_with(b"RSPHCKP") {
-        bail!(
-            "{} is a checkpoint of another rocksph version (format {}, this one reads {}); \
-             rerun the case from the start",
-            p.display(),
-            String::from_utf8_lossy(head),
-            String::from_utf8_lossy(MAGIC)
-        )
+        Err(CheckpointError::Version {
+            path: p.to_path_buf(),
+            found: String::from_utf8_lossy(head).into_owned(),
+        })
     } else {
-        bail!("{} is not a rocksph checkpoint", p.display())
+        Err(CheckpointError::NotACheckpoint {
+            path: p.to_path_buf(),
+        })
     }
 }
 
 /// Read the checkpoint of an output folder.
 pub fn read(out_dir: &Path) -> Result<(Header, ParticleState)> {
     let p = path(out_dir);
-    let bytes = std::fs::read(&p).with_context(|| format!("reading checkpoint {}", p.display()))?;
+    let bytes = std::fs::read(&p).map_err(io_error("reading checkpoint", &p))?;
     let mut r = Reader { b: &bytes, at: 0 };
     check_magic(r.take(8)?, &p)?;
     let hlen = u64::from_le_bytes(r.take(8)?.try_into().expect("8 bytes")) as usize;
-    let header: Header = serde_json::from_slice(r.take(hlen)?).context("checkpoint header")?;
+    let header: Header =
+        serde_json::from_slice(r.take(hlen)?).map_err(CheckpointError::Header)?;
     let n = header.particles;
     let mut s = ParticleState {
         x0: r.vec3s(n)?,
@@ -222,7 +263,7 @@ pub fn read(out_dir: &Path) -> Result<(Header, ParticleState)> {
             0 => Ok(Group::Specimen),
             1 => Ok(Group::Top),
             2 => Ok(Group::Bottom),
-            _ => bail!("checkpoint has an invalid particle group {g}"),
+            _ => Err(CheckpointError::Group(g)),
         })
         .collect::<Result<_>>()?;
     s.material = r.u32s(n)?;
@@ -232,7 +273,7 @@ pub fn read(out_dir: &Path) -> Result<(Header, ParticleState)> {
     s.modulus_factor = r.f64s(n)?;
     s.surface = r.vec3s(n)?;
     if r.at != bytes.len() {
-        bail!("checkpoint has {} trailing bytes", bytes.len() - r.at);
+        return Err(CheckpointError::Trailing(bytes.len() - r.at));
     }
     Ok((header, s))
 }

@@ -1,12 +1,13 @@
-//! What a run leaves behind when it fails numerically (failure detection): a non-finite or
-//! runaway particle caught by the per-step guard, or a collapsed Δt. A last snapshot and `failure_report.json` naming the step, the first bad
+//! What a run leaves behind when it fails numerically (failure detection): a
+//! non-finite or runaway particle caught by the per-step guard, or a collapsed Δt.
+//! A last snapshot and `failure_report.json` naming the step, the first bad
 //! particle, its fields and its neighbours, so a blow-up can be traced to where it
 //! started.
 
-use crate::cpu::guard;
+use crate::guard;
 use crate::output::{write_atomic, VtkSeries};
 use crate::state::{ParticleState, Scene};
-use anyhow::{Context, Result};
+use super::error::{DriverError, OutputContext};
 use serde::Serialize;
 use std::path::Path;
 
@@ -27,7 +28,7 @@ pub struct ParticleFields {
     pub speed: f64,
     /// ρ/ρ0.
     pub density_ratio: f64,
-    /// The guard limit it breaks, if any (`cpu::guard`).
+    /// The guard limit it breaks, if any ([`crate::guard`]).
     pub violation: Option<String>,
     /// Distance to the bad particle, m (reference positions).
     pub distance: f64,
@@ -123,13 +124,16 @@ pub fn write(
     vtk: Option<&mut VtkSeries>,
     s: &ParticleState,
     r: &FailureReport,
-) -> Result<()> {
+) -> Result<(), DriverError> {
     if let Some(v) = vtk {
         v.write(scene, s, r.step, r.time)
-            .context("writing the last snapshot")?;
+            .output(|| "writing the last snapshot".into())?;
         v.finish(&scene.case.name)
-            .context("writing the snapshot series")?;
+            .output(|| "writing the snapshot series".into())?;
     }
     let json = serde_json::to_vec_pretty(r)?;
-    write_atomic(&dir.join("failure_report.json"), &json).context("writing failure_report.json")
+    write_atomic(&dir.join("failure_report.json"), &json).map_err(|error| DriverError::Write {
+        what: "writing failure_report.json".into(),
+        error,
+    })
 }

@@ -15,7 +15,7 @@ pub mod summary;
 pub mod vtk;
 
 pub use history::{HistoryRow, HistoryWriter};
-pub use summary::Summary;
+pub use summary::{Summary, SummaryExtras};
 pub use vtk::VtkSeries;
 
 use std::io::{self, BufWriter, Write};

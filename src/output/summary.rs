@@ -148,7 +148,29 @@ pub fn materials(case: &Case) -> Option<Vec<MaterialEntry>> {
     }
 }
 
+/// The summary's entries that only the set-up knows (the realised mineral
+/// fractions of the specimen and of its parent block, the material table): the
+/// caller of the driver computes them (`tools::run::summary_extras`) and hands
+/// them over in `driver::RunOptions`, so the driver does not depend on `setup`.
+/// None of them changes during a run (materials and groups are fixed at set-up).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct SummaryExtras {
+    /// [`Summary::mineral_fractions`].
+    pub mineral_fractions: Option<std::collections::BTreeMap<String, f64>>,
+    /// [`Summary::materials`].
+    pub materials: Option<Vec<MaterialEntry>>,
+    /// [`Summary::parent_mineral_fractions`].
+    pub parent_mineral_fractions: Option<std::collections::BTreeMap<String, f64>>,
+}
+
 impl Summary {
+    /// Fill in the set-up's entries.
+    pub fn extras(&mut self, e: &SummaryExtras) {
+        self.mineral_fractions = e.mineral_fractions.clone();
+        self.materials = e.materials.clone();
+        self.parent_mineral_fractions = e.parent_mineral_fractions.clone();
+    }
+
     pub fn backend_info(&mut self, info: &BackendInfo) {
         self.backend = info.backend.clone();
         self.adapter = info.adapter.clone();

@@ -509,10 +509,10 @@ pub fn execute(args: Args) -> anyhow::Result<()> {
             shown = true;
         }
         let opts = crate::driver::RunOptions {
-            out_dir: None,
             progress: true,
+            ..Default::default()
         };
-        crate::driver::run(c, stepper.as_mut(), &opts)
+        super::run::run_case(c, stepper.as_mut(), &opts)
     };
     let result = calibrate(&case, &opts, &mut trial, &mut |it| {
         println!("{}", table_row(it))

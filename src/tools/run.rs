@@ -3,10 +3,46 @@
 
 use super::backend::{sized_stepper, Backend};
 use super::load_case;
-use crate::driver::{self, checkpoint, RunOptions};
-use crate::state::{BackendInfo, Scene};
+use crate::case::Case;
+use crate::driver::{self, checkpoint, RunOptions, RunResult};
+use crate::output::SummaryExtras;
+use crate::state::{BackendInfo, ParticleState, Scene, Stepper};
 use anyhow::{Context, Result};
 use std::path::PathBuf;
+
+/// The summary's set-up entries of `case` whose particles are `state` (its
+/// initial state or a checkpoint's: the materials and groups do not change in a
+/// run): the realised mineral fractions of the specimen and of its parent
+/// block, and the material table.
+pub fn summary_extras(case: &Case, state: &ParticleState) -> SummaryExtras {
+    SummaryExtras {
+        mineral_fractions: crate::setup::microstructure::mineral_fractions(case, state),
+        materials: crate::output::summary::materials(case),
+        parent_mineral_fractions: crate::setup::cut::parent_report(case)
+            .and_then(|r| r.ok())
+            .map(|r| r.fractions),
+    }
+}
+
+/// The initial state of `case` (`setup`) and its summary extras.
+pub fn prepare(case: &Case) -> Result<(ParticleState, SummaryExtras)> {
+    let state = crate::setup::try_build(case).map_err(anyhow::Error::msg)?;
+    let extras = summary_extras(case, &state);
+    Ok((state, extras))
+}
+
+/// Run `case` from its initial state to its stop on `stepper`, writing outputs
+/// per `opts` (its `extras` are filled in here): `rocksph run` without the
+/// command line, for the other commands and the tests.
+pub fn run_case(case: &Case, stepper: &mut dyn Stepper, opts: &RunOptions) -> Result<RunResult> {
+    let scene = Scene::new(case);
+    let (state, extras) = prepare(case)?;
+    let opts = RunOptions {
+        extras,
+        ..opts.clone()
+    };
+    Ok(driver::run_from(&scene, state, stepper, &opts)?)
+}
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -60,12 +96,12 @@ pub fn execute(args: Args) -> Result<()> {
         (Some(_), None) => None,
         _ => Some(load_case(&case, &sets)?),
     };
-    let header = match &resume {
-        Some(dir) => Some(checkpoint::read_header(dir)?),
+    let checkpoint = match &resume {
+        Some(dir) => Some(checkpoint::read(dir)?),
         None => None,
     };
-    let case = match (&header, &given) {
-        (Some(h), _) => h.case.clone(),
+    let case = match (&checkpoint, &given) {
+        (Some((h, _)), _) => h.case.clone(),
         (None, Some(c)) => c.clone(),
         (None, None) => unreachable!("a case is loaded unless resuming"),
     };
@@ -78,23 +114,31 @@ pub fn execute(args: Args) -> Result<()> {
     }
     let scene = Scene::new(&case);
     // Size the scene before anything scene-sized is allocated.
-    let particles = match &header {
-        Some(h) => h.particles as u64,
+    let particles = match &checkpoint {
+        Some((h, _)) => h.particles as u64,
         None => crate::setup::particle_count(&case),
     };
     let mut stepper = sized_stepper(backend, &scene, particles)?;
-    let state = match &resume {
-        Some(_) => None,
-        None => Some(crate::setup::try_build(&case).map_err(anyhow::Error::msg)?),
+    let (state, extras) = match &checkpoint {
+        Some((_, s)) => (None, summary_extras(&case, s)),
+        None => {
+            let (s, e) = prepare(&case)?;
+            (Some(s), e)
+        }
     };
     eprintln!("{}", backend_line(&stepper.info()));
     let opts = RunOptions {
         out_dir: Some(out.clone()),
         progress: true,
+        extras,
+        ..Default::default()
     };
-    let r = match state {
-        None => driver::resume(given.as_ref(), stepper.as_mut(), &opts),
-        Some(state) => driver::run_from(&scene, state, stepper.as_mut(), &opts),
+    let r = match (state, checkpoint) {
+        (Some(state), _) => driver::run_from(&scene, state, stepper.as_mut(), &opts),
+        (None, Some((header, s))) => {
+            driver::resume_from(given.as_ref(), header, s, stepper.as_mut(), &opts)
+        }
+        (None, None) => unreachable!("a fresh run has its state"),
     }
     .with_context(|| format!("running case '{}'", case.name))?;
     let s = &r.summary;

@@ -5,7 +5,8 @@ pub mod elastic;
 
 use rocksph::case::Case;
 use rocksph::cpu::CpuStepper;
-use rocksph::driver::{run, RunOptions, RunResult};
+use rocksph::driver::{RunOptions, RunResult};
+use rocksph::tools::run::run_case as run;
 use rocksph::state::Scene;
 
 /// Parse a case (panics with the error: a test case must be valid).

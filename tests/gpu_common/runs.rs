@@ -13,7 +13,7 @@ use rocksph::state::Scene;
 pub fn run_cpu(c: &rocksph::case::Case) -> RunResult {
     let scene = rocksph::state::Scene::new(c);
     let mut st = rocksph::cpu::CpuStepper::new(&scene);
-    rocksph::driver::run(c, &mut st, &rocksph::driver::RunOptions::default())
+    rocksph::tools::run::run_case(c, &mut st, &rocksph::driver::RunOptions::default())
         .unwrap_or_else(|e| panic!("CPU run of '{}': {e:#}", c.name))
 }
 use rocksph::state::{ParticleState, SolverError, StepControl, Stepper};

@@ -22,6 +22,7 @@
 pub mod plot;
 
 use super::backend::{sized_stepper, Backend};
+use super::run::{prepare, summary_extras};
 use crate::case::{Case, Loading};
 use crate::driver::{self, RunOptions};
 use crate::output::summary::Summary;
@@ -444,25 +445,28 @@ fn sweep(
             c.run.end_time,
             dir.display()
         );
-        let opts = RunOptions {
+        let opts = |extras| RunOptions {
             out_dir: Some(dir.clone()),
             progress: true,
+            extras,
+            ..Default::default()
         };
         let scene = Scene::new(&c);
         let summary = match state {
             RateState::Done(s) => *s,
             RateState::Resume => {
-                let header = driver::checkpoint::read_header(&dir)?;
+                let (header, s) = driver::checkpoint::read(&dir)?;
                 let mut st = sized_stepper(backend, &scene, header.particles as u64)?;
-                driver::resume(Some(&c), st.as_mut(), &opts)
+                let opts = opts(summary_extras(&c, &s));
+                driver::resume_from(Some(&c), header, s, st.as_mut(), &opts)
                     .with_context(|| format!("resuming {rate} /s in {}", dir.display()))?
                     .summary
             }
             RateState::Fresh => {
                 write_rate_case(&dir, &c)?;
                 let mut st = sized_stepper(backend, &scene, crate::setup::particle_count(&c))?;
-                let state = crate::setup::try_build(&c).map_err(anyhow::Error::msg)?;
-                driver::run_from(&scene, state, st.as_mut(), &opts)
+                let (state, extras) = prepare(&c)?;
+                driver::run_from(&scene, state, st.as_mut(), &opts(extras))
                     .with_context(|| format!("running {rate} /s in {}", dir.display()))?
                     .summary
             }

@@ -6,10 +6,15 @@
 //! particles separate (fragments, spall, an opening crack) their continuity
 //! density falls with the growing distance between them; that is kinematics,
 //! not a numerical fault, and it stops once they are out of each other's reach
-//! (2h). GPU twin: `shaders/guard.wgsl` (same tests, same
-//! order; it reports the lowest original index). [`violation`] also describes a
-//! GPU-reported particle from the downloaded state, so both backends name the
-//! fault in the same words.
+//! (2h).
+//!
+//! The rule is shared: the CPU stepper applies [`check`] after every step, its GPU
+//! twin is `shaders/guard.wgsl` (same tests, same order; it reports the lowest
+//! original index), and the driver's failure report ([`crate::driver::failure`])
+//! uses [`violation`] to describe the particles of a downloaded state, whichever
+//! backend produced it, so both name the fault in the same words. It sits beside
+//! `state` (it needs only the scene and the state) so that neither the driver nor
+//! the GPU path depends on the CPU stepper for it.
 
 use crate::state::{GuardLimits, ParticleState, Scene};
 use rayon::prelude::*;

@@ -1,0 +1,599 @@
+//! [`Run`]: one run of a stepper, in named stages. [`Run::to_end`] is the loop
+//! `rocksph run` uses; the benchmarks (`rocksph bench`, the elastic studies) call
+//! [`Run::start`] and [`Run::advance`] themselves and sample the stepper in
+//! between.
+
+use super::checkpoint::{self, DriverState as Tracker};
+use super::error::{DriverError, OutputContext};
+use super::schedule::{self, DtRule};
+use super::{brazilian_strength, failure, Progress, RunOptions, RunResult, Start};
+use crate::case::LoadDirection;
+use crate::output::{HistoryRow, HistoryWriter, Summary, VtkSeries};
+use crate::state::{
+    BackendInfo, Diagnostics, Group, Scene, SolverError, StepControl, Stepper,
+};
+use std::time::Instant;
+
+/// A run in progress: the stepper, the driver's state (time, step, Δt, boundary
+/// motion and work, peaks: the [`Tracker`] a checkpoint saves), the outputs open
+/// and the history so far.
+pub struct Run<'a, S: Stepper + ?Sized> {
+    scene: &'a Scene,
+    stepper: &'a mut S,
+    opts: &'a RunOptions,
+    info: BackendInfo,
+    particles: usize,
+    specimen_particles: usize,
+    /// Wall clock of this session of the run (from before the upload).
+    wall: Instant,
+    tr: Tracker,
+    /// The Δt in force, s.
+    dt: f64,
+    /// The diagnostics of the last sample.
+    diag: Diagnostics,
+    history: Vec<HistoryRow>,
+    history_file: Option<HistoryWriter>,
+    vtk: Option<VtkSeries>,
+    /// Step and wall clock of the last checkpoint (or of the start).
+    last_checkpoint: (u64, Instant),
+    /// The step of the checkpoint on disk, if any (named when a run fails).
+    last_saved: Option<u64>,
+    last_vtk_step: u64,
+    /// Simulated time of the last chunk, s (the boundary work's first interval).
+    chunk_time: f64,
+    stop_reason: String,
+    progress: Progress,
+}
+
+impl<'a, S: Stepper + ?Sized> Run<'a, S> {
+    /// Set-up: upload the state, then either open the outputs, take the first Δt
+    /// and write the first history row and snapshot (a fresh run), or continue
+    /// the outputs and the driver's state of a checkpoint (a resumed run).
+    pub fn start(
+        scene: &'a Scene,
+        stepper: &'a mut S,
+        opts: &'a RunOptions,
+        start: Start,
+    ) -> Result<Self, DriverError> {
+        let state = match &start {
+            Start::Fresh(s) | Start::Resume(_, s) => s,
+        };
+        let particles = state.len();
+        let specimen_particles = state
+            .group
+            .iter()
+            .filter(|g| **g == Group::Specimen)
+            .count();
+        let wall = Instant::now();
+        stepper.upload(state).map_err(DriverError::Upload)?;
+        let info = stepper.info();
+        let diag = stepper.diagnostics()?;
+        let mut run = Run {
+            scene,
+            stepper,
+            opts,
+            info,
+            particles,
+            specimen_particles,
+            wall,
+            tr: Tracker::default(),
+            dt: 0.0,
+            diag,
+            history: Vec::new(),
+            history_file: None,
+            vtk: None,
+            last_checkpoint: (0, wall),
+            last_saved: None,
+            last_vtk_step: 0,
+            chunk_time: 0.0,
+            stop_reason: String::from("end time"),
+            progress: Progress::new(false, particles),
+        };
+        match start {
+            Start::Fresh(state) => run.open_outputs(&state)?,
+            Start::Resume(header, _) => run.continue_outputs(*header)?,
+        }
+        run.last_checkpoint = (run.tr.step, Instant::now());
+        run.last_vtk_step = run.tr.step;
+        run.progress = Progress::new(opts.progress, particles);
+        Ok(run)
+    }
+
+    /// A fresh run: the first Δt, the output folder, history.csv and the vtk
+    /// series, the history row and the snapshot of step 0.
+    fn open_outputs(&mut self, state: &crate::state::ParticleState) -> Result<(), DriverError> {
+        self.dt = match self.opts.dt {
+            DtRule::Adaptive => schedule::time_step(self.scene, &self.diag),
+            DtRule::Fixed(dt) => dt,
+        };
+        if let Some(dir) = &self.opts.out_dir {
+            std::fs::create_dir_all(dir)
+                .output(|| format!("creating output folder {}", dir.display()))?;
+            let path = dir.join("history.csv");
+            self.history_file =
+                Some(HistoryWriter::create(&path).output(|| format!("creating {}", path.display()))?);
+            self.vtk = Some(
+                VtkSeries::new(&dir.join("vtk")).output(|| "creating the vtk folder".into())?,
+            );
+        }
+        let row0 = self.row();
+        if let Some(w) = self.history_file.as_mut() {
+            w.write(&row0)?;
+        }
+        self.history = vec![row0];
+        if let Some(v) = self.vtk.as_mut() {
+            v.write(self.scene, state, 0, 0.0)?;
+        }
+        Ok(())
+    }
+
+    /// A resumed run: the checkpoint's driver state and Δt, the stepper told the
+    /// steps done, history.csv and the vtk series continued after the
+    /// checkpoint's step.
+    fn continue_outputs(&mut self, header: checkpoint::Header) -> Result<(), DriverError> {
+        self.tr = header.driver;
+        self.dt = self.tr.dt;
+        self.stepper.set_steps_done(self.tr.step);
+        let dir = self.opts.out_dir.as_ref().ok_or(DriverError::NoOutputDir)?;
+        let path = dir.join("history.csv");
+        let (w, rows) = HistoryWriter::resume(&path, self.tr.step)
+            .output(|| format!("continuing {}", path.display()))?;
+        self.history_file = Some(w);
+        self.history = rows;
+        self.vtk = Some(
+            VtkSeries::resume(&dir.join("vtk"), header.snapshots)
+                .output(|| "the vtk folder".into())?,
+        );
+        self.last_saved = Some(self.tr.step);
+        Ok(())
+    }
+
+    /// Steps until the next event: a history row, a Δt update, a snapshot, or
+    /// `run.max_steps`.
+    fn steps_to_next_event(&self) -> u64 {
+        let o = &self.scene.case.output;
+        let (h_every, dt_every) = (
+            o.history_every as u64,
+            self.scene.case.numerics.dt_every as u64,
+        );
+        let step = self.tr.step;
+        let mut n = (h_every - step % h_every).min(dt_every - step % dt_every);
+        let vtk_every = o.vtk_every as u64;
+        if vtk_every > 0 {
+            n = n.min(vtk_every - step % vtk_every);
+        }
+        n.min(self.max_steps() - step)
+    }
+
+    fn max_steps(&self) -> u64 {
+        self.scene.case.run.max_steps.unwrap_or(u64::MAX)
+    }
+
+    /// The controls of the next `n` steps from where the run stands (the
+    /// schedule, [`schedule::controls`]; fewer at the end time).
+    pub fn controls(&self, n: u64) -> Vec<StepControl> {
+        schedule::controls(&self.scene.case, self.tr.time, self.dt, n)
+    }
+
+    /// Advance a chunk: up to `n` steps of the schedule; the driver's time, step
+    /// and boundary displacements follow. Returns the steps taken (0 at the end
+    /// time). A guard trip stops the run at the failing step with its failure
+    /// report (the error); any other stepper error names the last checkpoint.
+    pub fn advance(&mut self, n: u64) -> Result<u64, DriverError> {
+        let controls = self.controls(n);
+        self.step(controls)
+    }
+
+    /// Step `controls` (none: nothing to do) and follow them in the driver's state.
+    fn step(&mut self, mut controls: Vec<StepControl>) -> Result<u64, DriverError> {
+        if controls.is_empty() {
+            return Ok(0);
+        }
+        let fault = match self.stepper.advance(&controls) {
+            Ok(()) => None,
+            Err(SolverError::Guard {
+                taken,
+                particle,
+                reason,
+            }) => {
+                controls.truncate(taken);
+                Some((particle, reason))
+            }
+            Err(error) => {
+                return Err(DriverError::Step {
+                    step: self.tr.step,
+                    hint: self.checkpoint_hint(),
+                    error,
+                })
+            }
+        };
+        for c in &controls {
+            self.tr.disp_top -= c.boundary_speed * c.dt;
+            self.tr.disp_bottom += c.boundary_speed * c.dt;
+            self.tr.time = c.time + c.dt;
+        }
+        self.chunk_time = controls.iter().map(|c| c.dt).sum();
+        self.tr.step += controls.len() as u64;
+        if let Some((particle, reason)) = fault {
+            return Err(self.fail(Some(particle), &reason));
+        }
+        Ok(controls.len() as u64)
+    }
+
+    /// Sample the diagnostics after a chunk and integrate the boundary work (the
+    /// trapezoid of the boundary power between samples).
+    fn sample(&mut self) -> Result<(), DriverError> {
+        self.diag = self.stepper.diagnostics()?;
+        let p = self.diag.boundary_power;
+        self.tr.boundary_work += match self.tr.last_power {
+            Some((t0, p0)) => 0.5 * (p0 + p) * (self.tr.time - t0),
+            None => p * self.chunk_time,
+        };
+        self.tr.last_power = Some((self.tr.time, p));
+        Ok(())
+    }
+
+    /// A history row from the last sample: the peaks in the loading sense, the
+    /// row written and kept, a non-finite row stopped as a failure. Returns the
+    /// stop criterion met (end strain, fall after the peak), if any.
+    fn record(&mut self) -> Result<Option<String>, DriverError> {
+        let scene: &'a Scene = self.scene;
+        let case = &scene.case;
+        // +1 in compression, −1 in direct tension: the tracker's peak stress and
+        // force are in the loading sense (positive), the history columns
+        // compression positive.
+        let sense = case.loading.direction().sign();
+        let row = self.row();
+        let tr = &mut self.tr;
+        // The peak in the loading sense: of stress_avg in compression, of
+        // −stress_avg in direct tension (the columns stay compression positive).
+        if sense * row.stress_avg > tr.peak_stress {
+            tr.peak_stress = sense * row.stress_avg;
+            tr.strain_at_peak = row.strain;
+            tr.pressure_at_peak = row.mean_pressure;
+        }
+        let force = sense * 0.5 * (row.force_top + row.force_bottom);
+        if force > tr.peak_force {
+            tr.damaged_at_peak = row.damaged;
+            tr.failed_at_peak = row.failed;
+        }
+        tr.peak_force = tr.peak_force.max(force);
+        if row.failed > 0 && tr.first_failure_force.is_none() {
+            tr.first_failure_force = Some(force);
+        }
+        if let Some(w) = self.history_file.as_mut() {
+            w.write(&row)?;
+        }
+        if !row.stress_avg.is_finite() || !row.kinetic_energy.is_finite() {
+            // A backstop: the per-step guard normally stops the run first.
+            self.history.push(row);
+            return Err(self.fail(
+                None,
+                "non-finite stress or kinetic energy in the diagnostics",
+            ));
+        }
+        let mut stop = None;
+        if let Some(es) = case.run.end_strain {
+            if row.strain >= es {
+                stop = Some("end strain".into());
+            }
+        }
+        if let Some(f) = case.run.stop_after_peak_fraction {
+            if tr.peak_stress > 0.0
+                && sense * row.stress_avg < f * tr.peak_stress
+                && sense * row.strain > sense * tr.strain_at_peak
+            {
+                stop = Some(format!("stress fell below {f} of the peak"));
+            }
+        }
+        self.history.push(row);
+        Ok(stop)
+    }
+
+    /// Whether a checkpoint is due (`output.checkpoint_every` steps or
+    /// `output.checkpoint_minutes` since the last one).
+    fn checkpoint_due(&self) -> bool {
+        let ck = &self.scene.case.output;
+        (ck.checkpoint_every > 0 && self.tr.step - self.last_checkpoint.0 >= ck.checkpoint_every)
+            || (ck.checkpoint_minutes > 0.0
+                && self.last_checkpoint.1.elapsed().as_secs_f64() >= 60.0 * ck.checkpoint_minutes)
+    }
+
+    /// A snapshot of the current state (when there is a vtk series).
+    fn snapshot(&mut self) -> Result<(), DriverError> {
+        if let Some(v) = self.vtk.as_mut() {
+            let s = self.stepper.download()?;
+            v.write(self.scene, &s, self.tr.step, self.tr.time)?;
+            self.last_vtk_step = self.tr.step;
+        }
+        Ok(())
+    }
+
+    /// The Δt update: the adaptive rule from the last sample (a fixed Δt stays);
+    /// a Δt below the guard's floor stops the run as a time step collapse.
+    fn update_dt(&mut self) -> Result<(), DriverError> {
+        if self.opts.dt == DtRule::Adaptive {
+            self.dt = schedule::time_step(self.scene, &self.diag);
+        }
+        if self.dt < self.scene.guard.min_dt {
+            let reason = format!(
+                "time step collapse: Δt = {:.6e} s, below run.limits.min_dt_fraction of the at-rest Δt ({:.6e} s)",
+                self.dt, self.scene.guard.min_dt
+            );
+            return Err(self.fail(None, &reason));
+        }
+        Ok(())
+    }
+
+    /// Write a checkpoint (after the Δt update, so that a resumed run takes the
+    /// same next step): history.csv flushed, the driver's state, the snapshot
+    /// list and the downloaded state, atomically.
+    fn checkpoint(&mut self) -> Result<(), DriverError> {
+        let (Some(dir), Some(w)) = (&self.opts.out_dir, self.history_file.as_mut()) else {
+            return Ok(());
+        };
+        w.flush()?;
+        self.tr.dt = self.dt;
+        let header = checkpoint::Header {
+            case: self.scene.case.clone(),
+            driver: Tracker {
+                wall_seconds_before: self.tr.wall_seconds_before
+                    + self.wall.elapsed().as_secs_f64(),
+                ..self.tr.clone()
+            },
+            snapshots: self
+                .vtk
+                .as_ref()
+                .map(|v| v.entries().to_vec())
+                .unwrap_or_default(),
+            backend: self.info.backend.clone(),
+            particles: self.particles,
+        };
+        let s = self.stepper.download()?;
+        checkpoint::write(dir, &header, &s).map_err(DriverError::CheckpointWrite)?;
+        self.last_checkpoint = (self.tr.step, Instant::now());
+        self.last_saved = Some(self.tr.step);
+        Ok(())
+    }
+
+    /// Run the stages to the stop: chunks up to the next event; after each, the
+    /// sample (at a history row, a Δt update or the end), the history row and
+    /// stop criteria, the snapshot, the Δt update, the checkpoint and the
+    /// progress line. Then [`Run::finish`].
+    pub fn to_end(mut self) -> Result<RunResult, DriverError> {
+        let scene: &'a Scene = self.scene;
+        let case = &scene.case;
+        let h_every = case.output.history_every as u64;
+        let dt_every = case.numerics.dt_every as u64;
+        let vtk_every = case.output.vtk_every as u64;
+        let max_steps = self.max_steps();
+        loop {
+            if self.advance(self.steps_to_next_event())? == 0 {
+                break;
+            }
+            let step = self.tr.step;
+            let need_history = step % h_every == 0;
+            let need_dt = step % dt_every == 0;
+            let at_end = self.tr.time >= case.run.end_time * (1.0 - 1e-12) || step >= max_steps;
+            if need_history || need_dt || at_end {
+                self.sample()?;
+            }
+            let mut stop = at_end;
+            let mut checkpoint_due = false;
+            if need_history || at_end {
+                if let Some(reason) = self.record()? {
+                    stop = true;
+                    self.stop_reason = reason;
+                }
+                checkpoint_due = self.checkpoint_due();
+            }
+            if step >= max_steps {
+                self.stop_reason = "max steps".into();
+            }
+            if (vtk_every > 0 && step % vtk_every == 0) || stop {
+                self.snapshot()?;
+            }
+            if need_dt {
+                self.update_dt()?;
+            }
+            if checkpoint_due && !stop {
+                self.checkpoint()?;
+            }
+            self.progress.update(step, self.tr.time, case.run.end_time);
+            if stop {
+                break;
+            }
+        }
+        self.finish()
+    }
+
+    /// Finish: the last snapshot (unless the current step has one), the series
+    /// file, history.csv flushed, and the summary (written as summary.json).
+    pub fn finish(mut self) -> Result<RunResult, DriverError> {
+        self.progress.finish();
+        let final_state = self.stepper.download()?;
+        let wall_seconds = self.tr.wall_seconds_before + self.wall.elapsed().as_secs_f64();
+        let scene: &'a Scene = self.scene;
+        let case = &scene.case;
+        if let Some(v) = self.vtk.as_mut() {
+            if self.last_vtk_step != self.tr.step {
+                v.write(self.scene, &final_state, self.tr.step, self.tr.time)?;
+            }
+            v.finish(&case.name)?;
+        }
+        if let Some(w) = self.history_file.as_mut() {
+            w.flush()?;
+        }
+        let summary = self.summary(wall_seconds);
+        if let Some(dir) = &self.opts.out_dir {
+            let json = serde_json::to_vec_pretty(&summary)?;
+            let path = dir.join("summary.json");
+            crate::output::write_atomic(&path, &json).map_err(|error| DriverError::Write {
+                what: format!("writing {}", path.display()),
+                error,
+            })?;
+        }
+        Ok(RunResult {
+            history: self.history,
+            summary,
+            final_state,
+            final_diagnostics: self.diag,
+        })
+    }
+
+    /// The summary of the run so far (peaks back in the history's sign).
+    fn summary(&self, wall_seconds: f64) -> Summary {
+        let (case, scene, tr) = (&self.scene.case, self.scene, &self.tr);
+        let sense = case.loading.direction().sign();
+        let n = self.particles;
+        let mut summary = Summary {
+            case: case.name.clone(),
+            description: case.description.clone(),
+            dimension: case.dimension.label().into(),
+            particles: n,
+            specimen_particles: self.specimen_particles,
+            steps: tr.step,
+            end_time: tr.time,
+            stop_reason: self.stop_reason.clone(),
+            wall_seconds,
+            particle_steps_per_second: n as f64 * tr.step as f64 / wall_seconds.max(1e-9),
+            peak_stress: sense * tr.peak_stress,
+            strain_at_peak: tr.strain_at_peak,
+            peak_force: sense * tr.peak_force,
+            peak_tensile_stress: (case.loading.direction() == LoadDirection::Tension)
+                .then_some(tr.peak_stress),
+            pressure_at_peak: tr.pressure_at_peak,
+            damaged_at_peak: tr.damaged_at_peak,
+            failed_at_peak: tr.failed_at_peak,
+            first_failure_fraction: tr
+                .first_failure_force
+                .filter(|_| tr.peak_force > 0.0)
+                .map(|f| f / tr.peak_force),
+            tensile_strength: brazilian_strength(case, tr.peak_force),
+            spacing: scene.dx,
+            smoothing_length: scene.h,
+            sound_speed: scene.max_sound_speed(),
+            ..Default::default()
+        };
+        summary.extras(&self.opts.extras);
+        summary.backend_info(&self.info);
+        summary
+    }
+
+    /// The history row of the current step from the last sample.
+    fn row(&self) -> HistoryRow {
+        let (scene, tr, d) = (self.scene, &self.tr, &self.diag);
+        let ax = scene.load_axis;
+        let force_top = d.force_top[ax];
+        let force_bottom = -d.force_bottom[ax];
+        let a = scene.cross_section;
+        let stress_top = force_top / a;
+        let stress_bottom = force_bottom / a;
+        HistoryRow {
+            step: tr.step,
+            time: tr.time,
+            dt: self.dt,
+            disp_top: tr.disp_top,
+            disp_bottom: tr.disp_bottom,
+            force_top,
+            force_bottom,
+            stress_top,
+            stress_bottom,
+            stress_avg: 0.5 * (stress_top + stress_bottom),
+            strain: (tr.disp_bottom - tr.disp_top) / scene.specimen_length,
+            mean_pressure: d.mean_pressure,
+            damaged: d.damaged,
+            failed: d.failed,
+            kinetic_energy: d.kinetic_energy,
+            internal_energy: if scene.numerics.energy {
+                d.thermal_energy
+            } else {
+                d.strain_energy
+            },
+            boundary_work: tr.boundary_work,
+            strain_energy: d.strain_energy,
+            momentum_axial: d.momentum[ax],
+        }
+    }
+
+    /// "last checkpoint: PATH (step N); continue with `rocksph run --resume DIR`",
+    /// or "last checkpoint: none".
+    fn checkpoint_hint(&self) -> String {
+        match (self.last_saved, &self.opts.out_dir) {
+            (Some(step), Some(dir)) => format!(
+                "last checkpoint: {} (step {step}); continue with `rocksph run --resume {}`",
+                checkpoint::path(dir).display(),
+                dir.display()
+            ),
+            _ => "last checkpoint: none".into(),
+        }
+    }
+
+    /// Stop the run on a numerical failure (failure detection): a last history row
+    /// and snapshot at the failing step, `failure_report.json` naming the particle
+    /// (`particle`, else the first that breaks a guard limit, else the fastest),
+    /// and a one-line error.
+    fn fail(&mut self, particle: Option<usize>, reason: &str) -> DriverError {
+        match self.try_fail(particle, reason) {
+            Ok(e) => e,
+            Err(error) => DriverError::ReportNotWritten {
+                step: self.tr.step,
+                reason: reason.to_string(),
+                hint: self.checkpoint_hint(),
+                error: Box::new(error),
+            },
+        }
+    }
+
+    fn try_fail(&mut self, particle: Option<usize>, reason: &str) -> Result<DriverError, DriverError> {
+        let (step, time) = (self.tr.step, self.tr.time);
+        let s = self.stepper.download()?;
+        if self.history_file.is_some() {
+            self.diag = self.stepper.diagnostics()?;
+            let row = self.row();
+            let w = self.history_file.as_mut().expect("checked above");
+            if w.last_step() != Some(step) {
+                w.write(&row)?;
+            }
+            w.flush()?;
+        }
+        let rep = failure::report(self.scene, &s, step, time, self.dt, reason, particle);
+        let mut written = String::new();
+        if let Some(dir) = &self.opts.out_dir {
+            failure::write(dir, self.scene, self.vtk.as_mut(), &s, &rep)?;
+            written = format!("; see {}", dir.join("failure_report.json").display());
+        }
+        let who = match &rep.first_bad {
+            Some(f) => format!("particle {} ({})", f.index, f.group),
+            None => "no particle".into(),
+        };
+        Ok(DriverError::Failed {
+            step,
+            message: format!(
+                "the run failed at step {step} (t = {time:.6e} s): {who}: {reason}; {} particles break a run.limits bound{written}; {}",
+                rep.bad_particles,
+                self.checkpoint_hint()
+            ),
+        })
+    }
+
+    /// The stepper (for a benchmark that samples it between chunks).
+    pub fn stepper(&mut self) -> &mut S {
+        self.stepper
+    }
+
+    /// Simulated time, s.
+    pub fn time(&self) -> f64 {
+        self.tr.time
+    }
+
+    /// Steps taken.
+    pub fn steps(&self) -> u64 {
+        self.tr.step
+    }
+
+    /// The Δt in force, s.
+    pub fn dt(&self) -> f64 {
+        self.dt
+    }
+}
