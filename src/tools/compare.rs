@@ -1,14 +1,19 @@
 //! `rocksph compare`: the CPU reference (f64) and the GPU path (f32) side by side
-//! on one case, with identical `StepControl`s (Δt re-evaluated from the CPU's
-//! diagnostics every `dt_every` steps, as the driver does), and per field and
-//! per history column the max and RMS differences relative to the field's
-//! largest CPU magnitude (so that near-zero entries do not blow up).
+//! on one case, with identical `StepControl`s, and per field and per history
+//! column the max and RMS differences relative to the field's largest CPU
+//! magnitude (so that near-zero entries do not blow up).
+//!
+//! Both paths run through the driver as one [`Lockstep`] stepper: the driver's
+//! schedule and adaptive Δt come from the CPU's diagnostics (every `dt_every`
+//! steps, as in any run), the GPU steps the very same controls.
 
 use crate::case::Case;
 use crate::cpu::CpuStepper;
-use crate::driver::time_step;
+use crate::driver::{DriverError, RunOptions};
 use crate::gpu::{GpuContext, GpuStepper};
-use crate::state::{Diagnostics, ParticleState, Scene, SolverError, StepControl, Stepper};
+use crate::state::{
+    BackendInfo, Diagnostics, ParticleState, Scene, SolverError, StepControl, Stepper,
+};
 
 /// One compared quantity.
 #[derive(Debug, Clone, PartialEq)]
@@ -123,6 +128,55 @@ pub enum CompareError {
     Build(String),
     #[error(transparent)]
     Solver(#[from] SolverError),
+    #[error(transparent)]
+    Run(#[from] DriverError),
+}
+
+/// Two steppers as one: every call goes to both, the lead's diagnostics and
+/// state are the ones the driver sees; at each sample step (every `every` steps
+/// and the last) both paths' diagnostics are kept.
+pub struct Lockstep<'a> {
+    pub lead: &'a mut dyn Stepper,
+    pub follow: &'a mut dyn Stepper,
+    /// Steps taken.
+    pub steps: u64,
+    /// Steps between samples.
+    pub every: u64,
+    /// The last step (always sampled).
+    pub last: u64,
+    /// (lead, follower) diagnostics at the sample steps.
+    pub samples: Vec<(Diagnostics, Diagnostics)>,
+}
+
+impl Stepper for Lockstep<'_> {
+    fn info(&self) -> BackendInfo {
+        self.lead.info()
+    }
+    fn upload(&mut self, state: &ParticleState) -> Result<(), SolverError> {
+        self.lead.upload(state)?;
+        self.follow.upload(state)
+    }
+    fn advance(&mut self, steps: &[StepControl]) -> Result<(), SolverError> {
+        self.lead.advance(steps)?;
+        self.follow.advance(steps)?;
+        self.steps += steps.len() as u64;
+        Ok(())
+    }
+    fn diagnostics(&mut self) -> Result<Diagnostics, SolverError> {
+        let d = self.lead.diagnostics()?;
+        let due = self.steps % self.every == 0 || self.steps == self.last;
+        if self.steps > 0 && due {
+            self.samples.push((d, self.follow.diagnostics()?));
+        }
+        Ok(d)
+    }
+    fn download(&mut self) -> Result<ParticleState, SolverError> {
+        self.lead.download()
+    }
+    fn set_steps_done(&mut self, steps: u64) {
+        self.lead.set_steps_done(steps);
+        self.follow.set_steps_done(steps);
+    }
 }
 
 /// Run `steps` steps of `case` on both paths and compare. `sample_every`: steps
@@ -135,63 +189,51 @@ pub fn compare(
 ) -> Result<Comparison, CompareError> {
     let scene = Scene::new(case);
     let state = crate::setup::try_build(case).map_err(CompareError::Build)?;
-    Ok(compare_from(&scene, &state, ctx, steps, sample_every)?)
+    compare_from(&scene, &state, ctx, steps, sample_every)
 }
 
-/// [`compare`] from a given initial state.
+/// [`compare`] from a given initial state: `steps` steps whatever the case's
+/// end time and stop criteria, history samples every `sample_every` steps (0:
+/// the case's `history_every`) and at the last.
 pub fn compare_from(
     scene: &Scene,
     state: &ParticleState,
     ctx: &GpuContext,
     steps: u64,
     sample_every: u64,
-) -> Result<Comparison, SolverError> {
-    let case = &scene.case;
-    let mut cpu = CpuStepper::new(scene);
-    let mut gpu = GpuStepper::new(ctx, scene)?;
-    cpu.upload(state)?;
-    gpu.upload(state)?;
+) -> Result<Comparison, CompareError> {
     let every = if sample_every > 0 {
         sample_every
     } else {
-        case.output.history_every.max(1) as u64
+        scene.case.output.history_every.max(1) as u64
     };
-    let dt_every = case.numerics.dt_every.max(1) as u64;
-    let mut series_cpu: Vec<Vec<(&'static str, f64)>> = Vec::new();
-    let mut series_gpu: Vec<Vec<(&'static str, f64)>> = Vec::new();
-    let mut dc = cpu.diagnostics()?;
-    let mut dt = time_step(scene, &dc);
-    let (mut t, mut done) = (0.0, 0u64);
-    while done < steps {
-        let batch = (every - done % every)
-            .min(dt_every - done % dt_every)
-            .min(steps - done);
-        let controls: Vec<StepControl> = (0..batch)
-            .map(|k| {
-                let tk = t + k as f64 * dt;
-                StepControl {
-                    dt,
-                    time: tk,
-                    boundary_speed: case.loading.speed_at(tk + 0.5 * dt),
-                    confinement: case.loading.confinement_at(tk),
-                }
-            })
-            .collect();
-        cpu.advance(&controls)?;
-        gpu.advance(&controls)?;
-        t += batch as f64 * dt;
-        done += batch;
-        dc = cpu.diagnostics()?;
-        if done % every == 0 || done == steps {
-            let dg = gpu.diagnostics()?;
-            series_cpu.push(columns(scene, &dc));
-            series_gpu.push(columns(scene, &dg));
-        }
-        if done % dt_every == 0 {
-            dt = time_step(scene, &dc);
-        }
-    }
-    let sc = cpu.download()?;
+    // The run the comparison makes: `steps` steps, nothing else stops it.
+    let mut lockstep_scene = scene.clone();
+    let run = &mut lockstep_scene.case.run;
+    run.end_time = f64::INFINITY;
+    run.max_steps = Some(steps);
+    run.end_strain = None;
+    run.stop_after_peak_fraction = None;
+    lockstep_scene.case.output.history_every = every.min(u32::MAX as u64) as u32;
+    let mut cpu = CpuStepper::new(scene);
+    let mut gpu = GpuStepper::new(ctx, scene)?;
+    let mut both = Lockstep {
+        lead: &mut cpu,
+        follow: &mut gpu,
+        steps: 0,
+        every,
+        last: steps,
+        samples: Vec::new(),
+    };
+    let r = crate::driver::run_from(
+        &lockstep_scene,
+        state.clone(),
+        &mut both,
+        &RunOptions::default(),
+    )?;
+    let series_cpu: Vec<_> = both.samples.iter().map(|s| columns(scene, &s.0)).collect();
+    let series_gpu: Vec<_> = both.samples.iter().map(|s| columns(scene, &s.1)).collect();
+    let sc = r.final_state;
     let sg = gpu.download()?;
     let fields = field_differences(&sg, &sc, &state.rho);
     let mut history = Vec::new();
@@ -203,7 +245,7 @@ pub fn compare_from(
         }
     }
     Ok(Comparison {
-        steps: done,
+        steps: r.summary.steps,
         particles: state.len(),
         fields,
         history,

@@ -33,7 +33,7 @@ pub use table::{print_table, print_work, row_line, table_header};
 
 use crate::case::Case;
 use crate::cpu::CpuStepper;
-use crate::driver::time_step;
+use crate::driver::{DriverError, DtRule, Run, RunOptions, Start};
 use crate::state::{Scene, StepControl, Stepper};
 use serde::Serialize;
 use std::time::Instant;
@@ -55,6 +55,12 @@ pub enum BenchError {
         scene: String,
         #[source]
         source: crate::state::SolverError,
+    },
+    #[error("bench scene '{scene}': {source}")]
+    Run {
+        scene: String,
+        #[source]
+        source: DriverError,
     },
 }
 
@@ -120,7 +126,9 @@ pub struct BenchScene {
 }
 
 /// Case JSON of an elastic granite specimen under platen compression at a
-/// nominal strain rate of 10 /s (v0 = 0.15 m/s over L = 30 mm).
+/// nominal strain rate of 10 /s (v0 = 0.15 m/s over L = 30 mm), the platens at
+/// full speed from the first step (no ramp), with an end time (1 s) no bench
+/// reaches: a bench runs a number of steps.
 fn bench_case_json(name: &str, dims: usize, dx: f64) -> String {
     let (dimension, geometry) = if dims == 2 {
         (
@@ -141,8 +149,8 @@ fn bench_case_json(name: &str, dims: usize, dx: f64) -> String {
   "geometry": {geometry},
   "particles": {{ "spacing": {dx:e}, "h_over_dx": 1.0 }},
   "material": {{ "preset": "granite", "model": "elastic" }},
-  "loading": {{ "kind": "platens", "v0": 0.15, "ramp_time": 5.0e-5 }},
-  "run": {{ "end_time": 1.0e-4 }},
+  "loading": {{ "kind": "platens", "v0": 0.15, "ramp_time": 0.0 }},
+  "run": {{ "end_time": 1.0 }},
   "output": {{ "history_every": 10, "vtk_every": 0 }}
 }}"#
     )
@@ -279,8 +287,10 @@ pub fn default_steps(n: usize) -> u32 {
 }
 
 /// Time `steps` steps (after `warmup` untimed ones) of `stepper` on `scene`,
-/// from the scene's initial state with its platens at full speed v0 and Δt from
-/// the CFL condition at rest.
+/// from the scene's initial state with its platens at full speed v0, through the
+/// driver at the fixed at-rest Δt ([`Scene::at_rest_dt`]: the same steps on every
+/// backend). The timed interval is one `advance` of the driver (one stepper call
+/// of all the steps) and a `diagnostics` read-back.
 pub fn bench_stepper(
     scene: &BenchScene,
     stepper: &mut dyn Benchable,
@@ -291,48 +301,45 @@ pub fn bench_stepper(
         scene: scene.label.clone(),
         source,
     };
+    let run_err = |source| BenchError::Run {
+        scene: scene.label.clone(),
+        source,
+    };
     let sc = Scene::new(&scene.case);
     let state = crate::setup::try_build(&scene.case).map_err(|message| BenchError::Build {
         scene: scene.label.clone(),
         message,
     })?;
     let n = state.len();
-    stepper.upload(&state).map_err(err)?;
-    let dt = time_step(&sc, &stepper.diagnostics().map_err(err)?);
-    let v0 = scene.case.loading.v0();
-    let controls = |first: u32, count: u32| -> Vec<StepControl> {
-        (first..first + count)
-            .map(|k| StepControl {
-                dt,
-                time: k as f64 * dt,
-                boundary_speed: v0,
-                confinement: 0.0,
-            })
-            .collect()
+    let opts = RunOptions {
+        dt: DtRule::Fixed(sc.at_rest_dt()),
+        ..Default::default()
     };
+    let mut run = Run::start(&sc, stepper, &opts, Start::Fresh(state)).map_err(run_err)?;
     if warmup > 0 {
-        stepper.advance(&controls(0, warmup)).map_err(err)?;
-        stepper.diagnostics().map_err(err)?;
+        run.advance(warmup.into()).map_err(run_err)?;
+        run.stepper().diagnostics().map_err(err)?;
     }
-    let before = stepper.pass_seconds();
-    let timed = controls(warmup, steps);
+    let before = run.stepper().pass_seconds();
     let cpu0 = process_cpu_seconds();
     let t0 = Instant::now();
-    stepper.advance(&timed).map_err(err)?;
-    stepper.diagnostics().map_err(err)?;
+    run.advance(steps.into()).map_err(run_err)?;
+    run.stepper().diagnostics().map_err(err)?;
     let wall = t0.elapsed().as_secs_f64().max(1e-12);
     let cpu = match (cpu0, process_cpu_seconds()) {
         (Some(a), Some(b)) if b >= a => Some(b - a),
         _ => None,
     };
-    let after = stepper.pass_seconds();
+    let after = run.stepper().pass_seconds();
 
     let steps_f = steps.max(1) as f64;
     let profiled = if after.is_empty() {
-        stepper.profile(&controls(warmup + steps, steps.clamp(1, 10)))
+        let controls: Vec<StepControl> = run.controls(steps.clamp(1, 10).into());
+        run.stepper().profile(&controls)
     } else {
         None
     };
+    let stepper = run.stepper();
     let mut passes: Vec<PassTime> = after
         .iter()
         .map(|(name, t)| {

@@ -7,8 +7,8 @@
 //! `rocksph study convergence` share these measurements.
 
 use crate::case::{Case, Dimension, Geometry, Loading};
-use crate::driver::{run_from, RunOptions, RunResult};
-use crate::state::{Group, ParticleState, Scene, SolverError, StepControl, Stepper};
+use crate::driver::{run_from, DtRule, Run, RunOptions, RunResult, Start};
+use crate::state::{Group, ParticleState, Scene, SolverError, Stepper};
 use anyhow::{bail, Context, Result};
 use std::time::Instant;
 
@@ -174,34 +174,32 @@ fn run_with(make: Make, case: &Case) -> Result<(RunResult, Measurement)> {
     Ok((r, c))
 }
 
-/// Advance `stepper` (holding an uploaded state) at a fixed Δt from t = 0 to
-/// `end` with boundary speed `speed`, `every` steps per call; after each call
-/// `sample(t, stepper)` observes it. Returns the number of steps.
+/// Run `stepper` from `state` through the driver at the fixed at-rest Δt
+/// ([`Scene::at_rest_dt`]), `every` steps per chunk, until t ≥ `end`; after each
+/// chunk `sample(t, stepper)` observes it. The benchmark's `end` is its stop: the
+/// case's end time is lifted so that the last chunk runs whole. Returns the
+/// number of steps.
 fn march(
+    scene: &Scene,
     stepper: &mut dyn Stepper,
-    dt: f64,
+    state: ParticleState,
     end: f64,
-    speed: f64,
-    every: usize,
+    every: u64,
     mut sample: impl FnMut(f64, &mut dyn Stepper) -> Result<()>,
 ) -> Result<u64> {
-    let mut t = 0.0;
-    let mut steps = 0;
-    while t < end {
-        let controls: Vec<StepControl> = (0..every.max(1))
-            .map(|k| StepControl {
-                dt,
-                time: t + k as f64 * dt,
-                boundary_speed: speed,
-                confinement: 0.0,
-            })
-            .collect();
-        stepper.advance(&controls)?;
-        t += controls.len() as f64 * dt;
-        steps += controls.len() as u64;
-        sample(t, stepper)?;
+    let mut scene = scene.clone();
+    scene.case.run.end_time = f64::INFINITY;
+    let opts = RunOptions {
+        dt: DtRule::Fixed(scene.at_rest_dt()),
+        ..Default::default()
+    };
+    let mut run = Run::start(&scene, stepper, &opts, Start::Fresh(state))?;
+    while run.time() < end {
+        run.advance(every.max(1))?;
+        let t = run.time();
+        sample(t, run.stepper())?;
     }
-    Ok(steps)
+    Ok(run.steps())
 }
 
 /// Measured wave speed and first platen stress.
@@ -261,12 +259,12 @@ pub fn wave(make: Make, case: &Case) -> Result<Wave> {
         );
     }
     let start = Instant::now();
-    stepper.upload(&state)?;
-    let dt = scene.numerics.cfl * scene.h / c_l;
+    let dt = scene.at_rest_dt();
     let mut crossing = vec![f64::NAN; depths.len()];
     let mut prev = vec![0.0f64; depths.len()];
     let (mut s_sum, mut s_n) = (0.0, 0.0);
-    let steps = march(stepper, dt, 0.9 * l / c_l, v0, 1, |t, st| {
+    let particles = state.len();
+    let steps = march(&scene, stepper, state, 0.9 * l / c_l, 1, |t, st| {
         let s = st.download()?;
         for k in 0..depths.len() {
             let v = -mean_of(&probes[k], |i| s.v[i][ax]);
@@ -292,7 +290,7 @@ pub fn wave(make: Make, case: &Case) -> Result<Wave> {
     Ok(Wave {
         speed: 1.0 / slope(&depths, &crossing),
         first_stress: s_sum / s_n,
-        cost: cost(start, state.len(), steps),
+        cost: cost(start, particles, steps),
     })
 }
 
@@ -463,14 +461,14 @@ pub fn plate(make: Make, case: &Case) -> Result<Plate> {
     let mut boxed = make(&scene).context("creating the stepper")?;
     let stepper = boxed.as_mut();
     let start = Instant::now();
-    stepper.upload(&state)?;
-    let dt = scene.numerics.cfl * scene.h / m.sound_speed;
-    let every = ((analytic_period / 100.0 / dt).floor() as usize).max(1);
+    let dt = scene.at_rest_dt();
+    let every = ((analytic_period / 100.0 / dt).floor() as u64).max(1);
     let ax = scene.load_axis;
     let (mut prev, mut prev_t) = (0.0f64, 0.0f64);
     let mut crossings = Vec::new();
     let mut amplitude = 0.0f64;
-    let steps = march(stepper, dt, case.run.end_time, 0.0, every, |t, st| {
+    let particles = state.len();
+    let steps = march(&scene, stepper, state, case.run.end_time, every, |t, st| {
         let s = st.download()?;
         let y = mean_of(&tip, |i| s.x[i][ax] - s.x0[i][ax]);
         if !y.is_finite() {
@@ -496,6 +494,6 @@ pub fn plate(make: Make, case: &Case) -> Result<Plate> {
         period,
         analytic_period,
         tip_amplitude: amplitude,
-        cost: cost(start, state.len(), steps),
+        cost: cost(start, particles, steps),
     })
 }
