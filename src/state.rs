@@ -225,6 +225,21 @@ impl Scene {
     pub fn at_rest_dt(&self) -> f64 {
         self.numerics.cfl * self.h / self.max_sound_speed()
     }
+
+    /// The at-rest Δt of the particles of `s`: `Δt = ξ h / max_i c_i` with each
+    /// particle's sound speed at its modulus factor ([`Scene::sound_speed`]), so
+    /// that a scene whose moduli vary is stepped within the CPU bound of its
+    /// stiffest particle; [`Scene::at_rest_dt`] for an empty state.
+    pub fn at_rest_dt_of(&self, s: &ParticleState) -> f64 {
+        let c = (0..s.len())
+            .map(|i| self.sound_speed(s, i))
+            .fold(0.0, f64::max);
+        if c > 0.0 {
+            self.numerics.cfl * self.h / c
+        } else {
+            self.at_rest_dt()
+        }
+    }
 }
 
 /// What the driver tells a stepper about one step.

@@ -8,9 +8,9 @@ use common::{case, case_file};
 use rocksph::case::{Case, Heterogeneity};
 use rocksph::cpu::CpuStepper;
 use rocksph::driver::{RunOptions, RunResult};
-use rocksph::tools::run::run_case as run;
 use rocksph::state::Scene;
 use rocksph::tools::calibrate::{self, Method, Options};
+use rocksph::tools::run::run_case as run;
 use std::path::PathBuf;
 use std::process::Command;
 

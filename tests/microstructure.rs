@@ -342,7 +342,8 @@ fn bimaterial_block_between_voigt_and_reuss() {
     let arith = f[0] * e_p[0] + f[1] * e_p[1];
 
     let t = std::time::Instant::now();
-    let r = rocksph::tools::run::run_case(&c, cpu(&scene).as_mut(), &Default::default()).expect("run");
+    let r =
+        rocksph::tools::run::run_case(&c, cpu(&scene).as_mut(), &Default::default()).expect("run");
     let secs = t.elapsed().as_secs_f64();
     // As the homogeneous modulus helper (tests/common/elastic.rs): the slope after
     // 2.4 ramp times.

@@ -7,11 +7,11 @@
 use rocksph::case::Case;
 use rocksph::cpu::CpuStepper;
 use rocksph::driver::RunOptions;
-use rocksph::tools::run::run_case as run;
 use rocksph::output::history::{self, COLUMNS};
 use rocksph::output::vtk::POINT_FIELDS;
 use rocksph::output::VtkSeries;
 use rocksph::state::{Group, ParticleState, Scene, StepControl, Stepper};
+use rocksph::tools::run::run_case as run;
 use std::path::PathBuf;
 use vtkio::model::{Attribute, DataSet, ElementType, IOBuffer, Vtk};
 

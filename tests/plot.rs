@@ -16,10 +16,10 @@
 use rocksph::case::Case;
 use rocksph::cpu::CpuStepper;
 use rocksph::driver::RunOptions;
-use rocksph::tools::run::run_case as run;
 use rocksph::output::{HistoryRow, HistoryWriter, VtkSeries};
 use rocksph::state::{Group, Scene};
 use rocksph::tools::plot::{damage_color, mineral_color, read_snapshot, SnapshotParticles};
+use rocksph::tools::run::run_case as run;
 use std::collections::HashSet;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};

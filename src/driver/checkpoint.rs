@@ -11,8 +11,8 @@
 //! set-up), so no random-number state needs saving.
 
 use crate::case::Case;
-use crate::state::{Group, ParticleState, Vec3};
 use crate::output::WriteError;
+use crate::state::{Group, ParticleState, Vec3};
 use serde::{Deserialize, Serialize};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -238,8 +238,7 @@ pub fn read(out_dir: &Path) -> Result<(Header, ParticleState)> {
     let mut r = Reader { b: &bytes, at: 0 };
     check_magic(r.take(8)?, &p)?;
     let hlen = u64::from_le_bytes(r.take(8)?.try_into().expect("8 bytes")) as usize;
-    let header: Header =
-        serde_json::from_slice(r.take(hlen)?).map_err(CheckpointError::Header)?;
+    let header: Header = serde_json::from_slice(r.take(hlen)?).map_err(CheckpointError::Header)?;
     let n = header.particles;
     let mut s = ParticleState {
         x0: r.vec3s(n)?,

@@ -4,10 +4,10 @@
 //! particle, its fields and its neighbours, so a blow-up can be traced to where it
 //! started.
 
+use super::error::{DriverError, OutputContext};
 use crate::guard;
 use crate::output::{write_atomic, VtkSeries};
 use crate::state::{ParticleState, Scene};
-use super::error::{DriverError, OutputContext};
 use serde::Serialize;
 use std::path::Path;
 

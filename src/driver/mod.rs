@@ -104,7 +104,13 @@ pub fn resume_from(
         }
     }
     let scene = Scene::new(&header.case);
-    Run::start(&scene, stepper, opts, Start::Resume(Box::new(header), state))?.to_end()
+    Run::start(
+        &scene,
+        stepper,
+        opts,
+        Start::Resume(Box::new(header), state),
+    )?
+    .to_end()
 }
 
 /// Brazilian tensile strength `2 P_max / (π D t)` (thesis 4.3) for diametral or

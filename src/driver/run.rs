@@ -9,9 +9,7 @@ use super::schedule::{self, DtRule};
 use super::{brazilian_strength, failure, Progress, RunOptions, RunResult, Start};
 use crate::case::LoadDirection;
 use crate::output::{HistoryRow, HistoryWriter, Summary, VtkSeries};
-use crate::state::{
-    BackendInfo, Diagnostics, Group, Scene, SolverError, StepControl, Stepper,
-};
+use crate::state::{BackendInfo, Diagnostics, Group, Scene, SolverError, StepControl, Stepper};
 use std::time::Instant;
 
 /// A run in progress: the stepper, the driver's state (time, step, Δt, boundary
@@ -110,11 +108,11 @@ impl<'a, S: Stepper + ?Sized> Run<'a, S> {
             std::fs::create_dir_all(dir)
                 .output(|| format!("creating output folder {}", dir.display()))?;
             let path = dir.join("history.csv");
-            self.history_file =
-                Some(HistoryWriter::create(&path).output(|| format!("creating {}", path.display()))?);
-            self.vtk = Some(
-                VtkSeries::new(&dir.join("vtk")).output(|| "creating the vtk folder".into())?,
+            self.history_file = Some(
+                HistoryWriter::create(&path).output(|| format!("creating {}", path.display()))?,
             );
+            self.vtk =
+                Some(VtkSeries::new(&dir.join("vtk")).output(|| "creating the vtk folder".into())?);
         }
         let row0 = self.row();
         if let Some(w) = self.history_file.as_mut() {
@@ -545,13 +543,22 @@ impl<'a, S: Stepper + ?Sized> Run<'a, S> {
         }
     }
 
-    fn try_fail(&mut self, particle: Option<usize>, reason: &str) -> Result<DriverError, DriverError> {
+    fn try_fail(
+        &mut self,
+        particle: Option<usize>,
+        reason: &str,
+    ) -> Result<DriverError, DriverError> {
         let (step, time) = (self.tr.step, self.tr.time);
         let s = self.stepper.download()?;
-        if self.history_file.is_some() {
-            self.diag = self.stepper.diagnostics()?;
-            let row = self.row();
-            let w = self.history_file.as_mut().expect("checked above");
+        // The last history row: of the failing step, unless it has one.
+        let row = match self.history_file {
+            Some(_) => {
+                self.diag = self.stepper.diagnostics()?;
+                Some(self.row())
+            }
+            None => None,
+        };
+        if let (Some(w), Some(row)) = (self.history_file.as_mut(), row) {
             if w.last_step() != Some(step) {
                 w.write(&row)?;
             }

@@ -6,8 +6,8 @@ pub mod elastic;
 use rocksph::case::Case;
 use rocksph::cpu::CpuStepper;
 use rocksph::driver::{RunOptions, RunResult};
-use rocksph::tools::run::run_case as run;
 use rocksph::state::Scene;
+use rocksph::tools::run::run_case as run;
 
 /// Parse a case (panics with the error: a test case must be valid).
 pub fn case(json: &str, sets: &[&str]) -> Case {

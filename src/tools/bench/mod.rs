@@ -288,8 +288,8 @@ pub fn default_steps(n: usize) -> u32 {
 
 /// Time `steps` steps (after `warmup` untimed ones) of `stepper` on `scene`,
 /// from the scene's initial state with its platens at full speed v0, through the
-/// driver at the fixed at-rest Δt ([`Scene::at_rest_dt`]: the same steps on every
-/// backend). The timed interval is one `advance` of the driver (one stepper call
+/// driver at the fixed at-rest Δt of the initial state ([`Scene::at_rest_dt_of`]:
+/// the same steps on every backend). The timed interval is one `advance` of the driver (one stepper call
 /// of all the steps) and a `diagnostics` read-back.
 pub fn bench_stepper(
     scene: &BenchScene,
@@ -312,7 +312,7 @@ pub fn bench_stepper(
     })?;
     let n = state.len();
     let opts = RunOptions {
-        dt: DtRule::Fixed(sc.at_rest_dt()),
+        dt: DtRule::Fixed(sc.at_rest_dt_of(&state)),
         ..Default::default()
     };
     let mut run = Run::start(&sc, stepper, &opts, Start::Fresh(state)).map_err(run_err)?;

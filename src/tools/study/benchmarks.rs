@@ -175,7 +175,7 @@ fn run_with(make: Make, case: &Case) -> Result<(RunResult, Measurement)> {
 }
 
 /// Run `stepper` from `state` through the driver at the fixed at-rest Δt
-/// ([`Scene::at_rest_dt`]), `every` steps per chunk, until t ≥ `end`; after each
+/// ([`Scene::at_rest_dt_of`] the state), `every` steps per chunk, until t ≥ `end`; after each
 /// chunk `sample(t, stepper)` observes it. The benchmark's `end` is its stop: the
 /// case's end time is lifted so that the last chunk runs whole. Returns the
 /// number of steps.
@@ -190,7 +190,7 @@ fn march(
     let mut scene = scene.clone();
     scene.case.run.end_time = f64::INFINITY;
     let opts = RunOptions {
-        dt: DtRule::Fixed(scene.at_rest_dt()),
+        dt: DtRule::Fixed(scene.at_rest_dt_of(&state)),
         ..Default::default()
     };
     let mut run = Run::start(&scene, stepper, &opts, Start::Fresh(state))?;
@@ -259,7 +259,7 @@ pub fn wave(make: Make, case: &Case) -> Result<Wave> {
         );
     }
     let start = Instant::now();
-    let dt = scene.at_rest_dt();
+    let dt = scene.at_rest_dt_of(&state);
     let mut crossing = vec![f64::NAN; depths.len()];
     let mut prev = vec![0.0f64; depths.len()];
     let (mut s_sum, mut s_n) = (0.0, 0.0);
@@ -461,7 +461,7 @@ pub fn plate(make: Make, case: &Case) -> Result<Plate> {
     let mut boxed = make(&scene).context("creating the stepper")?;
     let stepper = boxed.as_mut();
     let start = Instant::now();
-    let dt = scene.at_rest_dt();
+    let dt = scene.at_rest_dt_of(&state);
     let every = ((analytic_period / 100.0 / dt).floor() as u64).max(1);
     let ax = scene.load_axis;
     let (mut prev, mut prev_t) = (0.0f64, 0.0f64);
