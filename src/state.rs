@@ -181,7 +181,7 @@ impl Scene {
         self.guard = GuardLimits {
             max_speed: l.max_speed.unwrap_or(c0),
             density_ratio: l.density_ratio,
-            min_dt: l.min_dt_fraction * self.numerics.cfl * self.h / c0,
+            min_dt: l.min_dt_fraction * self.at_rest_dt(),
         };
         self
     }
@@ -215,6 +215,30 @@ impl Scene {
             .iter()
             .map(|m| m.sound_speed)
             .fold(0.0, f64::max)
+    }
+
+    /// The at-rest Δt, s: `Δt = ξ h / c_max` (MODEL.md 7), the CFL bound of a
+    /// state with no velocity at unit modulus factors. The benchmarks that need
+    /// one Δt for a whole run (and on both backends) run at it, the guard's Δt
+    /// floor is a fraction of it, `rocksph check` prints it, and the driver falls
+    /// back to it where a stepper reports no signal speed.
+    pub fn at_rest_dt(&self) -> f64 {
+        self.numerics.cfl * self.h / self.max_sound_speed()
+    }
+
+    /// The at-rest Δt of the particles of `s`: `Δt = ξ h / max_i c_i` with each
+    /// particle's sound speed at its modulus factor ([`Scene::sound_speed`]), so
+    /// that a scene whose moduli vary is stepped within the CPU bound of its
+    /// stiffest particle; [`Scene::at_rest_dt`] for an empty state.
+    pub fn at_rest_dt_of(&self, s: &ParticleState) -> f64 {
+        let c = (0..s.len())
+            .map(|i| self.sound_speed(s, i))
+            .fold(0.0, f64::max);
+        if c > 0.0 {
+            self.numerics.cfl * self.h / c
+        } else {
+            self.at_rest_dt()
+        }
     }
 }
 

@@ -7,9 +7,10 @@ mod common;
 use common::{case, case_file};
 use rocksph::case::{Case, Heterogeneity};
 use rocksph::cpu::CpuStepper;
-use rocksph::driver::{run, RunOptions, RunResult};
+use rocksph::driver::{RunOptions, RunResult};
 use rocksph::state::Scene;
 use rocksph::tools::calibrate::{self, Method, Options};
+use rocksph::tools::run::run_case as run;
 use std::path::PathBuf;
 use std::process::Command;
 
@@ -231,7 +232,8 @@ mod two_targets {
     use super::common::{case, case_file};
     use rocksph::case::{Case, Heterogeneity};
     use rocksph::cpu::CpuStepper;
-    use rocksph::driver::{run, RunOptions};
+    use rocksph::driver::RunOptions;
+    use rocksph::tools::run::run_case as run;
     use rocksph::output::summary::Summary;
     use rocksph::state::Scene;
     use rocksph::tools::calibrate::two_targets::{

@@ -6,11 +6,12 @@
 
 use rocksph::case::Case;
 use rocksph::cpu::CpuStepper;
-use rocksph::driver::{run, RunOptions};
+use rocksph::driver::RunOptions;
 use rocksph::output::history::{self, COLUMNS};
 use rocksph::output::vtk::POINT_FIELDS;
 use rocksph::output::VtkSeries;
 use rocksph::state::{Group, ParticleState, Scene, StepControl, Stepper};
+use rocksph::tools::run::run_case as run;
 use std::path::PathBuf;
 use vtkio::model::{Attribute, DataSet, ElementType, IOBuffer, Vtk};
 
@@ -192,6 +193,7 @@ fn history_csv_columns_units_and_round_trip() {
         &RunOptions {
             out_dir: Some(dir.clone()),
             progress: false,
+            ..Default::default()
         },
     )
     .expect("run");

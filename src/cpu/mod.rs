@@ -22,7 +22,7 @@ pub mod constitutive;
 pub mod correction;
 pub mod diagnostics;
 pub mod energy;
-pub mod guard;
+use crate::guard;
 pub mod integrate_state;
 pub mod integrate_velocity;
 pub mod momentum;

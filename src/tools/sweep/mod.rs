@@ -24,6 +24,7 @@
 pub mod plot;
 
 use super::backend::{sized_stepper, Backend};
+use super::run::{prepare, summary_extras};
 use crate::case::{Case, Loading};
 use crate::driver::{self, RunOptions};
 use crate::output::summary::Summary;
@@ -164,25 +165,28 @@ pub fn write_rate_case(dir: &Path, case: &Case) -> Result<()> {
 /// from its checkpoint, or run it afresh (recording the case first). The run's
 /// outputs go to `dir`.
 pub fn run_in(c: &Case, dir: &Path, state: RateState, backend: Backend) -> Result<Summary> {
-    let opts = RunOptions {
+    let opts = |extras| RunOptions {
         out_dir: Some(dir.to_path_buf()),
         progress: true,
+        extras,
+        ..Default::default()
     };
     let scene = Scene::new(c);
     Ok(match state {
         RateState::Done(s) => *s,
         RateState::Resume => {
-            let header = driver::checkpoint::read_header(dir)?;
+            let (header, s) = driver::checkpoint::read(dir)?;
             let mut st = sized_stepper(backend, &scene, header.particles as u64)?;
-            driver::resume(Some(c), st.as_mut(), &opts)
+            let opts = opts(summary_extras(c, &s));
+            driver::resume_from(Some(c), header, s, st.as_mut(), &opts)
                 .context("resuming from the checkpoint")?
                 .summary
         }
         RateState::Fresh => {
             write_rate_case(dir, c)?;
             let mut st = sized_stepper(backend, &scene, crate::setup::particle_count(c))?;
-            let state = crate::setup::try_build(c).map_err(anyhow::Error::msg)?;
-            driver::run_from(&scene, state, st.as_mut(), &opts)
+            let (state, extras) = prepare(c)?;
+            driver::run_from(&scene, state, st.as_mut(), &opts(extras))
                 .context("running")?
                 .summary
         }
