@@ -1,5 +1,6 @@
 //! The GPU side of the command line: `run --backend gpu` writes the adapter into
-//! summary.json; `compare` prints the per-field table and its exit status follows
+//! summary.json (a software one such as llvmpipe included); `run --backend auto`
+//! takes only a hardware adapter, else the CPU reference with the reason; `compare` prints the per-field table and its exit status follows
 //! the tolerance; scenes over the adapter's limits are refused with the limit's
 //! name and the shortfall (no GPU needed for that one).
 
@@ -58,6 +59,56 @@ fn run_backend_gpu_records_the_adapter() {
         .is_some_and(|a| !a.is_empty()));
     let log = String::from_utf8_lossy(&out.stderr);
     assert!(log.contains(&name), "the log names the adapter: {log}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `--backend auto` runs on the CPU reference where the only adapter is a
+/// CPU-type one (llvmpipe on CI), saying why in one line and in `check`; on a
+/// hardware adapter it runs on that adapter.
+#[test]
+fn run_backend_auto_skips_software_adapters() {
+    let Some(ctx) = gpu() else { return };
+    let dir = std::env::temp_dir().join(format!("rocksph-gpu-cli-auto-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let out = bin()
+        .args(["run", "--backend", "auto", "--out"])
+        .arg(&dir)
+        .args(SMALL)
+        .output()
+        .expect("run rocksph");
+    let log = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{log}");
+    let summary: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("summary.json")).expect("summary.json"))
+            .expect("JSON");
+    let check = bin()
+        .args(["check"])
+        .args(SMALL)
+        .output()
+        .expect("run rocksph");
+    let check = String::from_utf8_lossy(&check.stdout);
+    let auto_line = check
+        .lines()
+        .find(|l| l.trim_start().starts_with("backend auto"))
+        .unwrap_or_else(|| panic!("check names the auto choice: {check}"));
+    if ctx.is_software() {
+        assert_eq!(summary["backend"], "cpu", "{summary}");
+        let reason = log
+            .lines()
+            .find(|l| l.starts_with("backend auto: cpu"))
+            .unwrap_or_else(|| panic!("the log says why: {log}"));
+        assert!(
+            reason.contains(&ctx.adapter_info.name) && reason.contains("software"),
+            "{reason}"
+        );
+        assert!(
+            auto_line.contains("cpu") && auto_line.contains("software"),
+            "{auto_line}"
+        );
+    } else {
+        assert_eq!(summary["backend"], "gpu", "{summary}");
+        assert!(auto_line.contains("gpu"), "{auto_line}");
+    }
     let _ = std::fs::remove_dir_all(&dir);
 }
 

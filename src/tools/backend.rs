@@ -1,5 +1,5 @@
 //! `--backend`: which path runs a scene (the CPU reference, the GPU, or the GPU
-//! when there is an adapter), which adapter, and the memory check that comes
+//! when there is a hardware adapter), which adapter, and the memory check that comes
 //! before anything scene-sized is allocated.
 
 use super::memory::{self, MemoryEstimate};
@@ -11,9 +11,11 @@ use anyhow::Result;
 /// The path a command runs its scenes on.
 #[derive(Clone, Copy, Debug, clap::ValueEnum, PartialEq, Eq)]
 pub enum Backend {
-    /// A GPU adapter if there is one, else the CPU path (with a warning).
+    /// A hardware GPU adapter if there is one, else the CPU reference path
+    /// (a software adapter such as llvmpipe is not taken; the reason is printed).
     Auto,
-    /// The GPU path; an error when no adapter exists.
+    /// The GPU path on the best adapter, software ones (llvmpipe) included; an
+    /// error when no adapter exists.
     Gpu,
     /// The CPU reference path (f64).
     Cpu,
@@ -40,43 +42,90 @@ pub fn sized_stepper(backend: Backend, scene: &Scene, particles: u64) -> Result<
     Ok(stepper)
 }
 
+/// What `--backend auto` runs on: a hardware adapter (discrete, integrated,
+/// virtual or other) when there is one; otherwise the CPU reference, with the
+/// reason in one line. A CPU-type adapter (llvmpipe/lavapipe, WARP,
+/// SwiftShader) is not taken: it runs the f32 GPU path on the same cores that
+/// the CPU reference uses, several times slower (`--backend gpu` still takes it).
+pub enum AutoChoice {
+    /// The hardware adapter, opened.
+    Gpu(GpuContext),
+    /// The CPU reference path, and why (one line).
+    Cpu(String),
+}
+
+impl AutoChoice {
+    /// Probe the adapters (the best is opened: `GpuContext::new` ranks hardware
+    /// before software, so a software best means there is no hardware one).
+    pub fn probe() -> AutoChoice {
+        match GpuContext::new() {
+            Ok(Some(ctx)) if !ctx.is_software() => AutoChoice::Gpu(ctx),
+            Ok(Some(ctx)) => AutoChoice::Cpu(format!(
+                "the only GPU adapter, {} ({:?}), is a software (CPU-type) one, slower than the CPU reference (--backend gpu runs on it)",
+                ctx.adapter_info.name, ctx.adapter_info.device_type
+            )),
+            Ok(None) => AutoChoice::Cpu("no GPU adapter found".into()),
+            Err(e) => AutoChoice::Cpu(format!("the GPU is unavailable ({e})")),
+        }
+    }
+
+    /// The one line `run` prints and `check` shows: the choice and why.
+    pub fn describe(&self) -> String {
+        match self {
+            AutoChoice::Gpu(ctx) => {
+                let i = &ctx.adapter_info;
+                format!(
+                    "gpu, on {} ({:?}, {:?}): a hardware adapter",
+                    i.name, i.device_type, i.backend
+                )
+            }
+            AutoChoice::Cpu(reason) => format!("cpu (the f64 reference path): {reason}"),
+        }
+    }
+}
+
 /// The stepper for `backend`: `cpu` the reference; `gpu` the best adapter
-/// (hardware first, then software) or an error; `auto` the GPU when there is an
-/// adapter, else the CPU with a warning. Scenes over the adapter's limits are
-/// refused up front, from the memory estimate and before any buffer exists (for
-/// `auto`: with a warning, on the CPU).
+/// (hardware first, then software) or an error; `auto` as [`AutoChoice`] says.
+/// Scenes over the adapter's limits are refused up front, from the memory
+/// estimate and before any buffer exists (for `auto`: with a warning, on the
+/// CPU).
 pub fn make_stepper(
     backend: Backend,
     scene: &Scene,
     estimate: &MemoryEstimate,
 ) -> Result<Box<dyn Stepper>> {
-    if backend == Backend::Cpu {
-        return Ok(Box::new(CpuStepper::new(scene)));
-    }
-    let gpu = GpuContext::new().and_then(|ctx| match ctx {
-        None => Ok(None),
-        Some(ctx) => {
-            let memory = memory::gpu_memory(ctx.is_software())
-                .map_err(|e| SolverError::Limits(e.to_string()))?;
-            estimate.check_gpu(&ctx.limits, &memory)?;
-            let s = GpuStepper::new(&ctx, scene)?;
-            s.check_limits(estimate.particles as usize)?;
-            Ok(Some(s))
-        }
-    });
-    match (backend, gpu) {
-        (_, Ok(Some(s))) => Ok(Box::new(s)),
-        (Backend::Gpu, Ok(None)) => anyhow::bail!(
-            "--backend gpu: no GPU adapter found (neither hardware nor software such as lavapipe); install a Vulkan driver or use --backend cpu"
-        ),
-        (Backend::Gpu, Err(e)) => Err(anyhow::Error::new(e).context("--backend gpu")),
-        (_, Ok(None)) => {
-            eprintln!("warning: no GPU adapter found; running the CPU reference path");
-            Ok(Box::new(CpuStepper::new(scene)))
-        }
-        (_, Err(e)) => {
+    let cpu = || -> Result<Box<dyn Stepper>> { Ok(Box::new(CpuStepper::new(scene))) };
+    let ctx = match backend {
+        Backend::Cpu => return cpu(),
+        Backend::Gpu => match GpuContext::new() {
+            Ok(Some(ctx)) => ctx,
+            Ok(None) => anyhow::bail!(
+                "--backend gpu: no GPU adapter found (neither hardware nor software such as lavapipe); install a Vulkan driver or use --backend cpu"
+            ),
+            Err(e) => return Err(anyhow::Error::new(e).context("--backend gpu")),
+        },
+        Backend::Auto => match AutoChoice::probe() {
+            AutoChoice::Gpu(ctx) => ctx,
+            choice @ AutoChoice::Cpu(_) => {
+                eprintln!("backend auto: {}", choice.describe());
+                return cpu();
+            }
+        },
+    };
+    let gpu = (|| {
+        let memory = memory::gpu_memory(ctx.is_software())
+            .map_err(|e| SolverError::Limits(e.to_string()))?;
+        estimate.check_gpu(&ctx.limits, &memory)?;
+        let s = GpuStepper::new(&ctx, scene)?;
+        s.check_limits(estimate.particles as usize)?;
+        Ok::<_, SolverError>(s)
+    })();
+    match gpu {
+        Ok(s) => Ok(Box::new(s)),
+        Err(e) if backend == Backend::Gpu => Err(anyhow::Error::new(e).context("--backend gpu")),
+        Err(e) => {
             eprintln!("warning: GPU path unavailable ({e}); running the CPU reference path");
-            Ok(Box::new(CpuStepper::new(scene)))
+            cpu()
         }
     }
 }

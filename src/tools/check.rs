@@ -114,6 +114,10 @@ pub fn print_check(case: &Case) -> Result<(), String> {
         Some(Ok(())) => {}
         None => println!("  (host memory available unknown: not checked)"),
     }
+    println!(
+        "  backend auto       {}",
+        crate::tools::backend::AutoChoice::probe().describe()
+    );
     println!("  spacing dx         {:.6e} m", scene.dx);
     println!(
         "  smoothing h        {:.6e} m (h/dx = {})",
