@@ -2,9 +2,11 @@
 //! small scene reads back through vtkio with the particle count, every named
 //! field at its size and the values the state held; `history.csv` carries the
 //! named columns in order with a units line and round-trips through
-//! `output::history::read`; the `.pvd` series names the snapshots that exist.
+//! `output::history::read`; the `.pvd` series names the snapshots that exist;
+//! a zlib-compressed Float32 snapshot holds the f64 one's fields and values
+//! rounded to f32; `output.vtk_fields` picks the fields and rejects unknown names.
 
-use rocksph::case::Case;
+use rocksph::case::{Case, VtkPrecision};
 use rocksph::cpu::CpuStepper;
 use rocksph::driver::{run, RunOptions};
 use rocksph::output::history::{self, COLUMNS};
@@ -173,6 +175,115 @@ fn vtu_snapshot_reads_back_with_all_fields() {
     let text = std::fs::read_to_string(&pvd).expect("read .pvd");
     assert!(text.contains("type=\"Collection\""));
     assert!(text.contains("file=\"snapshot_00000030.vtu\""));
+}
+
+/// The same loaded state written at f64 and at f32, both zlib-compressed
+/// binary (VTK XML UnstructuredGrid, which ParaView reads): the f32 file reads
+/// back through vtkio with the same fields in the same order, the same element
+/// kinds and sizes, Float32 arrays whose every value is exactly the f64 file's
+/// value rounded to f32 (the only difference f32 output may make, so no
+/// tolerance beyond that rounding), the integer ids identical, the points
+/// likewise; and it is smaller.
+#[test]
+fn compressed_f32_snapshot_matches_the_f64_one() {
+    let (mut scene, state) = loaded_state();
+    let dir = scratch("vtu_f32");
+    let write = |scene: &Scene, sub: &str| {
+        let mut s = VtkSeries::new(&dir.join(sub)).expect("vtk folder");
+        s.write(scene, &state, 30, 1.0e-7).expect("write .vtu")
+    };
+    scene.case.output.vtk_precision = Some(VtkPrecision::F64);
+    let p64 = write(&scene, "f64");
+    scene.case.output.vtk_precision = Some(VtkPrecision::F32);
+    let p32 = write(&scene, "f32");
+    for p in [&p64, &p32] {
+        let text = std::fs::read_to_string(p).expect("read .vtu");
+        let head = &text[..text.find("<Piece").expect("a piece")];
+        assert!(
+            head.contains("type=\"UnstructuredGrid\"")
+                && head.contains("compressor=\"vtkZLibDataCompressor\""),
+            "{head}"
+        );
+    }
+    let (s64, s32) = (
+        std::fs::metadata(&p64).unwrap().len(),
+        std::fs::metadata(&p32).unwrap().len(),
+    );
+    assert!(s32 < s64, "f32 {s32} B, f64 {s64} B");
+    let points = |p: &PathBuf| -> IOBuffer {
+        let DataSet::UnstructuredGrid { pieces, .. } = Vtk::import(p).expect("import").data else {
+            panic!("not an unstructured grid");
+        };
+        pieces[0].load_piece_data(None).expect("piece").points
+    };
+    let as_f32 = |b: &IOBuffer| match b {
+        IOBuffer::F32(v) => v.clone(),
+        other => panic!("expected Float32, got {:?}", other.scalar_type()),
+    };
+    let as_f64 = |b: &IOBuffer| match b {
+        IOBuffer::F64(v) => v.clone(),
+        other => panic!("expected Float64, got {:?}", other.scalar_type()),
+    };
+    let rounded = |a: &[f64]| a.iter().map(|x| *x as f32).collect::<Vec<f32>>();
+    assert_eq!(
+        as_f32(&points(&p32)),
+        rounded(&as_f64(&points(&p64))),
+        "points"
+    );
+    let (n64, a64) = point_arrays(Vtk::import(&p64).expect("vtkio reads the f64 snapshot"));
+    let (n32, a32) = point_arrays(Vtk::import(&p32).expect("vtkio reads the f32 snapshot"));
+    assert_eq!((n32, n64), (state.len(), state.len()));
+    let names =
+        |a: &[(String, ElementType, IOBuffer)]| a.iter().map(|x| x.0.clone()).collect::<Vec<_>>();
+    assert_eq!(names(&a32), names(&a64));
+    assert_eq!(names(&a64), POINT_FIELDS.map(String::from).to_vec());
+    for ((name, e64, d64), (_, e32, d32)) in a64.iter().zip(&a32) {
+        assert_eq!(e64, e32, "element kind of '{name}'");
+        assert_eq!(d64.len(), d32.len(), "values of '{name}'");
+        match name.as_str() {
+            "material" | "group" => {
+                assert!(matches!(d32, IOBuffer::U32(_)), "'{name}' stays UInt32");
+                assert_eq!(d32.cast_into::<u32>(), d64.cast_into::<u32>(), "'{name}'");
+            }
+            _ => assert_eq!(as_f32(d32), rounded(&as_f64(d64)), "'{name}'"),
+        }
+    }
+    // Not a trivially equal pair: the loaded state has non-zero stresses.
+    let (_, _, p) = a32.iter().find(|a| a.0 == "pressure").unwrap();
+    assert!(as_f32(p).iter().any(|v| v.abs() > 1.0));
+}
+
+/// `output.vtk_fields` writes the named fields only (in the file's order), and
+/// an unknown name is refused naming the field path and the allowed list.
+#[test]
+fn vtk_fields_pick_and_validate() {
+    let picked = SMALL_BOX.replace(
+        r#""vtk_every": 20 }"#,
+        r#""vtk_every": 20, "vtk_fields": ["group", "damage"] }"#,
+    );
+    let case = Case::from_json(&picked, &[]).expect("valid field names");
+    let (_, state) = loaded_state();
+    let dir = scratch("vtu_fields");
+    let mut s = VtkSeries::new(&dir).expect("vtk folder");
+    let p = s
+        .write(&Scene::new(&case), &state, 30, 1.0e-7)
+        .expect("write");
+    let (_, arrays) = point_arrays(Vtk::import(&p).expect("import"));
+    let names: Vec<&str> = arrays.iter().map(|a| a.0.as_str()).collect();
+    assert_eq!(names, ["damage", "group"]);
+    let bad = SMALL_BOX.replace(
+        r#""vtk_every": 20 }"#,
+        r#""vtk_every": 20, "vtk_fields": ["damage", "strain"] }"#,
+    );
+    let e = Case::from_json(&bad, &[])
+        .expect_err("unknown field")
+        .to_string();
+    assert!(
+        e.contains("output.vtk_fields")
+            && e.contains("\"strain\"")
+            && e.contains(&rocksph::output::vtk::VTK_FIELDS.join(", ")),
+        "{e}"
+    );
 }
 
 /// A full run writes `history.csv` whose first line is the units comment and

@@ -922,6 +922,26 @@ pub struct OutputSpec {
     /// Where `mean_pressure` is averaged: `{"kind": "whole"}` (default) or
     /// `{"kind": "central", "fraction": f}`.
     pub pressure_region: PressureRegion,
+    /// Precision of the snapshots' real-valued fields and points: `"f32"` or
+    /// `"f64"`. Unset, it follows the backend when the run starts: f32 on the GPU
+    /// (whose state is f32 anyway), f64 on the CPU reference (as before); the run
+    /// records the value it used.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub vtk_precision: Option<VtkPrecision>,
+    /// The point fields the snapshots carry, by name (`output::vtk::VTK_FIELDS`);
+    /// unset: all of them. Positions are always written.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub vtk_fields: Option<Vec<String>>,
+}
+
+/// Precision of the real-valued arrays of a VTK snapshot.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum VtkPrecision {
+    /// Float32: 4 bytes a value, ~7 significant digits.
+    F32,
+    /// Float64: 8 bytes a value, the CPU reference's own precision.
+    F64,
 }
 
 impl Default for OutputSpec {
@@ -932,6 +952,8 @@ impl Default for OutputSpec {
             checkpoint_every: 0,
             checkpoint_minutes: 30.0,
             pressure_region: PressureRegion::Whole,
+            vtk_precision: None,
+            vtk_fields: None,
         }
     }
 }

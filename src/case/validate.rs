@@ -310,6 +310,15 @@ impl Case {
         if self.output.history_every == 0 {
             return Err(field("output.history_every", "value 0; allowed: 1 or more"));
         }
+        if let Some(fields) = &self.output.vtk_fields {
+            let allowed = crate::output::vtk::VTK_FIELDS;
+            if let Some(bad) = fields.iter().find(|f| !allowed.contains(&f.as_str())) {
+                return Err(field(
+                    "output.vtk_fields",
+                    format!("unknown field \"{bad}\"; allowed: {}", allowed.join(", ")),
+                ));
+            }
+        }
         if let PressureRegion::Central { fraction } = self.output.pressure_region {
             check_range("output.pressure_region.fraction", fraction, 0.0, 1.0, true)?;
             if matches!(self.geometry, Geometry::Bodies { .. }) {

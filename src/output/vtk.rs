@@ -2,7 +2,13 @@
 //! with one `VTK_VERTEX` cell per particle) and a `.pvd` series file that
 //! ParaView opens as one time series.
 //!
-//! Point fields (all f64 except the integer ids), in SI units:
+//! Encoding: VTK XML UnstructuredGrid, every array binary (base64) and
+//! compressed with zlib (`compressor="vtkZLibDataCompressor"`, header UInt64),
+//! which ParaView and vtkio read. Real-valued arrays (points and fields) are
+//! Float32 or Float64 as `output.vtk_precision` says (default: f32 on the GPU,
+//! f64 on the CPU reference); `output.vtk_fields` picks the fields.
+//!
+//! Point fields (real unless marked), in SI units:
 //!
 //! | name              | components | meaning                                            |
 //! |-------------------|-----------:|----------------------------------------------------|
@@ -22,16 +28,18 @@
 //! Every file is written atomically (temporary name, then rename), so a viewer or
 //! a killed run never sees half a snapshot.
 
+use crate::case::VtkPrecision;
 use crate::state::{ParticleState, Scene, Sym6};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use vtkio::model::{
-    Attribute, Attributes, ByteOrder, CellType, Cells, DataArray, DataSet, UnstructuredGridPiece,
-    Version, VertexNumbers, Vtk,
+    Attribute, Attributes, ByteOrder, CellType, Cells, DataArray, DataSet, IOBuffer,
+    UnstructuredGridPiece, Version, VertexNumbers, Vtk,
 };
+use vtkio::xml::Compressor;
 
-/// Names of the point fields every snapshot carries, in file order (tests and
-/// readers may rely on this list).
+/// Names of the point fields every snapshot carries by default, in file order
+/// (tests and readers may rely on this list).
 pub const POINT_FIELDS: [&str; 11] = [
     "velocity",
     "displacement",
@@ -45,6 +53,75 @@ pub const POINT_FIELDS: [&str; 11] = [
     "material",
     "group",
 ];
+
+/// Every field `output.vtk_fields` may name: [`POINT_FIELDS`] and
+/// `modulus_factor` (written only where the moduli vary).
+pub const VTK_FIELDS: [&str; 12] = [
+    "velocity",
+    "displacement",
+    "stress",
+    "pressure",
+    "von_mises",
+    "density",
+    "damage",
+    "plastic_strain",
+    "strength_factor",
+    "material",
+    "group",
+    "modulus_factor",
+];
+
+/// zlib level of the snapshots (1: the fastest; the fields compress within a
+/// few per cent of level 6 at a fraction of its time, BENCHMARKS.md).
+const ZLIB_LEVEL: u32 = 1;
+
+/// Components of field `name` ([`VTK_FIELDS`]).
+fn components(name: &str) -> u64 {
+    match name {
+        "velocity" | "displacement" => 3,
+        "stress" => 9,
+        _ => 1,
+    }
+}
+
+/// The fields a snapshot of `scene` carries, in file order.
+fn chosen_fields(scene: &Scene, moduli_vary: bool) -> Vec<&'static str> {
+    let out = &scene.case.output;
+    VTK_FIELDS
+        .iter()
+        .copied()
+        .filter(|f| *f != "modulus_factor" || moduli_vary)
+        .filter(|f| {
+            out.vtk_fields
+                .as_ref()
+                .is_none_or(|want| want.iter().any(|w| w == f))
+        })
+        .collect()
+}
+
+/// Bytes of one snapshot of `particles` particles before compression (the
+/// binary arrays base64-encoded, as in the file; the XML around them is a few
+/// kB more): points, the chosen fields at `precision`, and the vertex cells
+/// (UInt64 connectivity and offsets, UInt8 types). zlib makes the file smaller
+/// still, by how much depends on the state (BENCHMARKS.md).
+pub fn snapshot_bytes_uncompressed(scene: &Scene, particles: u64, precision: VtkPrecision) -> u64 {
+    let real = match precision {
+        VtkPrecision::F32 => 4,
+        VtkPrecision::F64 => 8,
+    };
+    let per_particle: u64 = 3 * real
+        + chosen_fields(scene, scene.moduli_vary)
+            .iter()
+            .map(|f| match *f {
+                "material" | "group" => 4,
+                f => components(f) * real,
+            })
+            .sum::<u64>()
+        + 8
+        + 8
+        + 1;
+    (per_particle * particles).div_ceil(3) * 4
+}
 
 /// A series of snapshots in one folder.
 pub struct VtkSeries {
@@ -66,53 +143,81 @@ fn full_tensor(s: &Sym6) -> [f64; 9] {
     [s[0], s[3], s[5], s[3], s[1], s[4], s[5], s[4], s[2]]
 }
 
-/// Build the vtkio model of one snapshot.
-fn snapshot_model(state: &ParticleState, title: String) -> Vtk {
-    let n = state.len();
+/// The real-valued array of `data` at `precision`.
+fn real(data: Vec<f64>, precision: VtkPrecision) -> IOBuffer {
+    match precision {
+        VtkPrecision::F64 => data.into(),
+        VtkPrecision::F32 => data
+            .into_iter()
+            .map(|x| x as f32)
+            .collect::<Vec<f32>>()
+            .into(),
+    }
+}
+
+/// The values of field `name` of `state`, as f64 (the ids as u32).
+fn field_values(state: &ParticleState, name: &str, precision: VtkPrecision) -> IOBuffer {
     let flat3 = |v: &[[f64; 3]]| v.iter().flatten().copied().collect::<Vec<f64>>();
-    let points = flat3(&state.x);
-    let displacement: Vec<f64> = state
-        .x
-        .iter()
-        .zip(&state.x0)
-        .flat_map(|(x, x0)| [x[0] - x0[0], x[1] - x0[1], x[2] - x0[2]])
-        .collect();
-    let mut stress = Vec::with_capacity(9 * n);
-    let mut vm = Vec::with_capacity(n);
-    for i in 0..n {
-        let s = state.stress(i);
-        stress.extend_from_slice(&full_tensor(&s));
-        vm.push(von_mises(&s));
-    }
-    let pressure: Vec<f64> = state.mean_stress.iter().map(|m| -m).collect();
-    let group: Vec<u32> = state.group.iter().map(|g| *g as u32).collect();
-    let scalar = |name: &str, data: Vec<f64>| {
-        Attribute::DataArray(DataArray::scalars(name, 1).with_data(data))
+    let n = state.len();
+    let data: Vec<f64> = match name {
+        "velocity" => flat3(&state.v),
+        "displacement" => state
+            .x
+            .iter()
+            .zip(&state.x0)
+            .flat_map(|(x, x0)| [x[0] - x0[0], x[1] - x0[1], x[2] - x0[2]])
+            .collect(),
+        "stress" => (0..n).flat_map(|i| full_tensor(&state.stress(i))).collect(),
+        "pressure" => state.mean_stress.iter().map(|m| -m).collect(),
+        "von_mises" => (0..n).map(|i| von_mises(&state.stress(i))).collect(),
+        "density" => state.rho.clone(),
+        "damage" => state.damage.clone(),
+        "plastic_strain" => state.plastic_strain.clone(),
+        "strength_factor" => state.strength_factor.clone(),
+        "modulus_factor" => state.modulus_factor.clone(),
+        "material" => return state.material.clone().into(),
+        "group" => {
+            return state
+                .group
+                .iter()
+                .map(|g| *g as u32)
+                .collect::<Vec<u32>>()
+                .into()
+        }
+        _ => unreachable!("field names are validated against VTK_FIELDS"),
     };
-    let mut point = vec![
-        Attribute::DataArray(DataArray::vectors("velocity").with_data(flat3(&state.v))),
-        Attribute::DataArray(DataArray::vectors("displacement").with_data(displacement)),
-        Attribute::DataArray(DataArray::tensors("stress").with_data(stress)),
-        scalar("pressure", pressure),
-        scalar("von_mises", vm),
-        scalar("density", state.rho.clone()),
-        scalar("damage", state.damage.clone()),
-        scalar("plastic_strain", state.plastic_strain.clone()),
-        scalar("strength_factor", state.strength_factor.clone()),
-        Attribute::DataArray(DataArray::scalars("material", 1).with_data(state.material.clone())),
-        Attribute::DataArray(DataArray::scalars("group", 1).with_data(group)),
-    ];
-    // Only scenes whose moduli vary carry their factors (all 1 otherwise).
-    if state.modulus_factor.iter().any(|f| *f != 1.0) {
-        point.push(scalar("modulus_factor", state.modulus_factor.clone()));
-    }
+    real(data, precision)
+}
+
+/// Build the vtkio model of one snapshot: positions and the `fields` at
+/// `precision`.
+fn snapshot_model(
+    state: &ParticleState,
+    title: String,
+    fields: &[&str],
+    precision: VtkPrecision,
+) -> Vtk {
+    let n = state.len();
+    let points = real(state.x.iter().flatten().copied().collect(), precision);
+    let point = fields
+        .iter()
+        .map(|name| {
+            let data = field_values(state, name, precision);
+            let array = match components(name) {
+                3 => DataArray::vectors(*name),
+                9 => DataArray::tensors(*name),
+                _ => DataArray::scalars(*name, 1),
+            };
+            Attribute::DataArray(array.with_data(data))
+        })
+        .collect();
     Vtk {
         version: Version::new_xml(1, 0),
         title,
         byte_order: ByteOrder::LittleEndian,
         file_path: None,
         data: DataSet::inline(UnstructuredGridPiece {
-            points: points.into(),
+            points,
             cells: Cells {
                 cell_verts: VertexNumbers::XML {
                     connectivity: (0..n as u64).collect(),
@@ -190,11 +295,17 @@ impl VtkSeries {
         let name = format!("snapshot_{step:08}.vtu");
         let path = self.dir.join(&name);
         let title = format!("{} step {step} t = {time:.9e} s", scene.case.name);
-        let mut bytes = Vec::new();
-        snapshot_model(state, title)
-            .write_xml(&mut bytes)
+        let precision = scene.case.output.vtk_precision.unwrap_or(VtkPrecision::F64);
+        // Only scenes whose moduli vary carry their factors (all 1 otherwise).
+        let moduli_vary = state.modulus_factor.iter().any(|f| *f != 1.0);
+        let fields = chosen_fields(scene, moduli_vary);
+        let xml = snapshot_model(state, title, &fields, precision)
+            .try_into_xml_format(Compressor::ZLib, ZLIB_LEVEL)
             .map_err(|e| std::io::Error::other(format!("writing {}: {e}", path.display())))?;
-        super::write_atomic(&path, &bytes)?;
+        super::write_atomic_with(&path, |w| {
+            xml.write(w)
+                .map_err(|e| std::io::Error::other(format!("encoding the snapshot: {e}")))
+        })?;
         self.entries.retain(|(_, n)| *n != name);
         self.entries.push((time, name));
         Ok(path)

@@ -3,9 +3,10 @@
 //! before anything scene-sized is allocated.
 
 use super::memory::{self, MemoryEstimate};
+use crate::case::{Case, VtkPrecision};
 use crate::cpu::CpuStepper;
 use crate::gpu::{GpuContext, GpuStepper};
-use crate::state::{Scene, SolverError, Stepper};
+use crate::state::{BackendInfo, Scene, SolverError, Stepper};
 use anyhow::Result;
 
 /// The path a command runs its scenes on.
@@ -127,5 +128,32 @@ pub fn make_stepper(
             eprintln!("warning: GPU path unavailable ({e}); running the CPU reference path");
             cpu()
         }
+    }
+}
+
+/// The snapshot precision of a run on `info`'s backend where the case leaves
+/// `output.vtk_precision` unset: f32 on the GPU (its state is f32), f64 on the
+/// CPU reference.
+pub fn default_vtk_precision(info: &BackendInfo) -> VtkPrecision {
+    if info.backend == "gpu" {
+        VtkPrecision::F32
+    } else {
+        VtkPrecision::F64
+    }
+}
+
+/// Fill in the backend's defaults of `case` before a run starts (so that the
+/// checkpoint and the outputs record the value used): the snapshot precision.
+pub fn resolve_output_defaults(case: &mut Case, info: &BackendInfo) {
+    case.output
+        .vtk_precision
+        .get_or_insert(default_vtk_precision(info));
+}
+
+/// A case given to `--resume` leaves the backend's defaults to the run it
+/// continues: take them from the checkpoint's case `recorded`.
+pub fn resume_output_defaults(given: &mut Case, recorded: &Case) {
+    if given.output.vtk_precision.is_none() {
+        given.output.vtk_precision = recorded.output.vtk_precision;
     }
 }

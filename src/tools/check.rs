@@ -114,10 +114,8 @@ pub fn print_check(case: &Case) -> Result<(), String> {
         Some(Ok(())) => {}
         None => println!("  (host memory available unknown: not checked)"),
     }
-    println!(
-        "  backend auto       {}",
-        crate::tools::backend::AutoChoice::probe().describe()
-    );
+    let auto = crate::tools::backend::AutoChoice::probe();
+    println!("  backend auto       {}", auto.describe());
     println!("  spacing dx         {:.6e} m", scene.dx);
     println!(
         "  smoothing h        {:.6e} m (h/dx = {})",
@@ -135,6 +133,9 @@ pub fn print_check(case: &Case) -> Result<(), String> {
         "  steps to end time  {:.0}",
         (case.run.end_time / dt).ceil()
     );
+    let steps = (case.run.end_time / dt).ceil() as u64;
+    let steps = case.run.max_steps.map_or(steps, |m| m.min(steps));
+    print_snapshot_sizes(&scene, particles, steps, &auto);
     let g = &scene.guard;
     println!(
         "  guard              |v| <= {:.4e} m/s, rho/rho0 in [{}, {}], dt >= {:.4e} s (run.limits)",
@@ -152,6 +153,59 @@ pub fn print_check(case: &Case) -> Result<(), String> {
         );
     }
     Ok(())
+}
+
+/// The snapshot precision in force, and the bytes of one snapshot and of the
+/// run's snapshots (step 0, every `output.vtk_every` steps, the last) at the
+/// steps `steps` the run takes at the time step at rest, before zlib.
+fn print_snapshot_sizes(
+    scene: &Scene,
+    particles: u64,
+    steps: u64,
+    auto: &crate::tools::backend::AutoChoice,
+) {
+    use crate::case::VtkPrecision;
+    use crate::output::vtk::snapshot_bytes_uncompressed;
+    let out = &scene.case.output;
+    let every = u64::from(out.vtk_every);
+    let count = if every == 0 { 2 } else { steps / every + 2 };
+    let line = |p: VtkPrecision, why: &str| {
+        let one = snapshot_bytes_uncompressed(scene, particles, p);
+        println!(
+            "  vtk snapshot       {p:?} ({why}): at most {} per snapshot before zlib, {count} snapshots, at most {} for the run",
+            crate::tools::memory::gib(one),
+            crate::tools::memory::gib(one * count)
+        );
+    };
+    match out.vtk_precision {
+        Some(p) => line(p, "output.vtk_precision"),
+        None => {
+            let auto_gpu = matches!(auto, crate::tools::backend::AutoChoice::Gpu(_));
+            line(
+                VtkPrecision::F64,
+                if auto_gpu {
+                    "default on --backend cpu"
+                } else {
+                    "default on the cpu, which auto runs on"
+                },
+            );
+            line(
+                VtkPrecision::F32,
+                if auto_gpu {
+                    "default on the gpu, which auto runs on"
+                } else {
+                    "default on --backend gpu"
+                },
+            );
+        }
+    }
+    println!(
+        "  vtk fields         {}",
+        out.vtk_fields
+            .as_ref()
+            .map_or("all (output.vtk_fields unset)".to_string(), |f| f
+                .join(", "))
+    );
 }
 
 #[derive(clap::Args)]

@@ -1,7 +1,7 @@
 //! `rocksph run`: one case from start to end (or from its last checkpoint) on the
 //! chosen backend, with the outputs in one folder and a one-line summary.
 
-use super::backend::{sized_stepper, Backend};
+use super::backend::{resolve_output_defaults, resume_output_defaults, sized_stepper, Backend};
 use super::load_case;
 use crate::driver::{self, checkpoint, RunOptions};
 use crate::state::{BackendInfo, Scene};
@@ -56,7 +56,7 @@ pub fn execute(args: Args) -> Result<()> {
         resume,
         sets,
     } = args;
-    let given = match (&resume, &case) {
+    let mut given = match (&resume, &case) {
         (Some(_), None) => None,
         _ => Some(load_case(&case, &sets)?),
     };
@@ -64,6 +64,9 @@ pub fn execute(args: Args) -> Result<()> {
         Some(dir) => Some(checkpoint::read_header(dir)?),
         None => None,
     };
+    if let (Some(g), Some(h)) = (given.as_mut(), &header) {
+        resume_output_defaults(g, &h.case);
+    }
     let case = match (&header, &given) {
         (Some(h), _) => h.case.clone(),
         (None, Some(c)) => c.clone(),
@@ -76,13 +79,14 @@ pub fn execute(args: Args) -> Result<()> {
     if resume.is_none() {
         driver::check_output_dir(&out, force)?;
     }
-    let scene = Scene::new(&case);
+    let mut scene = Scene::new(&case);
     // Size the scene before anything scene-sized is allocated.
     let particles = match &header {
         Some(h) => h.particles as u64,
         None => crate::setup::particle_count(&case),
     };
     let mut stepper = sized_stepper(backend, &scene, particles)?;
+    resolve_output_defaults(&mut scene.case, &stepper.info());
     let state = match &resume {
         Some(_) => None,
         None => Some(crate::setup::try_build(&case).map_err(anyhow::Error::msg)?),

@@ -21,7 +21,7 @@
 
 pub mod plot;
 
-use super::backend::{sized_stepper, Backend};
+use super::backend::{resolve_output_defaults, resume_output_defaults, sized_stepper, Backend};
 use crate::case::{Case, Loading};
 use crate::driver::{self, RunOptions};
 use crate::output::summary::Summary;
@@ -448,12 +448,14 @@ fn sweep(
             out_dir: Some(dir.clone()),
             progress: true,
         };
-        let scene = Scene::new(&c);
+        let mut scene = Scene::new(&c);
         let summary = match state {
             RateState::Done(s) => *s,
             RateState::Resume => {
                 let header = driver::checkpoint::read_header(&dir)?;
                 let mut st = sized_stepper(backend, &scene, header.particles as u64)?;
+                let mut c = c.clone();
+                resume_output_defaults(&mut c, &header.case);
                 driver::resume(Some(&c), st.as_mut(), &opts)
                     .with_context(|| format!("resuming {rate} /s in {}", dir.display()))?
                     .summary
@@ -461,6 +463,7 @@ fn sweep(
             RateState::Fresh => {
                 write_rate_case(&dir, &c)?;
                 let mut st = sized_stepper(backend, &scene, crate::setup::particle_count(&c))?;
+                resolve_output_defaults(&mut scene.case, &st.info());
                 let state = crate::setup::try_build(&c).map_err(anyhow::Error::msg)?;
                 driver::run_from(&scene, state, st.as_mut(), &opts)
                     .with_context(|| format!("running {rate} /s in {}", dir.display()))?
