@@ -20,7 +20,7 @@ pub enum CaseError {
     Set { arg: String, message: String },
 }
 
-fn field(name: &str, message: impl Into<String>) -> CaseError {
+pub(super) fn field(name: &str, message: impl Into<String>) -> CaseError {
     CaseError::Field {
         field: name.to_string(),
         message: message.into(),
@@ -28,7 +28,13 @@ fn field(name: &str, message: impl Into<String>) -> CaseError {
 }
 
 /// Require `lo < v <= hi` style ranges with a uniform message.
-fn check_range(name: &str, v: f64, lo: f64, hi: f64, lo_open: bool) -> Result<(), CaseError> {
+pub(super) fn check_range(
+    name: &str,
+    v: f64,
+    lo: f64,
+    hi: f64,
+    lo_open: bool,
+) -> Result<(), CaseError> {
     let ok_lo = if lo_open { v > lo } else { v >= lo };
     if !v.is_finite() || !ok_lo || v > hi {
         let l = if lo_open { "(" } else { "[" };
@@ -45,7 +51,7 @@ fn check_range(name: &str, v: f64, lo: f64, hi: f64, lo_open: bool) -> Result<()
     Ok(())
 }
 
-fn positive(name: &str, v: f64) -> Result<(), CaseError> {
+pub(super) fn positive(name: &str, v: f64) -> Result<(), CaseError> {
     check_range(name, v, 0.0, f64::MAX, true)
 }
 
@@ -85,65 +91,6 @@ pub fn check_direction_field(root: &serde_json::Value) -> Result<(), CaseError> 
     let kind = loading.get("kind").and_then(|k| k.as_str()).unwrap_or("");
     if matches!(kind, "clamped" | "none") {
         return Err(direction_error(kind));
-    }
-    Ok(())
-}
-
-/// Apply one `--set PATH=VALUE` override to the case JSON. `PATH` is dotted
-/// (`loading.v0`, `geometry.size.1`); `VALUE` is parsed as JSON, else taken as a
-/// string.
-pub fn apply_set(root: &mut serde_json::Value, arg: &str) -> Result<(), CaseError> {
-    let err = |m: &str| CaseError::Set {
-        arg: arg.to_string(),
-        message: m.to_string(),
-    };
-    let (path, raw) = arg
-        .split_once('=')
-        .ok_or_else(|| err("expected PATH=VALUE, e.g. loading.v0=0.15"))?;
-    if path.is_empty() {
-        return Err(err("empty PATH"));
-    }
-    // JSON has no NaN or infinity; catch them here rather than as a string.
-    if raw.trim().parse::<f64>().is_ok_and(|x| !x.is_finite()) {
-        return Err(err(&format!(
-            "'{raw}' is not a finite number; allowed: finite numbers, e.g. {path}=1.5e-3"
-        )));
-    }
-    let value: serde_json::Value =
-        serde_json::from_str(raw).unwrap_or_else(|_| serde_json::Value::String(raw.to_string()));
-    let mut node = root;
-    let parts: Vec<&str> = path.split('.').collect();
-    for (k, part) in parts.iter().enumerate() {
-        let last = k + 1 == parts.len();
-        node = match node {
-            serde_json::Value::Object(map) => {
-                if last {
-                    map.insert(part.to_string(), value);
-                    return Ok(());
-                }
-                map.entry(part.to_string())
-                    .or_insert_with(|| serde_json::Value::Object(Default::default()))
-            }
-            serde_json::Value::Array(items) => {
-                let i: usize = part
-                    .parse()
-                    .map_err(|_| err(&format!("'{part}' is not an array index")))?;
-                let len = items.len();
-                let slot = items
-                    .get_mut(i)
-                    .ok_or_else(|| err(&format!("index {i} out of range (length {len})")))?;
-                if last {
-                    *slot = value;
-                    return Ok(());
-                }
-                slot
-            }
-            _ => {
-                return Err(err(&format!(
-                    "'{part}' is inside a value that is not an object"
-                )))
-            }
-        };
     }
     Ok(())
 }
@@ -346,7 +293,7 @@ impl Case {
     }
 
     /// Check one set of merged constants; errors name `prefix.field`.
-    fn validate_constants(
+    pub(super) fn validate_constants(
         &self,
         prefix: &str,
         c: &super::MaterialOverrides,
@@ -403,172 +350,6 @@ impl Case {
                 let v = need(name, v)?;
                 check_range(&format!("{prefix}.{name}"), v, lo, hi, open)?;
             }
-        }
-        Ok(())
-    }
-
-    /// Voronoi microstructure (MODEL.md 10.2): positive sizes, δ < a/2, a known
-    /// mineral at most once each, fractions in (0, 1] summing to 1 within 1e-6,
-    /// every mineral's merged constants valid.
-    fn validate_voronoi(&self) -> Result<(), CaseError> {
-        let super::Heterogeneity::Voronoi {
-            grain_size,
-            jitter,
-            fraction_tolerance,
-            minerals,
-            ..
-        } = &self.heterogeneity
-        else {
-            return Ok(());
-        };
-        let a = *grain_size;
-        positive("heterogeneity.grain_size", a)?;
-        let dx = self.particles.spacing;
-        if a < dx {
-            return Err(field(
-                "heterogeneity.grain_size",
-                format!(
-                    "value {a} m is smaller than the particle spacing {dx} m; allowed:                      at least the spacing (is it in m?)"
-                ),
-            ));
-        }
-        check_range("heterogeneity.jitter", *jitter, 0.0, 0.5 * a, false)?;
-        if *jitter >= 0.5 * a {
-            return Err(field(
-                "heterogeneity.jitter",
-                format!(
-                    "value {jitter} m must be below grain_size / 2 = {} m",
-                    0.5 * a
-                ),
-            ));
-        }
-        check_range(
-            "heterogeneity.fraction_tolerance",
-            *fraction_tolerance,
-            0.0,
-            1.0,
-            true,
-        )?;
-        if minerals.is_empty() {
-            return Err(field(
-                "heterogeneity.minerals",
-                "empty; give at least one {\"mineral\", \"fraction\", \"weibull_shape\"}",
-            ));
-        }
-        if minerals.len() > 255 {
-            return Err(field(
-                "heterogeneity.minerals",
-                format!("{} minerals; allowed: at most 255", minerals.len()),
-            ));
-        }
-        let mut sum = 0.0;
-        for (k, m) in minerals.iter().enumerate() {
-            let p = format!("heterogeneity.minerals[{k}]");
-            if minerals[..k].iter().any(|o| o.mineral == m.mineral) {
-                return Err(field(
-                    &format!("{p}.mineral"),
-                    format!(
-                        "'{}' is listed twice; give each mineral once (add the fractions)",
-                        m.mineral.name()
-                    ),
-                ));
-            }
-            check_range(&format!("{p}.fraction"), m.fraction, 0.0, 1.0, true)?;
-            check_range(
-                &format!("{p}.weibull_shape"),
-                m.weibull_shape,
-                0.5,
-                1000.0,
-                false,
-            )?;
-            sum += m.fraction;
-            self.validate_constants(&p, &self.mineral_constants(m))?;
-        }
-        if (sum - 1.0).abs() > 1e-6 {
-            return Err(field(
-                "heterogeneity.minerals",
-                format!("the fractions sum to {sum}; allowed: 1 within 1e-6"),
-            ));
-        }
-        self.validate_parent()
-    }
-
-    /// The parent block of a cut specimen: one positive size per dimension, at
-    /// most [`MAX_PARTICLES`] lattice points, an offset of one value per
-    /// dimension (or none), and the specimen's bounding box inside the parent
-    /// (within the dx/2 the offset may be rounded by; setup checks the particles
-    /// exactly).
-    fn validate_parent(&self) -> Result<(), CaseError> {
-        let super::Heterogeneity::Voronoi {
-            parent: Some(parent),
-            ..
-        } = &self.heterogeneity
-        else {
-            return Ok(());
-        };
-        let dims = self.dimension.dims();
-        let dx = self.particles.spacing;
-        if parent.size.len() != dims {
-            return Err(field(
-                "heterogeneity.parent.size",
-                format!(
-                    "a {dims}-D parent takes {dims} sizes, got {}",
-                    parent.size.len()
-                ),
-            ));
-        }
-        for (i, s) in parent.size.iter().enumerate() {
-            check_range(
-                &format!("heterogeneity.parent.size[{i}]"),
-                *s,
-                dx,
-                f64::MAX,
-                false,
-            )?;
-        }
-        let count: f64 = parent.size.iter().map(|s| (s / dx).floor()).product();
-        if count > MAX_PARTICLES {
-            return Err(field(
-                "heterogeneity.parent.size",
-                format!(
-                    "{:?} m at spacing {dx} m holds {count:.3e} lattice points, more than \
-                     the limit {MAX_PARTICLES:.0e}",
-                    parent.size
-                ),
-            ));
-        }
-        if !parent.offset.is_empty() && parent.offset.len() != dims {
-            return Err(field(
-                "heterogeneity.parent.offset",
-                format!(
-                    "a {dims}-D offset takes {dims} values (or none: the centre), got {}",
-                    parent.offset.len()
-                ),
-            ));
-        }
-        let extent = self.extents();
-        for (d, (size, ext)) in parent.size.iter().zip(&extent).enumerate() {
-            if *size < *ext {
-                return Err(field(
-                    &format!("heterogeneity.parent.size[{d}]"),
-                    format!(
-                        "value {size} m is smaller than the specimen's extent {ext} m \
-                         along that axis; allowed: at least {ext} m"
-                    ),
-                ));
-            }
-            let o = parent.offset.get(d).copied().unwrap_or(0.0);
-            let name = format!("heterogeneity.parent.offset[{d}]");
-            let room = 0.5 * (size - ext);
-            check_range(&name, o, -room - 0.5 * dx, room + 0.5 * dx, false).map_err(|_| {
-                field(
-                    &name,
-                    format!(
-                        "value {o} m puts the specimen (extent {ext} m) outside the parent \
-                         (size {size} m); allowed: |offset| <= {room} m"
-                    ),
-                )
-            })?;
         }
         Ok(())
     }
@@ -787,7 +568,7 @@ impl Case {
     }
 
     /// Bounding-box edge of the specimen along each axis (the load axis last).
-    fn extents(&self) -> Vec<f64> {
+    pub(super) fn extents(&self) -> Vec<f64> {
         match &self.geometry {
             Geometry::Box { size } => size.clone(),
             Geometry::Disc { diameter } => vec![*diameter; 2],
@@ -810,29 +591,5 @@ impl Case {
             (Geometry::Cylinder { diameter, height }, _) => diameter * height,
             (Geometry::Bodies { bodies }, _) => bodies.iter().map(super::Body::area).sum(),
         }
-    }
-}
-
-/// The text just before a JSON syntax error, so a message such as "number out
-/// of range" (e.g. `1e999`, which is not a finite f64) shows the field it is in:
-/// ` near '"spacing": 1e999'`.
-pub(crate) fn json_context(text: &str, e: &serde_json::Error) -> String {
-    let Some(line) = text.lines().nth(e.line().saturating_sub(1)) else {
-        return String::new();
-    };
-    let chars: Vec<char> = line.chars().collect();
-    let end = e.column().min(chars.len());
-    let start = end.saturating_sub(40);
-    let near: String = chars[start..end].iter().collect();
-    let near = near.trim();
-    if near.is_empty() {
-        String::new()
-    } else {
-        let note = if e.to_string().contains("number out of range") {
-            "; allowed: finite numbers within ±1.7e308"
-        } else {
-            ""
-        };
-        format!(" near '{near}'{note}")
     }
 }

@@ -1,0 +1,121 @@
+//! The material (`material`): preset, constitutive model, damage update and regularisation.
+
+use super::presets::{self, MaterialPreset};
+use serde::{Deserialize, Serialize};
+
+/// The material: a preset, the constitutive model, and any overridden constants.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct MaterialSpec {
+    /// Named preset whose constants are the starting point (`granite`).
+    #[serde(default)]
+    pub preset: Option<MaterialPreset>,
+    /// Constitutive model.
+    pub model: MaterialModel,
+    /// How the return of `utss-damage` integrates the damage (default
+    /// `implicit`); see [`DamageUpdate`].
+    #[serde(default)]
+    pub damage_update: DamageUpdate,
+    /// Regularisation of the softening of `utss-damage` (default `none`); see
+    /// [`Regularisation`].
+    #[serde(default)]
+    pub regularisation: Regularisation,
+    /// Any preset constant may be overridden here (SI units).
+    #[serde(flatten)]
+    pub overrides: presets::MaterialOverrides,
+}
+
+/// How the radial return of `utss-damage` integrates the damage D over a step
+/// (MODEL.md 5.3-5.4; `physics::strength::Strength::return_map`).
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum DamageUpdate {
+    /// Backward Euler in D: find Δεp with
+    /// `σeff_tr − 3G Δεp = sqrt(3/2) r(σm, θ, D_old + Δεp/εpf)`, so the returned
+    /// state lies on the surface of the updated damage.
+    #[default]
+    Implicit,
+    /// The thesis' scheme (3.79-3.80): the return is perfectly plastic onto the
+    /// surface at D_old, `Δεp = (σeff_tr − sqrt(3/2) r(σm, θ, D_old))/(3G)`, then
+    /// `D = min(D_old + Δεp/εpf, 1)`.
+    Explicit,
+}
+
+/// Regularisation of the softening of `utss-damage`, so that the result does not
+/// depend on the particle spacing dx in the way a local softening law does.
+///
+/// - `none`: the local law (εpf = D1 (1 − p*)^D2, 3.59).
+/// - `crack-band` (Bažant & Oh 1983, "Crack band theory for fracture of
+///   concrete", Matériaux et Constructions 16, 155-177): the fracture strain is
+///   scaled by `length / dx`, εpf = (l_c/dx) D1 (1 − p*)^D2, taking the band in
+///   which a crack localises as one particle row, h_band = dx. Along any strain
+///   path the softening stress is a function of D alone, so the energy per unit
+///   volume dissipated to D = 1, ∫σ:dεp = ∫σeff εpf dD, scales with εpf and the
+///   energy per unit crack area G_f = h_band ∫σ:dεp does not depend on dx: it is
+///   that of the local law in a band of width l_c. The softening modulus
+///   H = σc (r/rc)(σi* − σf*)/εpf is multiplied by dx/l_c. Where H > 3G (the
+///   snap-back of a brittle particle: with D1 = 1.748e-4 at low confinement, and
+///   for the calibrated minerals by far) no strain-driven return can follow the
+///   softening and the particle fails in one step whatever the law, with less
+///   energy than G_f; the band length flattens the slope below 3G where
+///   l_c/dx > H/(3G) (Bažant & Oh's limit on the element size), which is what a
+///   regularised brittle run needs.
+/// - `damage-rate` (delay damage: Allix & Deü 1997, "Delayed-damage modelling for
+///   fracture prediction of laminated composites under dynamic loading",
+///   Engineering Transactions 45; Suffis, Lubrecht & Combescure 2003,
+///   "Damage model with delay effect: analytical and numerical studies of the
+///   evolution of the characteristic damage length", Int. J. Solids Struct. 40,
+///   3463-3476): the damage rate is bounded, dD/dt ≤ 1/τc, i.e. ΔD ≤ Δt/τc in
+///   every return (implicit or explicit); the return then lands on the surface at
+///   the capped damage. In the snap-back regime this bounds ΔD per step (a
+///   particle needs at least τc to fail), and it gives a rate effect of its own:
+///   the strain added while D grows scales with ε̇ τc. It regularises through a
+///   length c τc (c the wave speed) in a structure, not at a stress point: a
+///   stress point's dissipated energy per volume is independent of dx, so its
+///   G_f = dx ∫σ:dεp is not. The tensile cutoff (σm > pT (1 − D) sets D = 1)
+///   is not rate limited.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Default)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum Regularisation {
+    /// The local law.
+    #[default]
+    None,
+    /// Crack band: εpf scaled by `length / dx`.
+    CrackBand {
+        /// Band length l_c, m, in (0, 10].
+        length: f64,
+    },
+    /// Delay damage: ΔD ≤ Δt / `time` per step.
+    DamageRate {
+        /// Characteristic time τc, s, in (0, 1].
+        time: f64,
+    },
+}
+
+impl MaterialSpec {
+    /// The resolved damage law at lattice spacing `dx` (what `particle_strength`
+    /// reads from [`MaterialProperties`]).
+    pub fn damage_law(&self, dx: f64) -> presets::DamageLaw {
+        let (scale, time) = match self.regularisation {
+            Regularisation::None => (1.0, 0.0),
+            Regularisation::CrackBand { length } => (length / dx, 0.0),
+            Regularisation::DamageRate { time } => (1.0, time),
+        };
+        presets::DamageLaw {
+            update: self.damage_update,
+            fracture_strain_scale: scale,
+            damage_rate_time: time,
+        }
+    }
+}
+
+/// Constitutive model.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum MaterialModel {
+    /// Linear elastic: rate-form linear EOS for the mean stress, Hooke/Jaumann for
+    /// the deviator (MODEL.md 4).
+    Elastic,
+    /// UTSS elasto-plastic damage model with the pressure cutoff (MODEL.md 5).
+    UtssDamage,
+}
