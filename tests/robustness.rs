@@ -201,3 +201,35 @@ fn injected_nan_is_reported() {
     assert!(!rep["neighbours"].as_array().expect("neighbours").is_empty());
     assert!(std::fs::read_dir(dir.join("vtk")).expect("vtk").count() >= 1);
 }
+
+/// A malformed value inside an internally tagged part of the case (`loading`
+/// by `kind`, `geometry` by `shape`, `heterogeneity` by `kind`), where serde
+/// alone names only the parent, is reported at its own path (into arrays too)
+/// with the type serde expected; a value already reported at its leaf keeps
+/// that path.
+#[test]
+fn errors_inside_tagged_parts_name_the_field() {
+    let ucs = include_str!("../cases/ucs-2d.json");
+    for (set, path, expected) in [
+        ("loading.v0=[1]", "loading.v0:", "invalid type: sequence, expected f64"),
+        (
+            r#"geometry.size=[0.05,"wide"]"#,
+            "geometry.size[1]:",
+            "invalid type: string \"wide\", expected f64",
+        ),
+        (
+            r#"heterogeneity={"kind":"weibull","shape":5,"seed":"one"}"#,
+            "heterogeneity.seed:",
+            "expected u64",
+        ),
+        (r#"particles.spacing="1mm""#, "particles.spacing:", "expected f64"),
+    ] {
+        let e = Case::from_json(ucs, &[set.to_string()])
+            .expect_err(set)
+            .to_string();
+        assert!(
+            e.starts_with(path) && e.contains(expected),
+            "--set {set}: {e}"
+        );
+    }
+}

@@ -85,3 +85,103 @@ pub(crate) fn json_context(text: &str, e: &serde_json::Error) -> String {
         format!(" near '{near}'{note}")
     }
 }
+
+/// The full path of a type error that serde reports against a parent only.
+///
+/// Inside internally tagged enums (`loading`, `geometry`, `heterogeneity`, ...)
+/// and untagged ones, serde buffers the value before it knows the variant, so
+/// `serde_path_to_error` can name the enum's field (`loading`) but not the
+/// field within it. This finds it by probing the JSON: below `path`, the key of
+/// an object whose removal makes the error `message` go away (the first bad
+/// value is what serde stops at: removing an innocent key leaves the same
+/// error), and the element of an array that, replaced by one of its
+/// siblings, makes it go away; repeated while the culprit is itself an object
+/// or array. Returns the path extended by what it found (`loading.v0`,
+/// `geometry.size[1]`), or `path` unchanged.
+pub(super) fn locate_field<T: serde::de::DeserializeOwned>(
+    root: &serde_json::Value,
+    path: &serde_path_to_error::Path,
+    message: &str,
+) -> String {
+    use serde_path_to_error::Segment;
+    // The error names its own field already, or comes from the tag.
+    if ["missing field", "unknown field", "unknown variant"]
+        .iter()
+        .any(|m| message.starts_with(m))
+    {
+        return path.to_string();
+    }
+    let mut pointer = String::new();
+    for s in path.iter() {
+        match s {
+            Segment::Map { key } => {
+                pointer += &format!("/{}", key.replace('~', "~0").replace('/', "~1"))
+            }
+            Segment::Seq { index } => pointer += &format!("/{index}"),
+            Segment::Enum { .. } | Segment::Unknown => return path.to_string(),
+        }
+    }
+    let mut shown = if pointer.is_empty() {
+        String::new()
+    } else {
+        path.to_string()
+    };
+    // The error persists in `probe` (same message from the whole case).
+    let persists = |probe: serde_json::Value| {
+        serde_json::from_value::<T>(probe).is_err_and(|e| e.to_string() == message)
+    };
+    loop {
+        let Some(node) = root.pointer(&pointer) else {
+            break;
+        };
+        let found = match node {
+            serde_json::Value::Object(map) => {
+                // Tags last: removing one is an error of its own.
+                let keys = map
+                    .keys()
+                    .filter(|k| !matches!(k.as_str(), "kind" | "shape"))
+                    .chain(
+                        map.keys()
+                            .filter(|k| matches!(k.as_str(), "kind" | "shape")),
+                    );
+                keys.cloned()
+                    .find(|k| {
+                        let mut probe = root.clone();
+                        if let Some(serde_json::Value::Object(m)) = probe.pointer_mut(&pointer) {
+                            m.remove(k);
+                        }
+                        !persists(probe)
+                    })
+                    .map(|k| {
+                        let seg = format!("/{}", k.replace('~', "~0").replace('/', "~1"));
+                        let name = if shown.is_empty() { k } else { format!(".{k}") };
+                        (seg, name)
+                    })
+            }
+            serde_json::Value::Array(items) if items.len() <= 64 => (0..items.len())
+                .find(|&i| {
+                    (0..items.len()).filter(|&j| j != i).any(|j| {
+                        let mut probe = root.clone();
+                        if let Some(serde_json::Value::Array(a)) = probe.pointer_mut(&pointer) {
+                            a[i] = a[j].clone();
+                        }
+                        !persists(probe)
+                    })
+                })
+                .map(|i| (format!("/{i}"), format!("[{i}]"))),
+            _ => None,
+        };
+        match found {
+            Some((seg, name)) => {
+                pointer += &seg;
+                shown += &name;
+            }
+            None => break,
+        }
+    }
+    if shown.is_empty() {
+        path.to_string()
+    } else {
+        shown
+    }
+}

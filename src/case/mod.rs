@@ -125,11 +125,12 @@ impl Case {
             input::apply_set(&mut value, s)?;
         }
         validate::check_direction_field(&value)?;
-        let case: Case = serde_path_to_error::deserialize(value).map_err(|e| {
-            let path = e.path().to_string();
+        let case: Case = serde_path_to_error::deserialize(&value).map_err(|e| {
+            let message = e.inner().to_string();
+            let path = input::locate_field::<Case>(&value, e.path(), &message);
             CaseError::Field {
                 field: if path == "." { "(case)".into() } else { path },
-                message: e.into_inner().to_string(),
+                message,
             }
         })?;
         case.validate()?;
