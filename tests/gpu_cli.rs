@@ -26,13 +26,14 @@ const SMALL: [&str; 4] = [
     "run.max_steps=40",
 ];
 
-#[test]
-fn run_backend_gpu_records_the_adapter() {
-    let Some(ctx) = gpu() else { return };
-    let dir = std::env::temp_dir().join(format!("rocksph-gpu-cli-{}", std::process::id()));
+/// `run --backend BACKEND` on the small scene in a fresh folder, which must
+/// succeed: the folder, the process output and summary.json.
+fn run_small(backend: &str) -> (std::path::PathBuf, std::process::Output, serde_json::Value) {
+    let dir =
+        std::env::temp_dir().join(format!("rocksph-gpu-cli-{backend}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     let out = bin()
-        .args(["run", "--backend", "gpu", "--out"])
+        .args(["run", "--backend", backend, "--out"])
         .arg(&dir)
         .args(SMALL)
         .output()
@@ -42,9 +43,16 @@ fn run_backend_gpu_records_the_adapter() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    let summary: serde_json::Value =
+    let summary =
         serde_json::from_slice(&std::fs::read(dir.join("summary.json")).expect("summary.json"))
             .expect("JSON");
+    (dir, out, summary)
+}
+
+#[test]
+fn run_backend_gpu_records_the_adapter() {
+    let Some(ctx) = gpu() else { return };
+    let (dir, out, summary) = run_small("gpu");
     assert_eq!(summary["backend"], "gpu");
     let name = ctx.adapter_info.name.clone();
     assert!(
@@ -68,19 +76,8 @@ fn run_backend_gpu_records_the_adapter() {
 #[test]
 fn run_backend_auto_skips_software_adapters() {
     let Some(ctx) = gpu() else { return };
-    let dir = std::env::temp_dir().join(format!("rocksph-gpu-cli-auto-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    let out = bin()
-        .args(["run", "--backend", "auto", "--out"])
-        .arg(&dir)
-        .args(SMALL)
-        .output()
-        .expect("run rocksph");
+    let (dir, out, summary) = run_small("auto");
     let log = String::from_utf8_lossy(&out.stderr);
-    assert!(out.status.success(), "{log}");
-    let summary: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(dir.join("summary.json")).expect("summary.json"))
-            .expect("JSON");
     let check = bin()
         .args(["check"])
         .args(SMALL)

@@ -57,6 +57,12 @@ fn loaded_state() -> (Scene, ParticleState) {
     (scene, cpu.download().expect("download"))
 }
 
+/// Write `state` as snapshot 30 of a new series in `dir`; its path.
+fn write_snapshot(scene: &Scene, state: &ParticleState, dir: &std::path::Path) -> PathBuf {
+    let mut s = VtkSeries::new(dir).expect("vtk folder");
+    s.write(scene, state, 30, 1.0e-7).expect("write .vtu")
+}
+
 /// The point data arrays of the first piece of an unstructured grid.
 fn point_arrays(vtk: Vtk) -> (usize, Vec<(String, ElementType, IOBuffer)>) {
     let DataSet::UnstructuredGrid { pieces, .. } = vtk.data else {
@@ -188,10 +194,7 @@ fn vtu_snapshot_reads_back_with_all_fields() {
 fn compressed_f32_snapshot_matches_the_f64_one() {
     let (mut scene, state) = loaded_state();
     let dir = scratch("vtu_f32");
-    let write = |scene: &Scene, sub: &str| {
-        let mut s = VtkSeries::new(&dir.join(sub)).expect("vtk folder");
-        s.write(scene, &state, 30, 1.0e-7).expect("write .vtu")
-    };
+    let write = |scene: &Scene, sub: &str| write_snapshot(scene, &state, &dir.join(sub));
     scene.case.output.vtk_precision = Some(VtkPrecision::F64);
     let p64 = write(&scene, "f64");
     scene.case.output.vtk_precision = Some(VtkPrecision::F32);
@@ -263,11 +266,7 @@ fn vtk_fields_pick_and_validate() {
     );
     let case = Case::from_json(&picked, &[]).expect("valid field names");
     let (_, state) = loaded_state();
-    let dir = scratch("vtu_fields");
-    let mut s = VtkSeries::new(&dir).expect("vtk folder");
-    let p = s
-        .write(&Scene::new(&case), &state, 30, 1.0e-7)
-        .expect("write");
+    let p = write_snapshot(&Scene::new(&case), &state, &scratch("vtu_fields"));
     let (_, arrays) = point_arrays(Vtk::import(&p).expect("import"));
     let names: Vec<&str> = arrays.iter().map(|a| a.0.as_str()).collect();
     assert_eq!(names, ["damage", "group"]);
@@ -404,4 +403,30 @@ fn history_csv_columns_units_and_round_trip() {
     ] {
         assert!(summary.get(key).is_some(), "summary.json lacks {key}");
     }
+}
+
+/// `output.vtk_zlib_level = 0` writes the arrays uncompressed (no compressor
+/// in the header), holding the same values as the compressed file; a level
+/// over 9 is refused naming the field and the range.
+#[test]
+fn zlib_level_zero_writes_uncompressed() {
+    let (mut scene, state) = loaded_state();
+    let dir = scratch("vtu_zlib0");
+    let write = |scene: &Scene, sub: &str| write_snapshot(scene, &state, &dir.join(sub));
+    let zipped = write(&scene, "level1");
+    scene.case.output.vtk_zlib_level = 0;
+    let plain = write(&scene, "level0");
+    let text = std::fs::read_to_string(&plain).expect("read");
+    assert!(!text.contains("compressor="), "uncompressed header");
+    assert!(std::fs::metadata(&plain).unwrap().len() > std::fs::metadata(&zipped).unwrap().len());
+    let (_, a0) = point_arrays(Vtk::import(&plain).expect("import level 0"));
+    let (_, a1) = point_arrays(Vtk::import(&zipped).expect("import level 1"));
+    assert_eq!(a0, a1, "same fields and values");
+    let e = Case::from_json(SMALL_BOX, &["output.vtk_zlib_level=10".into()])
+        .expect_err("level 10")
+        .to_string();
+    assert!(
+        e.contains("output.vtk_zlib_level") && e.contains("0 (uncompressed) to 9"),
+        "{e}"
+    );
 }

@@ -211,7 +211,11 @@ fn injected_nan_is_reported() {
 fn errors_inside_tagged_parts_name_the_field() {
     let ucs = include_str!("../cases/ucs-2d.json");
     for (set, path, expected) in [
-        ("loading.v0=[1]", "loading.v0:", "invalid type: sequence, expected f64"),
+        (
+            "loading.v0=[1]",
+            "loading.v0:",
+            "invalid type: sequence, expected f64",
+        ),
         (
             r#"geometry.size=[0.05,"wide"]"#,
             "geometry.size[1]:",
@@ -222,7 +226,11 @@ fn errors_inside_tagged_parts_name_the_field() {
             "heterogeneity.seed:",
             "expected u64",
         ),
-        (r#"particles.spacing="1mm""#, "particles.spacing:", "expected f64"),
+        (
+            r#"particles.spacing="1mm""#,
+            "particles.spacing:",
+            "expected f64",
+        ),
     ] {
         let e = Case::from_json(ucs, &[set.to_string()])
             .expect_err(set)

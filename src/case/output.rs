@@ -76,6 +76,10 @@ pub struct OutputSpec {
     /// unset: all of them. Positions are always written.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub vtk_fields: Option<Vec<String>>,
+    /// zlib level of the snapshots' arrays, 0 to 9: 0 writes them
+    /// uncompressed (the fastest write, the largest file), 1 (default) the
+    /// fastest compression, 9 the smallest file (BENCHMARKS.md).
+    pub vtk_zlib_level: u32,
 }
 
 /// Precision of the real-valued arrays of a VTK snapshot.
@@ -98,6 +102,7 @@ impl Default for OutputSpec {
             pressure_region: PressureRegion::Whole,
             vtk_precision: None,
             vtk_fields: None,
+            vtk_zlib_level: 1,
         }
     }
 }

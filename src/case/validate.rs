@@ -257,6 +257,15 @@ impl Case {
         if self.output.history_every == 0 {
             return Err(field("output.history_every", "value 0; allowed: 1 or more"));
         }
+        if self.output.vtk_zlib_level > 9 {
+            return Err(field(
+                "output.vtk_zlib_level",
+                format!(
+                    "value {}; allowed: 0 (uncompressed) to 9",
+                    self.output.vtk_zlib_level
+                ),
+            ));
+        }
         if let Some(fields) = &self.output.vtk_fields {
             let allowed = crate::output::vtk::VTK_FIELDS;
             if let Some(bad) = fields.iter().find(|f| !allowed.contains(&f.as_str())) {

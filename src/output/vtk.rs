@@ -3,7 +3,8 @@
 //! ParaView opens as one time series.
 //!
 //! Encoding: VTK XML UnstructuredGrid, every array binary (base64) and
-//! compressed with zlib (`compressor="vtkZLibDataCompressor"`, header UInt64),
+//! compressed with zlib at `output.vtk_zlib_level` (default 1; 0 writes the
+//! arrays uncompressed) (`compressor="vtkZLibDataCompressor"`, header UInt64),
 //! which ParaView and vtkio read. Real-valued arrays (points and fields) are
 //! Float32 or Float64 as `output.vtk_precision` says (default: f32 on the GPU,
 //! f64 on the CPU reference); `output.vtk_fields` picks the fields.
@@ -56,24 +57,16 @@ pub const POINT_FIELDS: [&str; 11] = [
 
 /// Every field `output.vtk_fields` may name: [`POINT_FIELDS`] and
 /// `modulus_factor` (written only where the moduli vary).
-pub const VTK_FIELDS: [&str; 12] = [
-    "velocity",
-    "displacement",
-    "stress",
-    "pressure",
-    "von_mises",
-    "density",
-    "damage",
-    "plastic_strain",
-    "strength_factor",
-    "material",
-    "group",
-    "modulus_factor",
-];
-
-/// zlib level of the snapshots (1: the fastest; the fields compress within a
-/// few per cent of level 6 at a fraction of its time, BENCHMARKS.md).
-const ZLIB_LEVEL: u32 = 1;
+pub const VTK_FIELDS: [&str; 12] = {
+    let mut all = [""; 12];
+    let mut i = 0;
+    while i < POINT_FIELDS.len() {
+        all[i] = POINT_FIELDS[i];
+        i += 1;
+    }
+    all[11] = "modulus_factor";
+    all
+};
 
 /// Components of field `name` ([`VTK_FIELDS`]).
 fn components(name: &str) -> u64 {
@@ -300,7 +293,7 @@ impl VtkSeries {
         let moduli_vary = state.modulus_factor.iter().any(|f| *f != 1.0);
         let fields = chosen_fields(scene, moduli_vary);
         let xml = snapshot_model(state, title, &fields, precision)
-            .try_into_xml_format(Compressor::ZLib, ZLIB_LEVEL)
+            .try_into_xml_format(Compressor::ZLib, scene.case.output.vtk_zlib_level)
             .map_err(|e| std::io::Error::other(format!("writing {}: {e}", path.display())))?;
         super::write_atomic_with(&path, |w| {
             xml.write(w)

@@ -200,6 +200,10 @@ fn print_snapshot_sizes(
         }
     }
     println!(
+        "  vtk zlib level     {} (output.vtk_zlib_level; 0: uncompressed)",
+        out.vtk_zlib_level
+    );
+    println!(
         "  vtk fields         {}",
         out.vtk_fields
             .as_ref()
