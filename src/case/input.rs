@@ -130,33 +130,30 @@ pub(super) fn locate_field<T: serde::de::DeserializeOwned>(
     let persists = |probe: serde_json::Value| {
         serde_json::from_value::<T>(probe).is_err_and(|e| e.to_string() == message)
     };
-    loop {
-        let Some(node) = root.pointer(&pointer) else {
-            break;
-        };
+    while let Some(node) = root.pointer(&pointer) {
         let found = match node {
             serde_json::Value::Object(map) => {
                 // Tags last: removing one is an error of its own.
-                let keys = map
+                let mut keys = map
                     .keys()
                     .filter(|k| !matches!(k.as_str(), "kind" | "shape"))
                     .chain(
                         map.keys()
                             .filter(|k| matches!(k.as_str(), "kind" | "shape")),
                     );
-                keys.cloned()
-                    .find(|k| {
-                        let mut probe = root.clone();
-                        if let Some(serde_json::Value::Object(m)) = probe.pointer_mut(&pointer) {
-                            m.remove(k);
-                        }
-                        !persists(probe)
-                    })
-                    .map(|k| {
-                        let seg = format!("/{}", k.replace('~', "~0").replace('/', "~1"));
-                        let name = if shown.is_empty() { k } else { format!(".{k}") };
-                        (seg, name)
-                    })
+                keys.find(|k| {
+                    let mut probe = root.clone();
+                    if let Some(serde_json::Value::Object(m)) = probe.pointer_mut(&pointer) {
+                        m.remove(k.as_str());
+                    }
+                    !persists(probe)
+                })
+                .cloned()
+                .map(|k| {
+                    let seg = format!("/{}", k.replace('~', "~0").replace('/', "~1"));
+                    let name = if shown.is_empty() { k } else { format!(".{k}") };
+                    (seg, name)
+                })
             }
             serde_json::Value::Array(items) if items.len() <= 64 => (0..items.len())
                 .find(|&i| {

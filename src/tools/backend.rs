@@ -50,7 +50,7 @@ pub fn sized_stepper(backend: Backend, scene: &Scene, particles: u64) -> Result<
 /// the CPU reference uses, several times slower (`--backend gpu` still takes it).
 pub enum AutoChoice {
     /// The hardware adapter, opened.
-    Gpu(GpuContext),
+    Gpu(Box<GpuContext>),
     /// The CPU reference path, and why (one line).
     Cpu(String),
 }
@@ -60,7 +60,7 @@ impl AutoChoice {
     /// before software, so a software best means there is no hardware one).
     pub fn probe() -> AutoChoice {
         match GpuContext::new() {
-            Ok(Some(ctx)) if !ctx.is_software() => AutoChoice::Gpu(ctx),
+            Ok(Some(ctx)) if !ctx.is_software() => AutoChoice::Gpu(Box::new(ctx)),
             Ok(Some(ctx)) => AutoChoice::Cpu(format!(
                 "the only GPU adapter, {} ({:?}), is a software (CPU-type) one, slower than the CPU reference (--backend gpu runs on it)",
                 ctx.adapter_info.name, ctx.adapter_info.device_type
@@ -106,7 +106,7 @@ pub fn make_stepper(
             Err(e) => return Err(anyhow::Error::new(e).context("--backend gpu")),
         },
         Backend::Auto => match AutoChoice::probe() {
-            AutoChoice::Gpu(ctx) => ctx,
+            AutoChoice::Gpu(ctx) => *ctx,
             choice @ AutoChoice::Cpu(_) => {
                 eprintln!("backend auto: {}", choice.describe());
                 return cpu();

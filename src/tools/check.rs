@@ -168,11 +168,12 @@ fn print_snapshot_sizes(
     use crate::output::vtk::snapshot_bytes_uncompressed;
     let out = &scene.case.output;
     let every = u64::from(out.vtk_every);
-    let count = if every == 0 { 2 } else { steps / every + 2 };
+    let count = steps.checked_div(every).map_or(2, |k| k + 2);
     let line = |p: VtkPrecision, why: &str| {
         let one = snapshot_bytes_uncompressed(scene, particles, p);
         println!(
-            "  vtk snapshot       {p:?} ({why}): at most {} per snapshot before zlib, {count} snapshots, at most {} for the run",
+            "  vtk snapshot       {} ({why}): at most {} per snapshot before zlib, {count} snapshots, at most {} for the run",
+            format!("{p:?}").to_lowercase(),
             crate::tools::memory::gib(one),
             crate::tools::memory::gib(one * count)
         );
