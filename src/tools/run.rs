@@ -1,7 +1,7 @@
 //! `rocksph run`: one case from start to end (or from its last checkpoint) on the
 //! chosen backend, with the outputs in one folder and a one-line summary.
 
-use super::backend::{sized_stepper, Backend};
+use super::backend::{resolve_output_defaults, resume_output_defaults, sized_stepper, Backend};
 use super::load_case;
 use crate::case::Case;
 use crate::driver::{self, checkpoint, RunOptions, RunResult};
@@ -92,7 +92,7 @@ pub fn execute(args: Args) -> Result<()> {
         resume,
         sets,
     } = args;
-    let given = match (&resume, &case) {
+    let mut given = match (&resume, &case) {
         (Some(_), None) => None,
         _ => Some(load_case(&case, &sets)?),
     };
@@ -100,6 +100,9 @@ pub fn execute(args: Args) -> Result<()> {
         Some(dir) => Some(checkpoint::read(dir)?),
         None => None,
     };
+    if let (Some(g), Some((h, _))) = (given.as_mut(), &checkpoint) {
+        resume_output_defaults(g, &h.case);
+    }
     let case = match (&checkpoint, &given) {
         (Some((h, _)), _) => h.case.clone(),
         (None, Some(c)) => c.clone(),
@@ -112,13 +115,14 @@ pub fn execute(args: Args) -> Result<()> {
     if resume.is_none() {
         driver::check_output_dir(&out, force)?;
     }
-    let scene = Scene::new(&case);
+    let mut scene = Scene::new(&case);
     // Size the scene before anything scene-sized is allocated.
     let particles = match &checkpoint {
         Some((h, _)) => h.particles as u64,
         None => crate::setup::particle_count(&case),
     };
     let mut stepper = sized_stepper(backend, &scene, particles)?;
+    resolve_output_defaults(&mut scene.case, &stepper.info());
     let (state, extras) = match &checkpoint {
         Some((_, s)) => (None, summary_extras(&case, s)),
         None => {

@@ -23,7 +23,7 @@
 
 pub mod plot;
 
-use super::backend::{sized_stepper, Backend};
+use super::backend::{resolve_output_defaults, resume_output_defaults, sized_stepper, Backend};
 use super::run::{prepare, summary_extras};
 use crate::case::{Case, Loading};
 use crate::driver::{self, RunOptions};
@@ -171,20 +171,23 @@ pub fn run_in(c: &Case, dir: &Path, state: RateState, backend: Backend) -> Resul
         extras,
         ..Default::default()
     };
-    let scene = Scene::new(c);
+    let mut scene = Scene::new(c);
     Ok(match state {
         RateState::Done(s) => *s,
         RateState::Resume => {
             let (header, s) = driver::checkpoint::read(dir)?;
             let mut st = sized_stepper(backend, &scene, header.particles as u64)?;
             let opts = opts(summary_extras(c, &s));
-            driver::resume_from(Some(c), header, s, st.as_mut(), &opts)
+            let mut c = c.clone();
+            resume_output_defaults(&mut c, &header.case);
+            driver::resume_from(Some(&c), header, s, st.as_mut(), &opts)
                 .context("resuming from the checkpoint")?
                 .summary
         }
         RateState::Fresh => {
             write_rate_case(dir, c)?;
             let mut st = sized_stepper(backend, &scene, crate::setup::particle_count(c))?;
+            resolve_output_defaults(&mut scene.case, &st.info());
             let (state, extras) = prepare(c)?;
             driver::run_from(&scene, state, st.as_mut(), &opts(extras))
                 .context("running")?
