@@ -233,13 +233,13 @@ mod two_targets {
     use rocksph::case::{Case, Heterogeneity};
     use rocksph::cpu::CpuStepper;
     use rocksph::driver::RunOptions;
-    use rocksph::tools::run::run_case as run;
     use rocksph::output::summary::Summary;
     use rocksph::state::Scene;
     use rocksph::tools::calibrate::two_targets::{
         self as tt, broyden, knobbed, same_rock, Knob, PairOptions, Solver, Test,
     };
     use rocksph::tools::calibrate::CalibrateError;
+    use rocksph::tools::run::run_case as run;
     use rocksph::tools::sweep::{rate_case, DEFAULT_MAX_STRAIN};
 
     /// The shipped calibrated N1-2 block and disc coarsened for CI: dx = 2.5 mm
