@@ -16,7 +16,9 @@
 # the binning ranks the particles of a cell with atomics, so on several
 # threads the order of the neighbour sums, and the last bits, vary from run to
 # run of the same binary.
-# SCENES="name1 name2" runs a subset. Exit status: 0 when every scene matches,
+# SCENES="name1 name2" runs a subset. OLD_SETS / NEW_SETS add --set overrides
+# to one binary only (e.g. NEW_SETS=output.vtk_zlib_level=0 writes uncompressed
+# snapshots, byte-comparable with a binary from before snapshot compression). Exit status: 0 when every scene matches,
 # 1 otherwise (the differing files are listed).
 set -uo pipefail
 
@@ -63,9 +65,12 @@ for entry in "${scenes[@]}"; do
   args=()
   for s in $sets; do args+=(--set "$s"); done
   for which in old new; do
-    bin=$old; [ "$which" = new ] && bin=$new
+    bin=$old; extra=${OLD_SETS:-}
+    if [ "$which" = new ]; then bin=$new; extra=${NEW_SETS:-}; fi
+    run_args=("${args[@]}")
+    for s in $extra; do run_args+=(--set "$s"); done
     rm -rf "$out/$which/$name"
-    if ! RAYON_NUM_THREADS=1 "$bin" run "$case" --backend "$backend" "${args[@]}" \
+    if ! RAYON_NUM_THREADS=1 "$bin" run "$case" --backend "$backend" "${run_args[@]}" \
         --out "$out/$which/$name" >"$out/$which-$name.log" 2>&1; then
       mkdir -p "$out/$which/$name"
       echo "$name: the $which binary failed (log: $out/$which-$name.log)"
