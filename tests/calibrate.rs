@@ -455,13 +455,15 @@ mod two_targets {
     /// must converge within 1 % of each target in at most 8 iterations, and
     /// land on the known knobs. The knob bound, 5 % on each factor, is about
     /// four times what a 1 % strength tolerance allows through the inverse of
-    /// the sensitivity at this spacing (printed; measured [[1.00, −2.37],
-    /// [0.76, 0.15]], whose inverse's rows sum to 1.3 and 0.9 in magnitude, so
-    /// 1 % on each strength moves a knob by at most 1.3 %), so a pass means
-    /// the iteration found the known knobs, not another pair that happens to
-    /// fit (measured: 5 iterations, knobs 0.4928 and 0.7942; 14 s of CPU, 18-63 s
-    /// wall on the loaded 2-core machine). The cases written back carry the same
-    /// strengths.
+    /// the sensitivity at this spacing (printed; measured with the rand_distr
+    /// Weibull draw [[0.90, −2.88], [0.95, 0.002]], whose inverse's rows sum to
+    /// 1.06 and 0.67 in magnitude, so 1 % on each strength moves a knob by at
+    /// most 1.1 %; with the earlier hand-written draw [[1.00, −2.37], [0.76,
+    /// 0.15]], 1.3 and 0.9), so a pass means the iteration found the known
+    /// knobs, not another pair that happens to fit (measured: 6 iterations,
+    /// knobs 0.4993 and 0.7989, about 18 s on the quiet machine; hand-written
+    /// draw: 5 iterations, 0.4928 and 0.7942). The cases written back carry the
+    /// same strengths.
     #[test]
     fn coarse_pair_recovers_known_knobs() {
         let (b, d) = cases();

@@ -379,8 +379,12 @@ fn szz_band(p: &StrainPath, mean: f64, dev: &[f64; 6], damage: f64) -> Band {
 /// steps (CI size). The weak particles damage before the peak, so each law's
 /// own branch (the partial damage 0 < D < 1 that the default law's one-step
 /// failures skip) acts in the compared pre-peak curve: each run must have more
-/// damaged than failed particles at its peak, on both paths (the default law:
-/// 4/4 at this size).
+/// damaged than failed particles at its peak, on both paths (measured with the
+/// rand_distr draw: 20/4 crack band, 15/8 damage rate, 14/8 explicit; the
+/// default law gives 14/12 here, with the earlier hand-written draw 4/4, so the
+/// assertion guards the scene's pre-peak damage rather than telling the laws
+/// from the default; the laws' own branches are pinned by the stress-point
+/// tests above).
 const UCS_2D: &str = include_str!("../cases/ucs-2d.json");
 const CI_SIZE: [&str; 4] = [
     "particles.spacing=2e-3",
