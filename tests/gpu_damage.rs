@@ -9,8 +9,10 @@
 //! Measured on lavapipe (llvmpipe, Mesa 22.3.6): the 2-D plane-strain block runs
 //! to the post-peak stop at the same step on both paths (4420), peak +8.5e-7,
 //! pre-peak RMS 6.6e-8, damaged/failed 51/28 at the peak on both and 512 (CPU) /
-//! 513 (GPU) / 363 at the end; the 3-D prism (step cap 4000, before the peak, 1 damaged particle) peak
-//! within 1e-7, RMS 5.7e-8 (the GPU peak varied by ~4e-8 between two runs).
+//! 513 (GPU) / 363 at the end; the 3-D prism at 100 /s (640 steps on both, to
+//! the post-peak stop) peak +3.5e-7, pre-peak RMS 8.1e-8, damaged/failed 47/18
+//! at the peak on both (at 10 /s, capped at 4000 steps before the peak: within
+//! 1e-7, RMS 5.7e-8).
 
 mod gpu_common;
 
@@ -90,10 +92,23 @@ fn ucs_2d_plane_strain_weibull_m10_10_per_s() {
     check(UCS_2D, &["run.max_steps=16000"], true, true);
 }
 
+/// The 3-D prism at 100 /s (v0 = 0.325 m/s: ε̇ = 2 · 0.325 / 0.0065), to 70 %
+/// after the peak: about 640 steps, where the same prism at 10 /s needs 4200
+/// to pass its peak (4000 capped, before the peak, took most of this file's
+/// 800 s on lavapipe). At 100 /s the prism is damaged well before its peak
+/// (CPU, this seed: 47/18 damaged/failed at the peak against 9/2 at 10 /s), so
+/// the softening branch is in the compared pre-peak curve; the bounds are the
+/// damage path's acceptance figures (peak 2 %, pre-peak RMS 1 % of the peak,
+/// `gpu_common::runs::parity`), with the post-peak stop and damage at the peak
+/// asserted on both paths.
 #[test]
-fn ucs_3d_weibull_m10_10_per_s() {
-    // Pre-peak only (the step cap): a post-peak 3-D run costs minutes on lavapipe.
-    check(UCS_3D, &["run.max_steps=4000"], false, true);
+fn ucs_3d_weibull_m10_100_per_s() {
+    check(
+        UCS_3D,
+        &["loading.v0=0.325", "run.max_steps=4000"],
+        true,
+        true,
+    );
 }
 
 /// Plane-stress UCS, homogeneous, 10 /s, to 70 % after the peak: the GPU against
