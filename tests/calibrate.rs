@@ -372,7 +372,7 @@ mod two_targets {
     /// VALIDATION.md "Calibration to two targets") holds the same material
     /// constants in the block and the disc (exactly: the disc takes the block's),
     /// and they are the shipped 0.4 mm strengths times the calibration's factors
-    /// (0.304678 on σc and σt, 0.665929 more on σt, as its descriptions say; to
+    /// (0.294278 on σc and σt, 0.701671 more on σt, as its descriptions say; to
     /// 1e-5: the factors are printed to six decimals).
     #[test]
     fn shipped_pair_holds_the_same_strengths() {
@@ -383,8 +383,8 @@ mod two_targets {
         for (x, y) in orig.materials().iter().zip(b.materials()) {
             let sc = y.compressive_strength / x.compressive_strength;
             let st = y.tensile_strength / x.tensile_strength;
-            assert!((sc / 0.304678 - 1.0).abs() < 1e-5, "{sc}");
-            assert!((st / (0.304678 * 0.665929) - 1.0).abs() < 1e-5, "{st}");
+            assert!((sc / 0.294278 - 1.0).abs() < 1e-5, "{sc}");
+            assert!((st / (0.294278 * 0.701671) - 1.0).abs() < 1e-5, "{st}");
         }
     }
 
