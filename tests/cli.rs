@@ -419,3 +419,46 @@ fn bench_writes_json_rows() {
     assert_eq!(report["scaling"].as_array().map(|s| s.len()), Some(2));
     assert!(report["machine"].is_string() && report["date"].is_string());
 }
+
+/// `rocksph run`'s summary line names a direct-tension run's strength for what
+/// it is: the peak tensile stress (the largest −stress_avg of the bonded
+/// platens), not the Brazilian "tensile strength" 2 P/(π D t). The shipped
+/// tension case (cases/tension-2d.json) coarsened to dx = 1 mm (240 particles,
+/// about 2300 steps to its post-peak stop, about a second on the CPU); the
+/// printed value is summary.json's `peak_tensile_stress`.
+#[test]
+fn run_names_a_direct_tension_peak_the_peak_tensile_stress() {
+    let case = Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/tension-2d.json");
+    let out_dir = scratch("tension-run");
+    let out = rocksph(&[
+        "run",
+        &case.to_string_lossy(),
+        "--backend",
+        "cpu",
+        "--force",
+        "--out",
+        &out_dir.to_string_lossy(),
+        "--set",
+        "particles.spacing=1e-3",
+        "--set",
+        "output.vtk_every=0",
+    ]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let summary: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(out_dir.join("summary.json")).expect("summary.json"),
+    )
+    .expect("summary.json parses");
+    let peak = summary["peak_tensile_stress"]
+        .as_f64()
+        .expect("a direct-tension summary has peak_tensile_stress");
+    assert!(
+        stdout.contains(&format!("peak tensile stress {peak:.4e} Pa")),
+        "{stdout}"
+    );
+    assert!(!stdout.contains("tensile strength"), "{stdout}");
+}

@@ -164,10 +164,13 @@ pub fn execute(args: Args) -> Result<()> {
                 "; peak stress {:.4e} Pa at strain {:.4e}{}",
                 s.peak_stress,
                 s.strain_at_peak,
-                s.tensile_strength
-                    .or(s.peak_tensile_stress)
-                    .map(|t| format!("; tensile strength {t:.4e} Pa"))
-                    .unwrap_or_default()
+                // A Brazilian disc's strength is 2 P/(π D t); a direct-tension
+                // run reports its peak tensile stress under that name.
+                match (s.tensile_strength, s.peak_tensile_stress) {
+                    (Some(t), _) => format!("; tensile strength {t:.4e} Pa"),
+                    (None, Some(t)) => format!("; peak tensile stress {t:.4e} Pa"),
+                    (None, None) => String::new(),
+                }
             )
         }
     );
