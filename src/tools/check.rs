@@ -1,8 +1,7 @@
 //! `rocksph check`: the case with every default in force, and the derived numbers.
 
 use crate::case::Case;
-use crate::driver::time_step;
-use crate::state::{Diagnostics, Group, Scene};
+use crate::state::{Group, Scene};
 use std::path::PathBuf;
 
 ///
@@ -29,7 +28,7 @@ pub fn print_check(case: &Case) -> Result<(), String> {
             .map(|s| s.group.iter().filter(|x| **x == g).count().to_string())
             .unwrap_or_else(|| "?".into())
     };
-    let dt = time_step(&scene, &Diagnostics::default());
+    let dt = scene.at_rest_dt();
     println!(
         "case '{}' is valid. Values in force (defaults filled in):",
         case.name
