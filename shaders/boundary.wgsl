@@ -18,7 +18,7 @@
 
 const NEGLIGIBLE_WEIGHT: f32 = 1e-9;
 
-/// The displacement this pass measures pairs with (the walk of shared/grid.wgsl).
+/// The displacement this pass measures pairs with (the list walk of shared/neighbour_list.wgsl).
 fn pair_disp(j: u32) -> vec3<f32> {
     return disp[j].xyz;
 }
@@ -37,24 +37,19 @@ fn boundary_velocity(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num
     var wmax = 0.0;
     var vs = vec3<f32>(0.0);
     let ui = pair_disp(i);
-    let ci = cellc[i].xyz;
-    for (var n = 0u; n < NEIGHBOUR_CELLS; n++) {
-        let c = neighbour_cell(ci, n);
-        let range = cell_range(c);
-        for (var k = range.x; k < range.y; k++) {
-            let nb = pair_of(i, sorted[k], c, ui);
-            if !nb.ok {
-                continue;
-            }
-            let j = nb.j;
-            let w = kernel_w(sqrt(nb.r2));
-            wmax = max(wmax, w);
-            if group_of(j) != GROUP_SPECIMEN {
-                continue;
-            }
-            wsum += w;
-            vs += w * vel[j].xyz;
+    for (var k = 0u; k < list_len[i]; k++) {
+        let nb = pair_at(i, k, ui);
+        if !nb.ok {
+            continue;
         }
+        let j = nb.j;
+        let w = kernel_w(sqrt(nb.r2));
+        wmax = max(wmax, w);
+        if group_of(j) != GROUP_SPECIMEN {
+            continue;
+        }
+        wsum += w;
+        vs += w * vel[j].xyz;
     }
     var wall = vec3<f32>(0.0);
     wall[LOAD_AXIS] = select(S.boundary_speed, -S.boundary_speed, g == GROUP_TOP);
@@ -86,25 +81,20 @@ fn boundary_stress(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_w
     var sa = vec4<f32>(0.0);
     var sb = vec4<f32>(0.0);
     let ui = pair_disp(i);
-    let ci = cellc[i].xyz;
-    for (var n = 0u; n < NEIGHBOUR_CELLS; n++) {
-        let c = neighbour_cell(ci, n);
-        let range = cell_range(c);
-        for (var k = range.x; k < range.y; k++) {
-            let nb = pair_of(i, sorted[k], c, ui);
-            if !nb.ok {
-                continue;
-            }
-            let j = nb.j;
-            let w = kernel_w(sqrt(nb.r2));
-            wmax = max(wmax, w);
-            if group_of(j) != GROUP_SPECIMEN {
-                continue;
-            }
-            wsum += w;
-            sa += w * stress_a[j];
-            sb += w * stress_b[j];
+    for (var k = 0u; k < list_len[i]; k++) {
+        let nb = pair_at(i, k, ui);
+        if !nb.ok {
+            continue;
         }
+        let j = nb.j;
+        let w = kernel_w(sqrt(nb.r2));
+        wmax = max(wmax, w);
+        if group_of(j) != GROUP_SPECIMEN {
+            continue;
+        }
+        wsum += w;
+        sa += w * stress_a[j];
+        sb += w * stress_b[j];
     }
     if wsum > 0.0 && wsum > NEGLIGIBLE_WEIGHT * wmax {
         sa = sa / wsum;

@@ -62,7 +62,7 @@ fn guarded_inverse(m: Rows) -> Rows {
     );
 }
 
-/// The displacement this pass measures pairs with (the walk of shared/grid.wgsl).
+/// The displacement this pass measures pairs with (the list walk of shared/neighbour_list.wgsl).
 fn pair_disp(j: u32) -> vec3<f32> {
     return disp[j].xyz;
 }
@@ -75,24 +75,19 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) 
     }
     var m = Rows(vec3<f32>(0.0), vec3<f32>(0.0), vec3<f32>(0.0));
     let ui = pair_disp(i);
-    let ci = cellc[i].xyz;
-    for (var n = 0u; n < NEIGHBOUR_CELLS; n++) {
-        let c = neighbour_cell(ci, n);
-        let range = cell_range(c);
-        for (var k = range.x; k < range.y; k++) {
-            let nb = pair_of(i, sorted[k], c, ui);
-            if !nb.ok {
-                continue;
-            }
-            let j = nb.j;
-            let g = kernel_grad(nb.xij, sqrt(nb.r2));
-            let vj = x0m[j].w / rho_of(j);
-            // (x_j - x_i) = -x_ij.
-            let w = -vj * nb.xij;
-            m.r0 += w.x * g;
-            m.r1 += w.y * g;
-            m.r2 += w.z * g;
+    for (var k = 0u; k < list_len[i]; k++) {
+        let nb = pair_at(i, k, ui);
+        if !nb.ok {
+            continue;
         }
+        let j = nb.j;
+        let g = kernel_grad(nb.xij, sqrt(nb.r2));
+        let vj = x0m[j].w / rho_of(j);
+        // (x_j - x_i) = -x_ij.
+        let w = -vj * nb.xij;
+        m.r0 += w.x * g;
+        m.r1 += w.y * g;
+        m.r2 += w.z * g;
     }
     let b = guarded_inverse(m);
     bmat[3u * i] = vec4<f32>(b.r0, 0.0);

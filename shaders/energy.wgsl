@@ -12,7 +12,7 @@ fn old_vel(k: u32) -> vec3<f32> {
     return v - S.dt * acc[k].xyz;
 }
 
-/// The displacement this pass measures pairs with (the walk of shared/grid.wgsl).
+/// The displacement this pass measures pairs with (the list walk of shared/neighbour_list.wgsl).
 fn pair_disp(j: u32) -> vec3<f32> {
     return disp[j].xyz;
 }
@@ -28,22 +28,17 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) 
     let si = side_of(i);
     var e = 0.0;
     let ui = pair_disp(i);
-    let ci = cellc[i].xyz;
-    for (var n = 0u; n < NEIGHBOUR_CELLS; n++) {
-        let c = neighbour_cell(ci, n);
-        let range = cell_range(c);
-        for (var k = range.x; k < range.y; k++) {
-            let nb = pair_of(i, sorted[k], c, ui);
-            if !nb.ok {
-                continue;
-            }
-            let j = nb.j;
-            let g = kernel_grad(nb.xij, sqrt(nb.r2));
-            let vj_old = old_vel(j);
-            let f = pair_force(si, side_of(j), nb.xij, nb.r2, g, vi_old - vj_old);
-            let vbar = 0.5 * (vi_old + vi - vj_old - vel[j].xyz);
-            e -= 0.5 * x0m[j].w * dot(f, vbar);
+    for (var k = 0u; k < list_len[i]; k++) {
+        let nb = pair_at(i, k, ui);
+        if !nb.ok {
+            continue;
         }
+        let j = nb.j;
+        let g = kernel_grad(nb.xij, sqrt(nb.r2));
+        let vj_old = old_vel(j);
+        let f = pair_force(si, side_of(j), nb.xij, nb.r2, g, vi_old - vj_old);
+        let vbar = 0.5 * (vi_old + vi - vj_old - vel[j].xyz);
+        e -= 0.5 * x0m[j].w * dot(f, vbar);
     }
     let a = acc[i];
     acc[i] = vec4<f32>(a.xyz, e);

@@ -3,7 +3,7 @@
 // src/cpu/momentum.rs:
 //   dv_i/dt = Σ_j m_j F_ij  (F_ij of shared/force.wgsl)  − σ_conf A_i / m_i.
 
-/// The displacement this pass measures pairs with (the walk of shared/grid.wgsl).
+/// The displacement this pass measures pairs with (the list walk of shared/neighbour_list.wgsl).
 fn pair_disp(j: u32) -> vec3<f32> {
     return disp[j].xyz;
 }
@@ -18,19 +18,14 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) 
     let si = side_of(i);
     var a = vec3<f32>(0.0);
     let ui = pair_disp(i);
-    let ci = cellc[i].xyz;
-    for (var n = 0u; n < NEIGHBOUR_CELLS; n++) {
-        let c = neighbour_cell(ci, n);
-        let range = cell_range(c);
-        for (var k = range.x; k < range.y; k++) {
-            let nb = pair_of(i, sorted[k], c, ui);
-            if !nb.ok {
-                continue;
-            }
-            let j = nb.j;
-            let g = kernel_grad(nb.xij, sqrt(nb.r2));
-            a += x0m[j].w * pair_force(si, side_of(j), nb.xij, nb.r2, g, vi - vel[j].xyz);
+    for (var k = 0u; k < list_len[i]; k++) {
+        let nb = pair_at(i, k, ui);
+        if !nb.ok {
+            continue;
         }
+        let j = nb.j;
+        let g = kernel_grad(nb.xij, sqrt(nb.r2));
+        a += x0m[j].w * pair_force(si, side_of(j), nb.xij, nb.r2, g, vi - vel[j].xyz);
     }
     if CONFINED {
         a -= S.confinement * surface[i].xyz / x0m[i].w;

@@ -4,7 +4,7 @@
 // kept relative to ρ_ref,i: δρ_i = [V_i δρ_i W_0 + Σ_{j≠i} V_j W_ij ((ρ_ref,j − ρ_ref,i) + δρ_j)]
 // / [V_i W_0 + Σ_{j≠i} V_j W_ij] (the same quotient minus ρ_ref,i).
 
-/// The displacement this pass measures pairs with (the walk of shared/grid.wgsl).
+/// The displacement this pass measures pairs with (the list walk of shared/neighbour_list.wgsl).
 fn pair_disp(j: u32) -> vec3<f32> {
     return disp_old[j].xyz;
 }
@@ -20,21 +20,16 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) 
     var num = vol_i * di.y * P.w0;
     var den = vol_i * P.w0;
     let ui = pair_disp(i);
-    let ci = cellc[i].xyz;
-    for (var n = 0u; n < NEIGHBOUR_CELLS; n++) {
-        let c = neighbour_cell(ci, n);
-        let range = cell_range(c);
-        for (var k = range.x; k < range.y; k++) {
-            let nb = pair_of(i, sorted[k], c, ui);
-            if !nb.ok {
-                continue;
-            }
-            let j = nb.j;
-            let dj = dens[j];
-            let vw = x0m[j].w / (dj.x + dj.y) * kernel_w(sqrt(nb.r2));
-            num += vw * ((dj.x - di.x) + dj.y);
-            den += vw;
+    for (var k = 0u; k < list_len[i]; k++) {
+        let nb = pair_at(i, k, ui);
+        if !nb.ok {
+            continue;
         }
+        let j = nb.j;
+        let dj = dens[j];
+        let vw = x0m[j].w / (dj.x + dj.y) * kernel_w(sqrt(nb.r2));
+        num += vw * ((dj.x - di.x) + dj.y);
+        den += vw;
     }
     tmp_dens[i] = num / den;
 }

@@ -7,7 +7,7 @@
 // `main` writes tmp_*; `apply` copies them back (no particle reads a neighbour's
 // updated value).
 
-/// The displacement this pass measures pairs with (the walk of shared/grid.wgsl).
+/// The displacement this pass measures pairs with (the list walk of shared/neighbour_list.wgsl).
 fn pair_disp(j: u32) -> vec3<f32> {
     return disp_old[j].xyz;
 }
@@ -29,24 +29,19 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) 
     var dv = vec3<f32>(0.0);
     var de = 0.0;
     let ui = pair_disp(i);
-    let ci = cellc[i].xyz;
-    for (var n = 0u; n < NEIGHBOUR_CELLS; n++) {
-        let c = neighbour_cell(ci, n);
-        let range = cell_range(c);
-        for (var k = range.x; k < range.y; k++) {
-            let nb = pair_of(i, sorted[k], c, ui);
-            if !nb.ok {
-                continue;
-            }
-            let j = nb.j;
-            let dj = dens[j];
-            let vw = x0m[j].w / (dj.x + dj.y) * kernel_w(sqrt(nb.r2));
-            wsum += vw;
-            drho += vw * ((dj.x - di.x) + (dj.y - di.y));
-            dv += vw * (vel[j].xyz - vi);
-            if ENERGY {
-                de += vw * (energy[j] - ei);
-            }
+    for (var k = 0u; k < list_len[i]; k++) {
+        let nb = pair_at(i, k, ui);
+        if !nb.ok {
+            continue;
+        }
+        let j = nb.j;
+        let dj = dens[j];
+        let vw = x0m[j].w / (dj.x + dj.y) * kernel_w(sqrt(nb.r2));
+        wsum += vw;
+        drho += vw * ((dj.x - di.x) + (dj.y - di.y));
+        dv += vw * (vel[j].xyz - vi);
+        if ENERGY {
+            de += vw * (energy[j] - ei);
         }
     }
     var v_new = vi;

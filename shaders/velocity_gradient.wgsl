@@ -3,7 +3,7 @@
 //   L_i = (Σ_j V_j (v_j − v_i) ⊗ ∇_i W_ij) · B_i     (3.22 with the correction)
 //   dρ_i/dt = −ρ_i tr L_i                            (Gray form 3.37 for B = I)
 
-/// The displacement this pass measures pairs with (the walk of shared/grid.wgsl).
+/// The displacement this pass measures pairs with (the list walk of shared/neighbour_list.wgsl).
 fn pair_disp(j: u32) -> vec3<f32> {
     return disp[j].xyz;
 }
@@ -17,22 +17,17 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) 
     let vi = vel[i].xyz;
     var m = Rows(vec3<f32>(0.0), vec3<f32>(0.0), vec3<f32>(0.0));
     let ui = pair_disp(i);
-    let ci = cellc[i].xyz;
-    for (var n = 0u; n < NEIGHBOUR_CELLS; n++) {
-        let c = neighbour_cell(ci, n);
-        let range = cell_range(c);
-        for (var k = range.x; k < range.y; k++) {
-            let nb = pair_of(i, sorted[k], c, ui);
-            if !nb.ok {
-                continue;
-            }
-            let j = nb.j;
-            let g = kernel_grad(nb.xij, sqrt(nb.r2));
-            let dv = (x0m[j].w / rho_of(j)) * (vel[j].xyz - vi);
-            m.r0 += dv.x * g;
-            m.r1 += dv.y * g;
-            m.r2 += dv.z * g;
+    for (var k = 0u; k < list_len[i]; k++) {
+        let nb = pair_at(i, k, ui);
+        if !nb.ok {
+            continue;
         }
+        let j = nb.j;
+        let g = kernel_grad(nb.xij, sqrt(nb.r2));
+        let dv = (x0m[j].w / rho_of(j)) * (vel[j].xyz - vi);
+        m.r0 += dv.x * g;
+        m.r1 += dv.y * g;
+        m.r2 += dv.z * g;
     }
     var l = m;
     if CORRECTION {

@@ -35,7 +35,14 @@ struct Params {
     /// Artificial stress ε and 1/W(Δp) (ARTIFICIAL_STRESS; src/physics/artificial_stress.rs).
     art_eps: f32,
     art_inv_w_dx: f32,
-    _pad3: u32,
+    /// Slots per particle of the neighbour lists (shared/neighbour_list.wgsl).
+    list_slots: u32,
+    /// (2h + s)², the lists' radius², and (s/2)², the displacement since the
+    /// last build that makes them stale (s: the skin, src/gpu/buffers.rs).
+    list_radius2: f32,
+    half_skin2: f32,
+    _pad4: u32,
+    _pad5: u32,
 }
 
 /// Per-step values of the driver's `StepControl` (Rust: `StepParams`), one per

@@ -37,6 +37,9 @@ pub enum Size {
     Partials,
     /// The indirect dispatch arguments (see [`Sizes::args`]).
     Args,
+    /// The neighbour lists: 4 bytes per slot, [`Sizes::list_slots`] slots per
+    /// particle.
+    List,
 }
 
 /// Which shader variants bind a buffer (and so have it allocated).
@@ -123,7 +126,8 @@ impl BufferSpec {
     const fn kind(self, kind: Kind) -> BufferSpec {
         BufferSpec { kind, ..self }
     }
-    /// Bytes per particle (0 for a buffer not sized by the particle count).
+    /// Bytes per particle (0 for a buffer not sized by the particle count; the
+    /// neighbour lists' depend on the scene: [`Sizes::per_particle`]).
     pub fn bytes_per_particle(&self) -> u64 {
         match self.size {
             Size::Particles(b) => b,
@@ -206,6 +210,47 @@ pub const MODULUS_FACTOR: BufferSpec = particles("modulus_factor", 44, 4)
     .reordered()
     .when(Bound::Moduli);
 
+/// The neighbour lists, slot-major (`shaders/shared/neighbour_list.wgsl`).
+pub const NLIST: BufferSpec = spec("neighbour_list", 33, Size::List);
+/// Entries in use of each particle's list.
+pub const LIST_LEN: BufferSpec = particles("list_len", 34, 4);
+/// Displacement at the lists' build (the skin test, `neighbours.wgsl::skin`).
+pub const DISP_BUILT: BufferSpec = particles("disp_built", 35, 16);
+/// The lists' state: valid flag, builds, longest list, building (`ListState`).
+pub const LIST_STATE: BufferSpec = spec("list_state", 36, Size::Fixed(16));
+
+/// The skin of the GPU's neighbour lists as a fraction of the support 2h: the
+/// lists hold the pairs within 2h (1 + LIST_SKIN) and are rebuilt when a particle
+/// has moved more than half the skin. 0.05 keeps the lattice shell just outside
+/// the support out of the lists at h = dx (2-D: 12 candidates per 8 kept; 3-D: 32
+/// per 26) and at the other h/dx of the cases (at most 1.5 per kept pair on a
+/// square or cubic lattice for h/dx in 0.8-2), while a particle at the platen
+/// speed of a 120 /s test still takes hundreds of steps to cross half of it.
+pub const LIST_SKIN: f64 = 0.05;
+
+/// Slots per particle of the neighbour lists of `scene`: the points of its
+/// lattice (square in 2-D, cubic in 3-D, spacing dx) within the list radius
+/// 2h (1 + [`LIST_SKIN`]) of one of them, a quarter more for compression and
+/// irregular fills, rounded up to a multiple of 4. A longer list is detected
+/// on the GPU and the lists grow (`GpuStepper::advance`).
+pub fn list_slots(scene: &crate::state::Scene) -> usize {
+    let r = scene.kernel.support() * (1.0 + LIST_SKIN) / scene.dx;
+    let reach = r.ceil() as i64;
+    let zr = if scene.dims == 3 { reach } else { 0 };
+    let mut points = 0usize;
+    for z in -zr..=zr {
+        for y in -reach..=reach {
+            for x in -reach..=reach {
+                let d2 = (x * x + y * y + z * z) as f64;
+                if d2 > 0.0 && d2 < r * r {
+                    points += 1;
+                }
+            }
+        }
+    }
+    (points + points.div_ceil(4)).max(8).next_multiple_of(4)
+}
+
 /// The reordering's order binding (bound to [`SORTED`]), not a buffer of its own.
 pub const REORDER_ORDER: u32 = 30;
 /// The reordering's source binding (bound to the array permuted).
@@ -249,6 +294,10 @@ pub const TABLE: &[BufferSpec] = &[
     PARTIALS,
     ARGS,
     GUARD,
+    NLIST,
+    LIST_LEN,
+    DISP_BUILT,
+    LIST_STATE,
 ];
 
 /// The buffers of `variant`, in table order.
@@ -287,6 +336,9 @@ pub struct Sizes {
     pub scan_levels: Vec<usize>,
     /// The adapter's `max_compute_workgroups_per_dimension`.
     pub max_workgroups: u32,
+    /// Slots per particle of the neighbour lists (0 until set with
+    /// [`Sizes::with_list_slots`]; the scene's: [`list_slots`]).
+    pub list_slots: usize,
 }
 
 impl Sizes {
@@ -310,6 +362,24 @@ impl Sizes {
             partial_groups: gx as u64 * gy as u64,
             scan_levels,
             max_workgroups,
+            list_slots: 0,
+        }
+    }
+
+    /// These sizes with `slots` neighbour-list slots per particle.
+    pub fn with_list_slots(self, slots: usize) -> Sizes {
+        Sizes {
+            list_slots: slots,
+            ..self
+        }
+    }
+
+    /// Bytes per particle of `b` (as [`BufferSpec::bytes_per_particle`], and the
+    /// neighbour lists' at these sizes).
+    pub fn per_particle(&self, b: &BufferSpec) -> u64 {
+        match b.size {
+            Size::List => 4 * self.list_slots as u64,
+            _ => b.bytes_per_particle(),
         }
     }
 
@@ -324,14 +394,30 @@ impl Sizes {
             Size::Fixed(bytes) => bytes,
             Size::Partials => self.partial_groups * PARTIAL_VEC4S as u64 * 16,
             Size::Args => 4 * self.args().len() as u64,
+            Size::List => 4 * self.list_slots as u64 * n,
         };
         raw.max(16).next_multiple_of(16)
     }
 
+    /// Bytes of one set of grids in the indirect arguments (see [`Sizes::args`]).
+    pub fn grid_set_bytes(&self) -> u64 {
+        16 * (3 + self.scan_levels.len() as u64)
+    }
+
     /// The indirect dispatch arguments (x, y, 1, 0 each): the particle grid at
     /// byte 0, the count grid at 16, scan level l at 32 + 16 l (the count array,
-    /// then each level above it).
+    /// then each level above it); then the same grids again for the binning of
+    /// the neighbour lists' rebuild (from [`Sizes::grid_set_bytes`]; the `plan`
+    /// pass of `neighbours.wgsl` zeroes their workgroups while the lists are
+    /// valid).
     pub fn args(&self) -> Vec<u32> {
+        let mut args = self.step_grids();
+        args.extend_from_within(..);
+        args
+    }
+
+    /// One set of grids of [`Sizes::args`].
+    fn step_grids(&self) -> Vec<u32> {
         let mut args = Vec::new();
         let grids = [self.n, self.counts_len]
             .into_iter()
@@ -366,7 +452,13 @@ impl Sizes {
 /// Limits check for `n` particles: the largest buffer against the adapter's
 /// binding and buffer sizes, the workgroup grid, the u32 index range.
 pub fn check_limits(l: &wgpu::Limits, n: usize) -> Result<(), SolverError> {
-    let sizes = Sizes::new(n, 1, l.max_compute_workgroups_per_dimension);
+    check_sizes(l, &Sizes::new(n, 1, l.max_compute_workgroups_per_dimension))
+}
+
+/// [`check_limits`] for the buffers of `sizes` (the neighbour lists at its slot
+/// count included).
+pub fn check_sizes(l: &wgpu::Limits, sizes: &Sizes) -> Result<(), SolverError> {
+    let n = sizes.n;
     let (name, largest) = TABLE
         .iter()
         .filter(|b| b.bound == Bound::Always)
@@ -454,6 +546,44 @@ pub struct Buffers {
     pub args_init: Vec<u32>,
 }
 
+/// The bind groups of the particle passes over the buffers `by_slot`, from each
+/// entry point's reflection (the scan's and the reordering's are made apart).
+fn particle_bind_groups(
+    ctx: &GpuContext,
+    pipes: &Pipelines,
+    by_slot: &HashMap<u32, wgpu::Buffer>,
+) -> Result<HashMap<(&'static str, &'static str), wgpu::BindGroup>, SolverError> {
+    let device = &ctx.device;
+    let mut bind_groups = HashMap::new();
+    for (key, pipe) in &pipes.pipes {
+        if key.0 == "scan" || key.0 == "reorder" {
+            continue;
+        }
+        let mut entries = Vec::new();
+        for u in pipe.uses.iter().filter(|u| u.group == 0) {
+            let b = by_slot.get(&u.binding).ok_or_else(|| {
+                SolverError::Gpu(format!(
+                    "{}::{} binding {} has no buffer",
+                    key.0, key.1, u.binding
+                ))
+            })?;
+            entries.push(wgpu::BindGroupEntry {
+                binding: u.binding,
+                resource: b.as_entire_binding(),
+            });
+        }
+        bind_groups.insert(
+            *key,
+            device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some(key.0),
+                layout: &pipe.bgl0,
+                entries: &entries,
+            }),
+        );
+    }
+    Ok(bind_groups)
+}
+
 impl Buffers {
     /// Allocate the table's buffers of `variant` for `sizes` (zero-filled) and
     /// build every bind group from the pipelines' reflection.
@@ -510,34 +640,7 @@ impl Buffers {
         };
         let step_group = step_binding(&step_uniform);
         let diag_group = step_binding(&diag_uniform);
-        // Bind groups of the particle passes, from each entry point's reflection.
-        let mut bind_groups = HashMap::new();
-        for (key, pipe) in &pipes.pipes {
-            if key.0 == "scan" || key.0 == "reorder" {
-                continue;
-            }
-            let mut entries = Vec::new();
-            for u in pipe.uses.iter().filter(|u| u.group == 0) {
-                let b = by_slot.get(&u.binding).ok_or_else(|| {
-                    SolverError::Gpu(format!(
-                        "{}::{} binding {} has no buffer",
-                        key.0, key.1, u.binding
-                    ))
-                })?;
-                entries.push(wgpu::BindGroupEntry {
-                    binding: u.binding,
-                    resource: b.as_entire_binding(),
-                });
-            }
-            bind_groups.insert(
-                *key,
-                device.create_bind_group(&wgpu::BindGroupDescriptor {
-                    label: Some(key.0),
-                    layout: &pipe.bgl0,
-                    entries: &entries,
-                }),
-            );
-        }
+        let bind_groups = particle_bind_groups(ctx, pipes, &by_slot)?;
         // Scan bind groups: level l scans data_l with sums data_{l+1}.
         let scan_pipe = pipes.get("scan", "scan_blocks")?;
         let mut datas: Vec<&wgpu::Buffer> = vec![&by_slot[&COUNTS.binding]];
@@ -624,6 +727,28 @@ impl Buffers {
     pub fn n(&self) -> usize {
         self.sizes.n
     }
+
+    /// Replace the neighbour lists by lists of `slots` slots per particle (their
+    /// contents are rebuilt: the caller marks them stale) and rebind them.
+    pub fn grow_lists(
+        &mut self,
+        ctx: &GpuContext,
+        pipes: &Pipelines,
+        slots: usize,
+    ) -> Result<(), SolverError> {
+        self.sizes.list_slots = slots;
+        let list = ctx.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some(NLIST.name),
+            size: self.sizes.bytes(&NLIST),
+            usage: wgpu::BufferUsages::STORAGE
+                | wgpu::BufferUsages::COPY_DST
+                | wgpu::BufferUsages::COPY_SRC,
+            mapped_at_creation: false,
+        });
+        self.by_slot.insert(NLIST.binding, list);
+        self.bind_groups = particle_bind_groups(ctx, pipes, &self.by_slot)?;
+        Ok(())
+    }
 }
 
 #[cfg(test)]
@@ -661,7 +786,8 @@ mod tests {
         assert_eq!(s.bytes(&COUNTS), 4 * 1280);
         assert_eq!(s.bytes(&BMAT), 480);
         assert_eq!(s.bytes(&ENERGY), 48);
-        assert_eq!(s.bytes(&ARGS), 16 * 4);
+        // Four grids (particles, counts, two scan levels), twice: the step's and the rebuild's.
+        assert_eq!(s.bytes(&ARGS), 2 * 16 * 4);
         let big = Sizes::new(3_000_000, 1, 65_535);
         assert_eq!(big.table, 1 << 22);
         assert!(big.scan_levels.len() >= 2);

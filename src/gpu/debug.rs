@@ -14,7 +14,8 @@ use crate::state::{SolverError, StepControl};
 pub type BinDump = (Vec<u32>, Vec<u32>, Vec<[i32; 4]>);
 
 impl GpuStepper {
-    /// Run only the binning passes (tests): returns (cell starts, sorted indices,
+    /// Run only the binning passes (tests; the neighbour lists are left as they
+    /// are): returns (cell starts, sorted indices,
     /// cell coordinates with slot).
     pub fn debug_bin(&mut self) -> Result<BinDump, SolverError> {
         let b = self.bufs()?;
@@ -24,7 +25,7 @@ impl GpuStepper {
             .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("bin") });
         {
             let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor::default());
-            self.encode_pass(&mut pass, b, Pass::Neighbours, 0)?;
+            self.encode_binning(&mut pass, b)?;
         }
         self.ctx.queue.submit([enc.finish()]);
         let n = b.n() as u64;
@@ -43,7 +44,8 @@ impl GpuStepper {
         ))
     }
 
-    /// Run the listed passes once (after binning) with `ctl`, for the pass-by-pass
+    /// Run the listed passes once (after the neighbour lists' skin test and
+    /// rebuild, if stale) with `ctl`, for the pass-by-pass
     /// tests; `passes` are (file, entry) names, e.g. ("momentum", "main").
     pub fn debug_run(
         &mut self,
@@ -66,6 +68,7 @@ impl GpuStepper {
                     file,
                     entry,
                     over: Over::Particles,
+                    rebuild: false,
                 };
                 self.encode_dispatch(&mut pass, b, &d, 0, &b.step_group)?;
             }

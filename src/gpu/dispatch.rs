@@ -1,10 +1,12 @@
 //! Each [`Pass`] of the pass list (`src/passes.rs`) mapped to its dispatches
 //! ([`entry_points`]), and their encoding into a compute pass: the step passes
 //! from the indirect arguments (which a guard trip zeroes, stopping the rest of
-//! a submission), the guard directly; the binning's prefix sum level by level;
-//! the reordering's permutes and copies.
+//! a submission), the guard directly; the neighbour lists' binning (prefix sum
+//! level by level) from the rebuild grids, which the `plan` pass sets on the
+//! GPU (zero workgroups while the lists are valid), `plan` and the build
+//! directly; the reordering's binning, permutes and copies.
 
-use super::buffers::{grid, Buffers, ARGS, REORDER_DST};
+use super::buffers::{grid, Buffers, ARGS, LIST_STATE, REORDER_DST};
 use super::shaders::WORKGROUP;
 use super::stepper::GpuStepper;
 use crate::passes::Pass;
@@ -21,6 +23,8 @@ pub enum Over {
     Scan,
     /// The particles, dispatched directly (the guard: it runs after a trip).
     Direct,
+    /// One workgroup, dispatched directly (`neighbours::plan`).
+    One,
 }
 
 /// One dispatch of a pass: (shader file, entry point, what it runs over).
@@ -29,6 +33,9 @@ pub struct Dispatch {
     pub file: &'static str,
     pub entry: &'static str,
     pub over: Over,
+    /// Part of the neighbour lists' rebuild (no work while the lists are
+    /// valid): an indirect dispatch from the rebuild grids, or the build.
+    pub rebuild: bool,
 }
 
 const fn on(file: &'static str, entry: &'static str) -> Dispatch {
@@ -36,7 +43,32 @@ const fn on(file: &'static str, entry: &'static str) -> Dispatch {
         file,
         entry,
         over: Over::Particles,
+        rebuild: false,
     }
+}
+
+/// The binning: the cells, their counts, the prefix sum, the particles in slot
+/// order (the reordering's order; the first part of a lists' rebuild).
+pub const BINNING: [Dispatch; 4] = [
+    Dispatch {
+        file: "neighbours",
+        entry: "clear_counts",
+        over: Over::Counts,
+        rebuild: false,
+    },
+    on("neighbours", "bin"),
+    Dispatch {
+        file: "scan",
+        entry: "all levels",
+        over: Over::Scan,
+        rebuild: false,
+    },
+    on("neighbours", "scatter"),
+];
+
+/// `d` from the rebuild grids.
+const fn rebuilding(d: Dispatch) -> Dispatch {
+    Dispatch { rebuild: true, ..d }
 }
 
 /// The dispatches of `pass`, in order (docs/DESIGN.md, "The pass list").
@@ -45,18 +77,23 @@ pub fn entry_points(pass: Pass) -> &'static [Dispatch] {
         Pass::Neighbours => {
             const {
                 &[
+                    on("neighbours", "skin"),
                     Dispatch {
                         file: "neighbours",
-                        entry: "clear_counts",
-                        over: Over::Counts,
+                        entry: "plan",
+                        over: Over::One,
+                        rebuild: false,
                     },
-                    on("neighbours", "bin"),
+                    rebuilding(BINNING[0]),
+                    rebuilding(BINNING[1]),
+                    rebuilding(BINNING[2]),
+                    rebuilding(BINNING[3]),
                     Dispatch {
-                        file: "scan",
-                        entry: "all levels",
-                        over: Over::Scan,
+                        file: "neighbours",
+                        entry: "build",
+                        over: Over::Direct,
+                        rebuild: true,
                     },
-                    on("neighbours", "scatter"),
                 ]
             }
         }
@@ -75,6 +112,7 @@ pub fn entry_points(pass: Pass) -> &'static [Dispatch] {
             file: "guard",
             entry: "main",
             over: Over::Direct,
+            rebuild: false,
         }],
     }
 }
@@ -99,14 +137,20 @@ impl GpuStepper {
         step_offset: u32,
         step_group: &wgpu::BindGroup,
     ) -> Result<u32, SolverError> {
+        let set = if d.rebuild {
+            b.sizes.grid_set_bytes()
+        } else {
+            0
+        };
         let g = match d.over {
             Over::Scan => {
-                self.encode_scan(pass, b)?;
+                self.encode_scan(pass, b, set)?;
                 return Ok(2 * b.scan_groups.len() as u32);
             }
-            Over::Particles => Grid::Indirect(0),
-            Over::Counts => Grid::Indirect(16),
+            Over::Particles => Grid::Indirect(set),
+            Over::Counts => Grid::Indirect(set + 16),
             Over::Direct => Grid::Direct(b.n()),
+            Over::One => Grid::Direct(1),
         };
         self.dispatch_with(pass, b, d.file, d.entry, g, step_offset, step_group)?;
         Ok(1)
@@ -161,15 +205,17 @@ impl GpuStepper {
         Ok(count)
     }
 
-    /// Exclusive prefix sum of the count array, level by level.
+    /// Exclusive prefix sum of the count array, level by level, from the set
+    /// of grids at byte `set` of the indirect arguments.
     pub(super) fn encode_scan(
         &self,
         pass: &mut wgpu::ComputePass<'_>,
         b: &Buffers,
+        set: u64,
     ) -> Result<(), SolverError> {
         let args = b.get(&ARGS)?;
         let levels = b.scan_groups.len();
-        let offset = |l: usize| 32 + 16 * l as u64;
+        let offset = |l: usize| set + 32 + 16 * l as u64;
         let scan = self.pipes.get("scan", "scan_blocks")?;
         let add = self.pipes.get("scan", "add_offsets")?;
         pass.set_pipeline(&scan.pipeline);
@@ -185,8 +231,22 @@ impl GpuStepper {
         Ok(())
     }
 
+    /// The binning alone ([`BINNING`], from the step grids).
+    pub(super) fn encode_binning(
+        &self,
+        pass: &mut wgpu::ComputePass<'_>,
+        b: &Buffers,
+    ) -> Result<(), SolverError> {
+        for d in &BINNING {
+            self.encode_dispatch(pass, b, d, 0, &b.step_group)?;
+        }
+        Ok(())
+    }
+
     /// Bin, then permute every reordered array of the buffer table into slot
-    /// (cell) order: per array a compute pass into the temporary and a copy back.
+    /// (cell) order: per array a compute pass into the temporary and a copy back;
+    /// then mark the neighbour lists stale (their indices are those of the old
+    /// order), so that the next step rebuilds them.
     pub(super) fn encode_reorder(
         &self,
         enc: &mut wgpu::CommandEncoder,
@@ -197,7 +257,7 @@ impl GpuStepper {
                 label: Some("reorder: bin"),
                 timestamp_writes: None,
             });
-            self.encode_pass(&mut pass, b, Pass::Neighbours, 0)?;
+            self.encode_binning(&mut pass, b)?;
         }
         let max = self.ctx.limits.max_compute_workgroups_per_dimension;
         let (x, y) = grid((b.n() as u32).div_ceil(WORKGROUP), max);
@@ -215,8 +275,18 @@ impl GpuStepper {
             let bytes = (4 * r.words as u64 * b.n() as u64).next_multiple_of(4);
             enc.copy_buffer_to_buffer(tmp, 0, &b.by_slot[&r.binding], 0, bytes);
         }
-        Ok(())
+        mark_lists_stale(enc, b)
     }
+}
+
+/// Clear the lists' valid flag (`neighbours.wgsl`'s `ListState`): the next step
+/// rebuilds them.
+pub(super) fn mark_lists_stale(
+    enc: &mut wgpu::CommandEncoder,
+    b: &Buffers,
+) -> Result<(), SolverError> {
+    enc.clear_buffer(b.get(&LIST_STATE)?, 0, Some(4));
+    Ok(())
 }
 
 #[cfg(test)]
@@ -248,7 +318,8 @@ mod tests {
     }
 
     /// The dispatch order of a step with every pass on is the order the GPU
-    /// stepper ran before the pass list: binning, correction, boundary stress,
+    /// stepper ran before the pass list (the binning now inside the lists'
+    /// skin test, plan and build): binning, correction, boundary stress,
     /// momentum, velocity, energy, boundary velocity, L, σ, state, smoothing,
     /// Shepard, guard.
     #[test]
@@ -259,10 +330,13 @@ mod tests {
             .map(|d| format!("{}::{}", d.file, d.entry))
             .collect();
         let expect = [
+            "neighbours::skin",
+            "neighbours::plan",
             "neighbours::clear_counts",
             "neighbours::bin",
             "scan::all levels",
             "neighbours::scatter",
+            "neighbours::build",
             "correction::main",
             "boundary::boundary_stress",
             "momentum::main",

@@ -46,7 +46,15 @@ pub struct Params {
     /// Artificial stress ε and `1/W(Δp)` (`Scene::artificial_stress`; 0 when off).
     pub art_eps: f32,
     pub art_inv_w_dx: f32,
-    pub _pad3: u32,
+    /// Slots per particle of the neighbour lists (`Sizes::list_slots`).
+    pub list_slots: u32,
+    /// (2h + s)², the lists' radius², m², with the skin s = `LIST_SKIN` · 2h.
+    pub list_radius2: f32,
+    /// (s/2)², m²: a particle displaced more than s/2 since the build makes the
+    /// lists stale.
+    pub half_skin2: f32,
+    pub _pad4: u32,
+    pub _pad5: u32,
 }
 
 /// One step's values of the driver's `StepControl` (WGSL `StepParams`).
@@ -119,7 +127,11 @@ pub fn host_layouts() -> Vec<HostLayout> {
                 ("density_hi", offset_of!(Params, density_hi)),
                 ("art_eps", offset_of!(Params, art_eps)),
                 ("art_inv_w_dx", offset_of!(Params, art_inv_w_dx)),
-                ("_pad3", offset_of!(Params, _pad3)),
+                ("list_slots", offset_of!(Params, list_slots)),
+                ("list_radius2", offset_of!(Params, list_radius2)),
+                ("half_skin2", offset_of!(Params, half_skin2)),
+                ("_pad4", offset_of!(Params, _pad4)),
+                ("_pad5", offset_of!(Params, _pad5)),
             ],
         ),
         (

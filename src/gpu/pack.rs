@@ -71,7 +71,11 @@ pub fn params(sc: &Scene, sizes: &Sizes, (hash_ky, hash_kz): (u32, u32)) -> Para
         density_hi: sc.guard.density_ratio[1] as f32,
         art_eps: sc.artificial_stress.map_or(0.0, |a| a.0) as f32,
         art_inv_w_dx: sc.artificial_stress.map_or(0.0, |a| a.1) as f32,
-        _pad3: 0,
+        list_slots: sizes.list_slots as u32,
+        list_radius2: (sc.kernel.support() * (1.0 + buffers::LIST_SKIN)).powi(2) as f32,
+        half_skin2: (0.5 * buffers::LIST_SKIN * sc.kernel.support()).powi(2) as f32,
+        _pad4: 0,
+        _pad5: 0,
     }
 }
 

@@ -1,8 +1,8 @@
 //! Work counts and timings for `rocksph bench`: host time per batch
-//! ([`GpuStats`]), the neighbour search's pair counts, the bytes each step
-//! binds, and per-pass GPU times with timestamp queries.
+//! ([`GpuStats`]), the neighbour lists' pair counts and builds ([`ListStats`]),
+//! the bytes each step binds, and per-pass GPU times with timestamp queries.
 
-use super::buffers::{COUNTERS, MATERIALS, PARAMS};
+use super::buffers::{COUNTERS, LIST_STATE, MATERIALS, PARAMS};
 use super::dispatch::{entry_points, Dispatch, Over};
 use super::stepper::GpuStepper;
 use crate::passes::Pass;
@@ -18,6 +18,20 @@ pub struct GpuStats {
     pub steps: u64,
     /// Compute dispatches per step.
     pub dispatches_per_step: u32,
+    /// Times the neighbour lists grew after an overflow.
+    pub list_grows: u32,
+}
+
+/// The neighbour lists' counters, read back from the GPU ([`GpuStepper::list_stats`]).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct ListStats {
+    /// Builds since the upload (the first step's, each after a reordering, and
+    /// each when a particle had moved more than half the skin).
+    pub builds: u32,
+    /// The longest list built (pairs within the support plus the skin).
+    pub longest: u32,
+    /// Slots per particle.
+    pub slots: u32,
 }
 
 impl GpuStepper {
@@ -32,8 +46,10 @@ impl GpuStepper {
             .collect()
     }
 
-    /// Candidate pairs tested and pairs kept by the neighbour search at the
-    /// current positions (counted on the GPU; for `rocksph bench`).
+    /// Candidate pairs tested and pairs kept by the gathers at the current
+    /// positions: the entries of the neighbour lists and those within the
+    /// support (after the lists' skin test and rebuild, if stale; counted on the
+    /// GPU; for `rocksph bench`).
     pub fn count_pairs(&self) -> Result<(u64, u64), SolverError> {
         let b = self.bufs()?;
         let counters = b.get(&COUNTERS)?;
@@ -51,6 +67,7 @@ impl GpuStepper {
                 file: "pair_counts",
                 entry: "main",
                 over: Over::Particles,
+                rebuild: false,
             };
             self.encode_dispatch(&mut pass, b, &d, 0, &b.step_group)?;
         }
@@ -58,6 +75,18 @@ impl GpuStepper {
         let raw = self.read_back(counters, 8)?;
         let c: &[u32] = bytemuck::cast_slice(&raw);
         Ok((c[0] as u64, c[1] as u64))
+    }
+
+    /// The neighbour lists' builds, longest list and slots (one read-back).
+    pub fn list_stats(&self) -> Result<ListStats, SolverError> {
+        let b = self.bufs()?;
+        let raw = self.read_back(b.get(&LIST_STATE)?, 16)?;
+        let w: &[u32] = bytemuck::cast_slice(&raw);
+        Ok(ListStats {
+            builds: w[1],
+            longest: w[2],
+            slots: b.sizes.list_slots as u32,
+        })
     }
 
     /// Time per pass with GPU timestamps (one compute pass per dispatch) over
@@ -138,16 +167,18 @@ impl GpuStepper {
         self.ctx.features.contains(wgpu::Features::TIMESTAMP_QUERY)
     }
 
-    /// Bytes bound by each dispatch of one step (an estimate of the memory
-    /// traffic: every bound buffer's particle-sized range read or written once;
-    /// neighbour reads that hit caches are not counted), per particle.
+    /// Bytes bound by each dispatch of one step that keeps its neighbour lists
+    /// (an estimate of the memory traffic: every bound buffer's particle-sized
+    /// range read or written once; neighbour reads that hit caches are not
+    /// counted; the lists' rebuild, binning and prefix sum included, runs only
+    /// when they are stale and is left out), per particle.
     pub fn bytes_per_particle_step(&self) -> Result<f64, SolverError> {
         let b = self.bufs()?;
         let mut total = 0u64;
         for d in self
             .profiled_dispatches()
             .iter()
-            .filter(|d| d.over == Over::Particles)
+            .filter(|d| d.over == Over::Particles && !d.rebuild)
         {
             let p = self.pipes.get(d.file, d.entry)?;
             for u in p.uses.iter().filter(|u| u.group == 0) {
@@ -158,7 +189,6 @@ impl GpuStepper {
                 }
             }
         }
-        let scan_bytes: u64 = 4 * b.sizes.counts_len as u64 * 3;
-        Ok((total + scan_bytes) as f64 / b.n().max(1) as f64)
+        Ok(total as f64 / b.n().max(1) as f64)
     }
 }

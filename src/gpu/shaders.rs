@@ -23,7 +23,7 @@ const PARAMS: &str = include_str!("../../shaders/shared/params.wgsl");
 const KERNEL: &str = include_str!("../../shaders/shared/kernel.wgsl");
 const TENSOR: &str = include_str!("../../shaders/shared/tensor.wgsl");
 const CELLS: &str = include_str!("../../shaders/shared/cells.wgsl");
-const GRID: &str = include_str!("../../shaders/shared/grid.wgsl");
+const LIST: &str = include_str!("../../shaders/shared/neighbour_list.wgsl");
 const FORCE: &str = include_str!("../../shaders/shared/force.wgsl");
 const STRENGTH: &str = include_str!("../../shaders/shared/strength.wgsl");
 const DAMAGE: &str = include_str!("../../shaders/shared/damage.wgsl");
@@ -56,8 +56,8 @@ pub struct PassSource {
     pub source: &'static str,
     /// Prepend the particle bindings, kernel, tensor and cell helpers.
     pub particles: bool,
-    /// Prepend the read-only grid bindings (gather passes).
-    pub grid: bool,
+    /// Prepend the read-only neighbour lists and their walk (gather passes).
+    pub list: bool,
     /// Prepend the pair force of momentum and energy.
     pub force: bool,
     pub entry_points: &'static [&'static str],
@@ -69,15 +69,15 @@ pub const PASSES: &[PassSource] = &[
         name: "neighbours",
         source: include_str!("../../shaders/neighbours.wgsl"),
         particles: true,
-        grid: false,
+        list: false,
         force: false,
-        entry_points: &["clear_counts", "bin", "scatter"],
+        entry_points: &["skin", "plan", "clear_counts", "bin", "scatter", "build"],
     },
     PassSource {
         name: "scan",
         source: include_str!("../../shaders/scan.wgsl"),
         particles: false,
-        grid: false,
+        list: false,
         force: false,
         entry_points: &["scan_blocks", "add_offsets"],
     },
@@ -85,7 +85,7 @@ pub const PASSES: &[PassSource] = &[
         name: "correction",
         source: include_str!("../../shaders/correction.wgsl"),
         particles: true,
-        grid: true,
+        list: true,
         force: false,
         entry_points: &["main"],
     },
@@ -93,7 +93,7 @@ pub const PASSES: &[PassSource] = &[
         name: "momentum",
         source: include_str!("../../shaders/momentum.wgsl"),
         particles: true,
-        grid: true,
+        list: true,
         force: true,
         entry_points: &["main"],
     },
@@ -101,7 +101,7 @@ pub const PASSES: &[PassSource] = &[
         name: "integrate_velocity",
         source: include_str!("../../shaders/integrate_velocity.wgsl"),
         particles: true,
-        grid: false,
+        list: false,
         force: false,
         entry_points: &["main"],
     },
@@ -109,7 +109,7 @@ pub const PASSES: &[PassSource] = &[
         name: "energy",
         source: include_str!("../../shaders/energy.wgsl"),
         particles: true,
-        grid: true,
+        list: true,
         force: true,
         entry_points: &["main"],
     },
@@ -117,7 +117,7 @@ pub const PASSES: &[PassSource] = &[
         name: "boundary",
         source: include_str!("../../shaders/boundary.wgsl"),
         particles: true,
-        grid: true,
+        list: true,
         force: false,
         entry_points: &["boundary_stress", "boundary_velocity"],
     },
@@ -125,7 +125,7 @@ pub const PASSES: &[PassSource] = &[
         name: "velocity_gradient",
         source: include_str!("../../shaders/velocity_gradient.wgsl"),
         particles: true,
-        grid: true,
+        list: true,
         force: false,
         entry_points: &["main"],
     },
@@ -133,7 +133,7 @@ pub const PASSES: &[PassSource] = &[
         name: "constitutive",
         source: include_str!("../../shaders/constitutive.wgsl"),
         particles: true,
-        grid: false,
+        list: false,
         force: false,
         entry_points: &["main"],
     },
@@ -141,7 +141,7 @@ pub const PASSES: &[PassSource] = &[
         name: "integrate_state",
         source: include_str!("../../shaders/integrate_state.wgsl"),
         particles: true,
-        grid: false,
+        list: false,
         force: false,
         entry_points: &["main"],
     },
@@ -149,7 +149,7 @@ pub const PASSES: &[PassSource] = &[
         name: "smoothing",
         source: include_str!("../../shaders/smoothing.wgsl"),
         particles: true,
-        grid: true,
+        list: true,
         force: false,
         entry_points: &["main", "apply"],
     },
@@ -157,7 +157,7 @@ pub const PASSES: &[PassSource] = &[
         name: "shepard",
         source: include_str!("../../shaders/shepard.wgsl"),
         particles: true,
-        grid: true,
+        list: true,
         force: false,
         entry_points: &["main", "apply"],
     },
@@ -165,7 +165,7 @@ pub const PASSES: &[PassSource] = &[
         name: "pair_counts",
         source: include_str!("../../shaders/pair_counts.wgsl"),
         particles: true,
-        grid: true,
+        list: true,
         force: false,
         entry_points: &["main"],
     },
@@ -173,7 +173,7 @@ pub const PASSES: &[PassSource] = &[
         name: "reorder",
         source: include_str!("../../shaders/reorder.wgsl"),
         particles: true,
-        grid: false,
+        list: false,
         force: false,
         entry_points: &["permute1", "permute2", "permute4"],
     },
@@ -181,7 +181,7 @@ pub const PASSES: &[PassSource] = &[
         name: "diagnostics",
         source: include_str!("../../shaders/diagnostics.wgsl"),
         particles: true,
-        grid: false,
+        list: false,
         force: false,
         entry_points: &["main"],
     },
@@ -189,7 +189,7 @@ pub const PASSES: &[PassSource] = &[
         name: "guard",
         source: include_str!("../../shaders/guard.wgsl"),
         particles: true,
-        grid: false,
+        list: false,
         force: false,
         entry_points: &["main"],
     },
@@ -340,8 +340,8 @@ impl Variant {
             s.push_str(if self.moduli { MODULI } else { MODULI_STUB });
             s.push('\n');
         }
-        if p.grid {
-            s.push_str(GRID);
+        if p.list {
+            s.push_str(LIST);
             s.push('\n');
         }
         if p.force {

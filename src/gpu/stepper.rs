@@ -6,9 +6,9 @@
 //! the buffer table (`gpu::buffers`), the pipelines those of the scene's shader
 //! variant (`gpu::pipelines`), the host ↔ GPU conversions in `gpu::pack`.
 
-use super::buffers::{self, hash_strides, Buffers, Sizes, GUARD, MAX_BATCH, PARTIALS};
+use super::buffers::{self, check_sizes, hash_strides, Buffers, Sizes, GUARD, MAX_BATCH, PARTIALS};
 use super::context::{read_buffers, GpuContext};
-use super::dispatch::Grid;
+use super::dispatch::{mark_lists_stale, Grid};
 use super::layout::{StepParams, STEP_STRIDE};
 use super::pack::{self, HostCopy};
 use super::pipelines::Pipelines;
@@ -23,7 +23,7 @@ use std::time::Instant;
 pub use super::buffers::check_limits;
 #[cfg(any(test, feature = "testing"))]
 pub use super::debug::BinDump;
-pub use super::profile::GpuStats;
+pub use super::profile::{GpuStats, ListStats};
 
 /// The guard's record before any trip (`GUARD`).
 const GUARD_CLEAR: [u32; 4] = [u32::MAX, u32::MAX, 0, 0];
@@ -42,8 +42,14 @@ pub struct GpuStepper {
     pub(super) last_speed: f64,
     /// Reorder the particle arrays into cell order every this many steps (0: never).
     pub reorder_every: u64,
+    /// Slots per particle the neighbour lists of the next upload start with
+    /// (the scene's `buffers::list_slots`); they grow when a list overflows.
+    pub list_slots: usize,
     pub stats: GpuStats,
 }
+
+/// Guard kind bit of a neighbour-list overflow (`shaders/neighbours.wgsl::build`).
+const LIST_OVERFLOW: u32 = 8;
 
 impl GpuStepper {
     /// Build the pipelines of `scene` on `ctx` (no particles yet: see `upload`).
@@ -62,6 +68,7 @@ impl GpuStepper {
             last_confinement: 0.0,
             last_speed: 0.0,
             reorder_every: 100,
+            list_slots: buffers::list_slots(scene),
             stats: GpuStats::default(),
         })
     }
@@ -69,7 +76,14 @@ impl GpuStepper {
     /// Refuse a particle count that exceeds the adapter's limits, naming the limit
     /// and by how much (SolverError::Limits).
     pub fn check_limits(&self, n: usize) -> Result<(), SolverError> {
-        check_limits(&self.ctx.limits, n)
+        let l = &self.ctx.limits;
+        let sizes = Sizes::new(
+            n,
+            self.scene.materials.len(),
+            l.max_compute_workgroups_per_dimension,
+        )
+        .with_list_slots(self.list_slots);
+        check_sizes(l, &sizes)
     }
 
     /// The scene this stepper was built for.
@@ -103,7 +117,8 @@ impl GpuStepper {
     fn create_buffers(&self, s: &ParticleState) -> Result<Buffers, SolverError> {
         let sc = &self.scene;
         let max_wg = self.ctx.limits.max_compute_workgroups_per_dimension;
-        let sizes = Sizes::new(s.len(), sc.materials.len(), max_wg);
+        let sizes =
+            Sizes::new(s.len(), sc.materials.len(), max_wg).with_list_slots(self.list_slots);
         let hash = hash_strides(&s.x, sc.kernel.support());
         let params = pack::params(sc, &sizes, hash);
         let b = Buffers::create(&self.ctx, &self.pipes, &self.variant, sizes, hash)?;
@@ -118,8 +133,49 @@ impl GpuStepper {
         Ok(b)
     }
 
-    /// One step: the scene's passes of step number `step`, after the binning,
-    /// ending with the guard. Returns the dispatch count.
+    /// Grow the neighbour lists after an overflow to a quarter more than the
+    /// longest list built (`ListState::max_len`), rewrite the constants, the
+    /// dispatch arguments and the guard record the overflow set, and mark the
+    /// lists stale: the state is that before the step that overflowed.
+    fn grow_lists(&mut self) -> Result<(), SolverError> {
+        let longest = self.list_stats()?.longest as usize;
+        let b = self
+            .bufs
+            .as_mut()
+            .ok_or_else(|| SolverError::Gpu("no state uploaded".into()))?;
+        let slots = (longest + longest.div_ceil(4)).next_multiple_of(4);
+        if slots <= b.sizes.list_slots {
+            return Err(SolverError::Gpu(format!(
+                "a neighbour list overflowed its {} slots, but the longest list built has {longest} entries",
+                b.sizes.list_slots
+            )));
+        }
+        let l = &self.ctx.limits;
+        check_sizes(l, &b.sizes.clone().with_list_slots(slots))?;
+        b.grow_lists(&self.ctx, &self.pipes, slots)?;
+        let params = pack::params(&self.scene, &b.sizes, b.hash_strides);
+        let q = &self.ctx.queue;
+        q.write_buffer(b.get(&buffers::PARAMS)?, 0, bytemuck::bytes_of(&params));
+        q.write_buffer(
+            b.get(&buffers::ARGS)?,
+            0,
+            bytemuck::cast_slice(&b.args_init),
+        );
+        q.write_buffer(b.get(&GUARD)?, 0, bytemuck::cast_slice(&GUARD_CLEAR));
+        let mut enc = self
+            .ctx
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("grow lists"),
+            });
+        mark_lists_stale(&mut enc, b)?;
+        q.submit([enc.finish()]);
+        self.stats.list_grows += 1;
+        self.ctx.check()
+    }
+
+    /// One step: the scene's passes of step number `step`, from the neighbour
+    /// lists (rebuilt when stale) to the guard. Returns the dispatch count.
     fn encode_step(
         &self,
         pass: &mut wgpu::ComputePass<'_>,
@@ -226,6 +282,21 @@ impl Stepper for GpuStepper {
             self.ctx.queue.submit([enc.finish()]);
             let raw = self.read_back(b.get(&GUARD)?, 16)?;
             let g: &[u32] = bytemuck::cast_slice(&raw);
+            if g[0] != GUARD_CLEAR[0] && g[2] == LIST_OVERFLOW {
+                // A list overflowed in the build of step g[0] (from 1), before
+                // any pass of that step changed the state: grow the lists and
+                // go on from that step.
+                let taken = g[0] as usize - 1;
+                self.steps_done += taken as u64;
+                self.stats.steps += taken as u64;
+                if taken > 0 {
+                    self.last_confinement = chunk[taken - 1].confinement;
+                    self.last_speed = chunk[taken - 1].boundary_speed;
+                }
+                self.grow_lists()?;
+                start += taken;
+                continue;
+            }
             if g[0] != GUARD_CLEAR[0] {
                 let taken = g[0] as usize;
                 self.steps_done += taken as u64;
@@ -233,7 +304,7 @@ impl Stepper for GpuStepper {
                     self.last_confinement = chunk[taken - 1].confinement;
                     self.last_speed = chunk[taken - 1].boundary_speed;
                 }
-                self.stats.steps += (start + taken) as u64;
+                self.stats.steps += taken as u64;
                 self.stats.advance_time += t0.elapsed();
                 let kinds: Vec<&str> = [
                     (1, "a non-finite field"),
@@ -251,6 +322,7 @@ impl Stepper for GpuStepper {
                 });
             }
             self.steps_done = done;
+            self.stats.steps += len as u64;
             self.stats.dispatches_per_step = per_step;
             if let Some(c) = chunk.last() {
                 self.last_confinement = c.confinement;
@@ -258,7 +330,6 @@ impl Stepper for GpuStepper {
             }
             start += len;
         }
-        self.stats.steps += steps.len() as u64;
         self.stats.advance_time += t0.elapsed();
         self.ctx.poll_check()
     }

@@ -391,7 +391,8 @@ impl MemoryEstimate {
 fn gpu_buffers(scene: &Scene, n: u64) -> Vec<GpuBuffer> {
     let variant = Variant::of(scene);
     // The grid limit every adapter allows (a rounding high at worst).
-    let sizes = Sizes::new(n as usize, scene.materials.len(), 65_535);
+    let sizes = Sizes::new(n as usize, scene.materials.len(), 65_535)
+        .with_list_slots(buffers::list_slots(scene));
     let mut v: Vec<GpuBuffer> = buffers::of_variant(&variant)
         .map(|b| GpuBuffer {
             name: b.name.to_string(),
