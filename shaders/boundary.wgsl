@@ -39,17 +39,16 @@ fn boundary_velocity(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num
     let ui = pair_disp(i);
     for (var k = 0u; k < list_len[i]; k++) {
         let nb = pair_at(i, k, ui);
-        if !nb.ok {
-            continue;
+        if nb.ok {
+            let j = nb.j;
+            let w = nb.w;
+            wmax = max(wmax, w);
+            if group_of(j) != GROUP_SPECIMEN {
+                continue;
+            }
+            wsum += w;
+            vs += w * vel[j].xyz;
         }
-        let j = nb.j;
-        let w = kernel_w(sqrt(nb.r2));
-        wmax = max(wmax, w);
-        if group_of(j) != GROUP_SPECIMEN {
-            continue;
-        }
-        wsum += w;
-        vs += w * vel[j].xyz;
     }
     var wall = vec3<f32>(0.0);
     wall[LOAD_AXIS] = select(S.boundary_speed, -S.boundary_speed, g == GROUP_TOP);
@@ -83,18 +82,17 @@ fn boundary_stress(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_w
     let ui = pair_disp(i);
     for (var k = 0u; k < list_len[i]; k++) {
         let nb = pair_at(i, k, ui);
-        if !nb.ok {
-            continue;
+        if nb.ok {
+            let j = nb.j;
+            let w = nb.w;
+            wmax = max(wmax, w);
+            if group_of(j) != GROUP_SPECIMEN {
+                continue;
+            }
+            wsum += w;
+            sa += w * stress_a[j];
+            sb += w * stress_b[j];
         }
-        let j = nb.j;
-        let w = kernel_w(sqrt(nb.r2));
-        wmax = max(wmax, w);
-        if group_of(j) != GROUP_SPECIMEN {
-            continue;
-        }
-        wsum += w;
-        sa += w * stress_a[j];
-        sb += w * stress_b[j];
     }
     if wsum > 0.0 && wsum > NEGLIGIBLE_WEIGHT * wmax {
         sa = sa / wsum;

@@ -30,15 +30,13 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) 
     let ui = pair_disp(i);
     for (var k = 0u; k < list_len[i]; k++) {
         let nb = pair_at(i, k, ui);
-        if !nb.ok {
-            continue;
+        if nb.ok {
+            let j = nb.j;
+            let vj_old = old_vel(j);
+            let f = pair_force(si, side_of(j), nb.xij, nb.r2, nb.grad, vi_old - vj_old);
+            let vbar = 0.5 * (vi_old + vi - vj_old - vel[j].xyz);
+            e -= 0.5 * x0m[j].w * dot(f, vbar);
         }
-        let j = nb.j;
-        let g = kernel_grad(nb.xij, sqrt(nb.r2));
-        let vj_old = old_vel(j);
-        let f = pair_force(si, side_of(j), nb.xij, nb.r2, g, vi_old - vj_old);
-        let vbar = 0.5 * (vi_old + vi - vj_old - vel[j].xyz);
-        e -= 0.5 * x0m[j].w * dot(f, vbar);
     }
     let a = acc[i];
     acc[i] = vec4<f32>(a.xyz, e);

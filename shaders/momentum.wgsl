@@ -20,12 +20,10 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) 
     let ui = pair_disp(i);
     for (var k = 0u; k < list_len[i]; k++) {
         let nb = pair_at(i, k, ui);
-        if !nb.ok {
-            continue;
+        if nb.ok {
+            let j = nb.j;
+            a += x0m[j].w * pair_force(si, side_of(j), nb.xij, nb.r2, nb.grad, vi - vel[j].xyz);
         }
-        let j = nb.j;
-        let g = kernel_grad(nb.xij, sqrt(nb.r2));
-        a += x0m[j].w * pair_force(si, side_of(j), nb.xij, nb.r2, g, vi - vel[j].xyz);
     }
     if CONFINED {
         a -= S.confinement * surface[i].xyz / x0m[i].w;

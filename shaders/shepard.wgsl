@@ -22,14 +22,13 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) 
     let ui = pair_disp(i);
     for (var k = 0u; k < list_len[i]; k++) {
         let nb = pair_at(i, k, ui);
-        if !nb.ok {
-            continue;
+        if nb.ok {
+            let j = nb.j;
+            let dj = dens[j];
+            let vw = x0m[j].w / (dj.x + dj.y) * nb.w;
+            num += vw * ((dj.x - di.x) + dj.y);
+            den += vw;
         }
-        let j = nb.j;
-        let dj = dens[j];
-        let vw = x0m[j].w / (dj.x + dj.y) * kernel_w(sqrt(nb.r2));
-        num += vw * ((dj.x - di.x) + dj.y);
-        den += vw;
     }
     tmp_dens[i] = num / den;
 }

@@ -31,17 +31,16 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) 
     let ui = pair_disp(i);
     for (var k = 0u; k < list_len[i]; k++) {
         let nb = pair_at(i, k, ui);
-        if !nb.ok {
-            continue;
-        }
-        let j = nb.j;
-        let dj = dens[j];
-        let vw = x0m[j].w / (dj.x + dj.y) * kernel_w(sqrt(nb.r2));
-        wsum += vw;
-        drho += vw * ((dj.x - di.x) + (dj.y - di.y));
-        dv += vw * (vel[j].xyz - vi);
-        if ENERGY {
-            de += vw * (energy[j] - ei);
+        if nb.ok {
+            let j = nb.j;
+            let dj = dens[j];
+            let vw = x0m[j].w / (dj.x + dj.y) * nb.w;
+            wsum += vw;
+            drho += vw * ((dj.x - di.x) + (dj.y - di.y));
+            dv += vw * (vel[j].xyz - vi);
+            if ENERGY {
+                de += vw * (energy[j] - ei);
+            }
         }
     }
     var v_new = vi;

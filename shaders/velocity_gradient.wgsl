@@ -19,15 +19,13 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) 
     let ui = pair_disp(i);
     for (var k = 0u; k < list_len[i]; k++) {
         let nb = pair_at(i, k, ui);
-        if !nb.ok {
-            continue;
+        if nb.ok {
+            let j = nb.j;
+            let dv = (x0m[j].w / rho_of(j)) * (vel[j].xyz - vi);
+            m.r0 += dv.x * nb.grad;
+            m.r1 += dv.y * nb.grad;
+            m.r2 += dv.z * nb.grad;
         }
-        let j = nb.j;
-        let g = kernel_grad(nb.xij, sqrt(nb.r2));
-        let dv = (x0m[j].w / rho_of(j)) * (vel[j].xyz - vi);
-        m.r0 += dv.x * g;
-        m.r1 += dv.y * g;
-        m.r2 += dv.z * g;
     }
     var l = m;
     if CORRECTION {

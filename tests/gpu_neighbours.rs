@@ -9,7 +9,7 @@
 
 mod gpu_common;
 
-use gpu_common::{case, gpu, perturb, rel_max, Lcg, BLOCK_2D, BLOCK_3D};
+use gpu_common::{assert_fields_within, case, gpu, perturb, rel_max, Lcg, BLOCK_2D, BLOCK_3D};
 use rocksph::cpu::{correction, integrate_velocity, momentum, neighbours, velocity_gradient};
 use rocksph::gpu::GpuStepper;
 use rocksph::physics::tensor::IDENTITY;
@@ -265,13 +265,7 @@ fn flung_particles_are_found_and_nothing_is_lost() {
     // Whole steps with the flung particles: 60 steps on both paths with identical
     // controls; nothing lost (all particles back, finite) and the fields agree.
     let r = compare_from(&scene, &s, &ctx, 60, 20).expect("compare");
-    for d in &r.fields {
-        eprintln!(
-            "  {:<16} max rel {:.2e} rms rel {:.2e}",
-            d.name, d.max_rel, d.rms_rel
-        );
-        assert!(d.max_rel < 1e-4, "{}: {:.3e}", d.name, d.max_rel);
-    }
+    assert_fields_within(&r, "", 1e-4);
     let mut g2 = GpuStepper::new(&ctx, &scene).expect("stepper");
     g2.upload(&s).expect("upload");
     let ctls = vec![ctl; 60];

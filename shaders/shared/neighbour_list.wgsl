@@ -16,13 +16,16 @@
 /// the step in the build, see neighbours.wgsl).
 @group(0) @binding(34) var<storage, read> list_len: array<u32>;
 
-/// A list entry of a gather: j, x_ij and |x_ij|², and whether j is a neighbour
-/// of i now (|x_ij| < 2h).
+/// A list entry of a gather: j, x_ij, |x_ij|², whether j is a neighbour of i
+/// now (|x_ij| < 2h), and for a neighbour W_ij and ∇_i W_ij (a pass that uses
+/// neither leaves them to the compiler to drop).
 struct Pair {
     ok: bool,
     j: u32,
     xij: vec3<f32>,
     r2: f32,
+    w: f32,
+    grad: vec3<f32>,
 }
 
 /// Entry k of particle i's list as a pair (i's displacement ui). Each gather
@@ -32,11 +35,17 @@ struct Pair {
 ///   let ui = pair_disp(i);
 ///   for (var k = 0u; k < list_len[i]; k++) {
 ///       let nb = pair_at(i, k, ui);
-///       if !nb.ok { continue; }
-///       ...
+///       if nb.ok {
+///           ...
 fn pair_at(i: u32, k: u32, ui: vec3<f32>) -> Pair {
     let j = nlist[k * P.n + i];
     let xij = pair_vec(i, j, ui, pair_disp(j));
     let r2 = dot(xij, xij);
-    return Pair(r2 < P.support2, j, xij, r2);
+    var p = Pair(r2 < P.support2, j, xij, r2, 0.0, vec3<f32>(0.0));
+    if p.ok {
+        let r = sqrt(r2);
+        p.w = kernel_w(r);
+        p.grad = kernel_grad(xij, r);
+    }
+    return p;
 }

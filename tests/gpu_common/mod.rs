@@ -138,3 +138,15 @@ pub fn rel_max(a: &[f64], b: &[f64]) -> f64 {
         err
     }
 }
+
+/// Print each field's max and RMS relative difference of a CPU/GPU comparison
+/// (`label` first) and assert every max below `tol`.
+pub fn assert_fields_within(r: &rocksph::tools::compare::Comparison, label: &str, tol: f64) {
+    for d in &r.fields {
+        eprintln!(
+            "  {label}{:<16} max rel {:.2e} rms rel {:.2e}",
+            d.name, d.max_rel, d.rms_rel
+        );
+        assert!(d.max_rel < tol, "{}: {:.3e}", d.name, d.max_rel);
+    }
+}
