@@ -329,8 +329,16 @@ impl Variant {
         )
     }
 
-    /// The full WGSL source of one pass for this variant.
+    /// The full WGSL source of one pass for this variant, each storage buffer
+    /// that none of the pass's entry points writes declared read-only
+    /// ([`read_only_where_unwritten`]).
     pub fn compose(&self, p: &PassSource) -> String {
+        read_only_where_unwritten(&self.compose_declared(p))
+    }
+
+    /// The source of one pass for this variant with the access modes as the
+    /// shared files declare them.
+    fn compose_declared(&self, p: &PassSource) -> String {
         let mut s = self.header();
         if p.particles {
             for part in [PARAMS, KERNEL, TENSOR, CELLS] {
@@ -360,6 +368,58 @@ impl Variant {
         }
         s.push_str(p.source);
         s
+    }
+}
+
+/// `src` with every `var<storage, read_write>` that no entry point writes
+/// declared `read`, so that each pass binds the buffers it only reads as
+/// read-only storage (the bind group layouts follow the declarations,
+/// [`reflect`]) and a driver need not order it after an earlier pass that reads
+/// the same buffer. Atomics keep `read_write` (WGSL requires it). A source
+/// that does not validate is returned as it is (its validation reports why).
+pub fn read_only_where_unwritten(src: &str) -> String {
+    let Ok((module, info)) = validate(src) else {
+        return src.to_string();
+    };
+    let mut out = src.to_string();
+    for (h, g) in module.global_variables.iter() {
+        let naga::AddressSpace::Storage { access } = g.space else {
+            continue;
+        };
+        let Some(name) = &g.name else { continue };
+        if !access.contains(naga::StorageAccess::STORE)
+            || written(&module, &info, h)
+            || has_atomic(&module, g.ty)
+        {
+            continue;
+        }
+        out = out.replace(
+            &format!("var<storage, read_write> {name}:"),
+            &format!("var<storage, read> {name}:"),
+        );
+    }
+    out
+}
+
+/// Whether an entry point or any function of `module` (called or not: an
+/// uncalled one must validate too) writes global `h`.
+fn written(
+    module: &naga::Module,
+    info: &naga::valid::ModuleInfo,
+    h: naga::Handle<naga::GlobalVariable>,
+) -> bool {
+    let w = naga::valid::GlobalUse::WRITE;
+    (0..module.entry_points.len()).any(|e| info.get_entry_point(e)[h].contains(w))
+        || module.functions.iter().any(|(f, _)| info[f][h].contains(w))
+}
+
+/// Whether type `ty` holds an atomic (directly, in an array or in a struct).
+fn has_atomic(module: &naga::Module, ty: naga::Handle<naga::Type>) -> bool {
+    match &module.types[ty].inner {
+        naga::TypeInner::Atomic(_) => true,
+        naga::TypeInner::Array { base, .. } => has_atomic(module, *base),
+        naga::TypeInner::Struct { members, .. } => members.iter().any(|m| has_atomic(module, m.ty)),
+        _ => false,
     }
 }
 
@@ -453,6 +513,20 @@ mod tests {
                 for e in p.entry_points {
                     let b = reflect(&m, &info, e).expect("entry point");
                     assert!(!b.is_empty(), "{}::{e} uses no bindings", p.name);
+                    // A pass binds read-write only what one of its entry
+                    // points writes (or an atomic).
+                    for (h, g) in m.global_variables.iter() {
+                        if let naga::AddressSpace::Storage { access } = g.space {
+                            assert!(
+                                !access.contains(naga::StorageAccess::STORE)
+                                    || written(&m, &info, h)
+                                    || has_atomic(&m, g.ty),
+                                "{} ({v:?}): {:?} is read_write but never written",
+                                p.name,
+                                g.name
+                            );
+                        }
+                    }
                     // The damage buffers (40-43) are bound exactly by the damage
                     // passes of utss-damage variants: elastic scenes pay nothing.
                     let damage = b.iter().any(|u| (40..44).contains(&u.binding));
