@@ -160,7 +160,7 @@ impl Scene {
             lateral_fixed,
             platens: matches!(case.loading, Loading::Platens { .. }),
             confined,
-            damage: case.material.model == crate::case::MaterialModel::UtssDamage,
+            damage: case.material.model.can_fail(),
             specimen_length: case.specimen_length(),
             cross_section: case.cross_section(),
             guard: GuardLimits::default(),

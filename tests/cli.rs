@@ -2,7 +2,8 @@
 //! gives a non-zero exit and one line on stderr naming the field and what is
 //! allowed, never a panic or a backtrace; `rocksph check` accepts every case in
 //! `cases/` and prints the particle count; `rocksph run` with no case on the CPU
-//! backend writes `history.csv`, `summary.json` and `vtk/` with a `.pvd`.
+//! backend writes `history.csv`, `summary.json` and `vtk/` with a `.pvd`, and
+//! splits the default disc; an elastic scene reports no strength.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -265,12 +266,31 @@ fn check_every_shipped_case() {
     }
 }
 
-/// `rocksph run` with no case (the embedded default Brazilian disc) on the CPU
-/// backend writes DESIGN.md's output folder: history.csv with its header,
-/// summary.json with the listed keys (tensile_strength: it is a Brazilian
-/// scene), and vtk/*.vtu with a .pvd naming them.
+/// The range of the embedded default disc's tensile strength 2P/(πDt), Pa:
+/// the smallest and largest over microstructure seeds 1-5 at its own spacing
+/// (dx = 1 mm) and rate (10 /s), CPU reference, VALIDATION.md "The embedded
+/// default disc" (6.904-9.550 MPa, 8.03 ± 1.12 MPa).
+const DEFAULT_DISC_STRENGTH_RANGE: [f64; 2] = [6.904e6, 9.550e6];
+
+/// `rocksph run` with no case (the embedded default, the heterogeneous UTSS
+/// damage disc that splits) on the CPU backend: once, about 5 s on one core.
+///
+/// Checks, against the output folder (DESIGN.md "Output folder"):
+/// - history.csv with its header, summary.json with the listed keys, vtk/*.vtu
+///   with a .pvd naming them;
+/// - the run stopped after its peak (the post-peak criterion), its
+///   `tensile_strength` lies inside the range measured over seeds 1-5
+///   (VALIDATION.md "The embedded default disc"; the default is seed 1, one of
+///   them: the bound catches a change of the physics or of the scene that moves
+///   the strength by more than the seed-to-seed scatter), and the run line
+///   prints it and the failed count;
+/// - particles failed, and a crack splits the disc along the loaded diameter: in
+///   the last snapshot, every 2 mm band across the central 60 % of the vertical
+///   diameter (|y0| < 15 mm, y0 the reference position) holds a failed
+///   specimen particle (D = 1) within 0.3 R = 7.5 mm of it (seeds 1-5 all pass
+///   this; an intact or a locally crushed disc does not).
 #[test]
-fn run_default_case_on_cpu_writes_outputs() {
+fn run_default_case_on_cpu_splits_the_disc() {
     let out_dir = scratch("default-run");
     let out = rocksph(&[
         "run",
@@ -286,6 +306,7 @@ fn run_default_case_on_cpu_writes_outputs() {
     );
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(!stderr.contains("panicked"), "{stderr}");
+    let stdout = String::from_utf8_lossy(&out.stdout);
 
     let history = std::fs::read_to_string(out_dir.join("history.csv")).expect("history.csv");
     let header = history
@@ -297,6 +318,8 @@ fn run_default_case_on_cpu_writes_outputs() {
         "header: {header}"
     );
     assert!(history.lines().count() > 3, "rows written");
+    let rows = rocksph::output::history::read(&out_dir.join("history.csv")).expect("rows");
+    let failed_at_end = rows.last().expect("a row").failed;
 
     let summary: serde_json::Value =
         serde_json::from_slice(&std::fs::read(out_dir.join("summary.json")).expect("summary.json"))
@@ -312,12 +335,38 @@ fn run_default_case_on_cpu_writes_outputs() {
         "peak_stress",
         "strain_at_peak",
         "tensile_strength",
+        "failed_at_peak",
+        "materials",
     ] {
         assert!(summary.get(key).is_some(), "summary.json lacks '{key}'");
     }
     assert_eq!(summary["backend"], "cpu");
     assert_eq!(summary["case"], "default-brazilian-2d");
-    assert!(summary["particles"].as_u64().unwrap_or(0) > 0);
+    assert!(
+        summary["stop_reason"]
+            .as_str()
+            .is_some_and(|r| r.contains("of the peak")),
+        "stopped after the peak: {summary}"
+    );
+    let sigma_t = summary["tensile_strength"].as_f64().expect("a number");
+    let [lo, hi] = DEFAULT_DISC_STRENGTH_RANGE;
+    assert!(
+        (lo..=hi).contains(&sigma_t),
+        "tensile strength {sigma_t:.4e} Pa outside the seeds' range [{lo:.4e}, {hi:.4e}]"
+    );
+    assert!(summary["failed_at_peak"].as_u64().unwrap_or(0) > 0);
+    assert!(
+        failed_at_end > 0 && failed_at_end >= summary["failed_at_peak"].as_u64().unwrap_or(0),
+        "failed at the end: {failed_at_end}"
+    );
+    let specimen = summary["specimen_particles"].as_u64().expect("a count");
+    assert!(
+        stdout.contains(&format!("tensile strength 2P/(πDt) {sigma_t:.4e} Pa"))
+            && stdout.contains(&format!(
+                "{failed_at_end} of {specimen} specimen particles failed"
+            )),
+        "{stdout}"
+    );
 
     let vtk = out_dir.join("vtk");
     let names: Vec<String> = std::fs::read_dir(&vtk)
@@ -331,6 +380,156 @@ fn run_default_case_on_cpu_writes_outputs() {
     assert!(pvd.contains("type=\"Collection\""));
     for v in vtus {
         assert!(pvd.contains(&format!("file=\"{v}\"")), "{v} not in .pvd");
+    }
+
+    // The crack, from the last snapshot's reference positions.
+    let steps = summary["steps"].as_u64().expect("steps");
+    let last = rocksph::tools::plot::read_snapshot(&vtk.join(format!("snapshot_{steps:08}.vtu")))
+        .expect("the last snapshot");
+    let x0 = last.x0.as_ref().expect("the snapshot has the displacement");
+    let radius = 0.025;
+    let band = 2.0e-3;
+    let bands = (2.0 * 0.6 * radius / band).round() as usize;
+    let mut cracked = vec![false; bands];
+    for (i, p) in x0.iter().enumerate() {
+        let y = p[1] + 0.6 * radius;
+        if last.group[i] == 0 && last.damage[i] >= 1.0 && p[0].abs() < 0.3 * radius && y >= 0.0 {
+            if let Some(c) = cracked.get_mut((y / band) as usize) {
+                *c = true;
+            }
+        }
+    }
+    let intact: Vec<f64> = (0..bands)
+        .filter(|k| !cracked[*k])
+        .map(|k| (k as f64 * band - 0.6 * radius) * 1e3)
+        .collect();
+    assert!(
+        intact.is_empty(),
+        "no failed particle near the loaded diameter in the bands from y0 = {intact:?} mm"
+    );
+}
+
+/// The embedded default disc is the calibrated dx = 1 mm N1-2 disc
+/// (cases/brazilian-2d-n1-2-calibrated-dx1mm.json) in everything but its name,
+/// its description and `output.vtk_every`, so that its mineral strengths keep
+/// the calibration they were measured with (compared: the two case files as
+/// parsed, field by field; no tolerance).
+#[test]
+fn default_case_is_the_calibrated_disc() {
+    let strip = |json: &str| {
+        let mut v: serde_json::Value = serde_json::from_str(json).expect("a case file");
+        let o = v.as_object_mut().expect("an object");
+        for k in ["name", "description"] {
+            o.remove(k);
+        }
+        o["output"]
+            .as_object_mut()
+            .expect("output")
+            .remove("vtk_every");
+        v
+    };
+    let calibrated = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/brazilian-2d-n1-2-calibrated-dx1mm.json"),
+    )
+    .expect("the calibrated disc");
+    assert_eq!(
+        strip(rocksph::case::DEFAULT_CASE),
+        strip(&calibrated),
+        "the default disc and the calibrated dx = 1 mm disc differ"
+    );
+}
+
+/// Every key of `v`, nested ones included, that names a strength.
+fn strength_keys(v: &serde_json::Value) -> Vec<String> {
+    match v {
+        serde_json::Value::Object(m) => m
+            .iter()
+            .flat_map(|(k, x)| {
+                let mut ks = strength_keys(x);
+                if k.to_ascii_lowercase().contains("strength") {
+                    ks.push(k.clone());
+                }
+                ks
+            })
+            .collect(),
+        serde_json::Value::Array(a) => a.iter().flat_map(strength_keys).collect(),
+        _ => Vec::new(),
+    }
+}
+
+/// A scene whose material cannot fail (elastic) reports no strength: its
+/// summary.json has no key naming one, and its run line never says "strength".
+/// The elastic disc (cases/brazilian-2d-elastic.json at dx = 1 mm, 697
+/// particles, about a second) reports its peak force and the nominal stress
+/// 2P/(πDt) (summary.json `peak_nominal_stress`, checked against 2 P_max/(π D t)
+/// from its own `peak_force`, D = 30 mm, t = 1 m, to round-off); the elastic
+/// block (`GOOD`, a few steps) its peak platen stress.
+#[test]
+fn elastic_scenes_report_no_strength() {
+    let disc = Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/brazilian-2d-elastic.json");
+    let block = case_file("elastic-block", GOOD);
+    for (name, case, sets) in [
+        (
+            "elastic-disc",
+            disc,
+            &["--set", "particles.spacing=1e-3"][..],
+        ),
+        ("elastic-block-run", block, &[][..]),
+    ] {
+        let out_dir = scratch(name);
+        let mut args = vec![
+            "run".to_string(),
+            case.to_string_lossy().into_owned(),
+            "--backend".into(),
+            "cpu".into(),
+            "--out".into(),
+            out_dir.to_string_lossy().into_owned(),
+        ];
+        args.extend(sets.iter().map(|s| s.to_string()));
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        let out = rocksph(&args);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let stdout = String::from_utf8_lossy(&out.stdout);
+        let summary: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(out_dir.join("summary.json")).expect("summary.json"),
+        )
+        .expect("summary.json parses");
+        assert!(
+            strength_keys(&summary).is_empty(),
+            "{name}: strength keys {:?}",
+            strength_keys(&summary)
+        );
+        assert!(
+            !stdout.to_ascii_lowercase().contains("strength"),
+            "{name}: {stdout}"
+        );
+        let force = summary["peak_force"].as_f64().expect("peak_force");
+        assert!(
+            force > 0.0 && stdout.contains(&format!("peak force {force:.4e} N")),
+            "{name}: {stdout}"
+        );
+        if name == "elastic-disc" {
+            let nominal = summary["peak_nominal_stress"]
+                .as_f64()
+                .expect("an elastic disc has peak_nominal_stress");
+            let want = 2.0 * force / (std::f64::consts::PI * 0.03 * 1.0);
+            assert!((nominal / want - 1.0).abs() < 1e-12, "{nominal} vs {want}");
+            assert!(
+                stdout.contains(&format!("nominal stress 2P/(πDt) {nominal:.4e} Pa")),
+                "{stdout}"
+            );
+        } else {
+            let stress = summary["peak_stress"].as_f64().expect("peak_stress");
+            assert!(summary.get("peak_nominal_stress").is_none());
+            assert!(
+                stdout.contains(&format!("peak platen stress {stress:.4e} Pa")),
+                "{stdout}"
+            );
+        }
     }
 }
 

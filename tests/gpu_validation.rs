@@ -61,7 +61,7 @@ fn gpu_elastic_modulus_2d() {
 #[test]
 fn gpu_brazilian_disc_hondros() {
     let Some(ctx) = gpu_common::gpu() else { return };
-    let json = rocksph::case::DEFAULT_CASE;
+    let json = include_str!("../cases/brazilian-2d-elastic.json");
     let c = case(json, &[]);
     let d = match c.geometry {
         rocksph::case::Geometry::Disc { diameter } => diameter,

@@ -10,6 +10,13 @@ use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 const BIN: &str = env!("CARGO_BIN_EXE_rocksph");
+/// The small elastic disc (the embedded default before it became the disc that
+/// splits): the runs stay the same length, and the GPU resume stays a
+/// comparison of smooth elastic histories.
+const ELASTIC_DISC: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/cases/brazilian-2d-elastic.json"
+);
 const SETS: [&str; 6] = [
     "--set",
     "output.checkpoint_every=800",
@@ -30,7 +37,7 @@ fn scratch(name: &str) -> PathBuf {
 
 fn run_to_end(out: &Path, backend: &str) {
     let o = Command::new(BIN)
-        .args(["run", "--backend", backend, "--out"])
+        .args(["run", ELASTIC_DISC, "--backend", backend, "--out"])
         .arg(out)
         .args(SETS)
         .output()
@@ -42,7 +49,7 @@ fn run_to_end(out: &Path, backend: &str) {
 /// checkpoint's step.
 fn run_and_kill(out: &Path) -> u64 {
     let mut child = Command::new(BIN)
-        .args(["run", "--backend", "cpu", "--out"])
+        .args(["run", ELASTIC_DISC, "--backend", "cpu", "--out"])
         .arg(out)
         .args(SETS)
         .stdout(Stdio::null())

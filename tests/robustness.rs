@@ -7,7 +7,7 @@ use rocksph::case::Case;
 use serde_json::{json, Value};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
-const GOOD: &str = include_str!("../cases/default-brazilian-2d.json");
+const GOOD: &str = include_str!("../cases/brazilian-2d-elastic.json");
 
 /// Junk values of every JSON type, including magnitudes in the wrong unit.
 fn junk(rng: &mut rand_chacha::ChaCha8Rng, depth: u32) -> Value {

@@ -97,13 +97,13 @@ fn elastic_modulus_3d() {
     assert!((r / mat.poisson_ratio - 1.0).abs() < 0.10);
 }
 
-/// Elastic Brazilian disc (issue 2; MODEL.md 8): the default scene (D = 30 mm,
+/// Elastic Brazilian disc (MODEL.md 8): cases/brazilian-2d-elastic.json (D = 30 mm,
 /// dx = 0.5 mm, 2α = 10° loaded arcs, 10 /s). At the centre σ_xx against the
 /// Hondros value 0.990 · 2P/(πDt) within 3 % and σ_yy/σ_xx against -3.020 within
 /// 2 % (the issue's tolerances), with P the measured platen force at the same time.
 #[test]
 fn brazilian_disc_hondros() {
-    let json = rocksph::case::DEFAULT_CASE;
+    let json = include_str!("../cases/brazilian-2d-elastic.json");
     let c = case(json, &[]);
     let d = match c.geometry {
         rocksph::case::Geometry::Disc { diameter } => diameter,

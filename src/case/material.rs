@@ -119,3 +119,17 @@ pub enum MaterialModel {
     /// UTSS elasto-plastic damage model with the pressure cutoff (MODEL.md 5).
     UtssDamage,
 }
+
+impl MaterialModel {
+    /// Whether a material of this model can fail (carry damage up to D = 1), so
+    /// that a run has a strength to report: the one place that decides it (the
+    /// strength model's passes, the summary's `tensile_strength` and the run
+    /// line's labels). An elastic material only has a peak force and a nominal
+    /// stress.
+    pub fn can_fail(self) -> bool {
+        match self {
+            MaterialModel::Elastic => false,
+            MaterialModel::UtssDamage => true,
+        }
+    }
+}

@@ -49,9 +49,14 @@ pub struct Summary {
     /// `output.history_every` steps)
     #[serde(skip_serializing_if = "Option::is_none")]
     pub first_failure_fraction: Option<f64>,
-    /// Pa, 2 P_max / (π D t), Brazilian scenes only
+    /// Pa, 2 P_max / (π D t), Brazilian scenes whose material can fail only
+    /// (`MaterialModel::can_fail`)
     #[serde(skip_serializing_if = "Option::is_none")]
     pub tensile_strength: Option<f64>,
+    /// Pa, 2 P_max / (π D t) of a Brazilian scene whose material cannot fail
+    /// (elastic): the nominal stress at the peak force, which is not a strength
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub peak_nominal_stress: Option<f64>,
     /// m
     pub spacing: f64,
     /// m

@@ -5,7 +5,8 @@ use super::backend::{resolve_output_defaults, resume_output_defaults, sized_step
 use super::load_case;
 use crate::case::Case;
 use crate::driver::{self, checkpoint, RunOptions, RunResult};
-use crate::output::SummaryExtras;
+use crate::output::history::HistoryRow;
+use crate::output::{Summary, SummaryExtras};
 use crate::state::{BackendInfo, ParticleState, Scene, Stepper};
 use anyhow::{Context, Result};
 use std::path::PathBuf;
@@ -145,9 +146,22 @@ pub fn execute(args: Args) -> Result<()> {
         (None, None) => unreachable!("a fresh run has its state"),
     }
     .with_context(|| format!("running case '{}'", case.name))?;
-    let s = &r.summary;
-    println!(
-        "{}: {} particles, {} steps to t = {:.4e} s ({}) in {:.1} s on {} ({:.3e} particle-steps/s){}",
+    println!("{}", summary_line(&case, &r.summary, r.history.last()));
+    println!("outputs in {}", out.display());
+    Ok(())
+}
+
+/// The line `rocksph run` prints at the end: the run (particles, steps, stop,
+/// wall time, speed), then for a loaded specimen its peak, named after what it
+/// is. A material that can fail (`MaterialModel::can_fail`) has a strength: the
+/// Brazilian tensile strength 2P/(πDt), the peak tensile stress of direct
+/// tension, or the peak (platen) stress of a UCS, with the failed particles at
+/// the end (`end`: the last history row) and at the peak. An elastic material
+/// has only a peak force and a nominal stress (2P/(πDt) of a disc, the platen
+/// stress of a block), never called a strength.
+pub fn summary_line(case: &Case, s: &Summary, end: Option<&HistoryRow>) -> String {
+    let head = format!(
+        "{}: {} particles, {} steps to t = {:.4e} s ({}) in {:.1} s on {} ({:.3e} particle-steps/s)",
         s.case,
         s.particles,
         s.steps,
@@ -156,24 +170,97 @@ pub fn execute(args: Args) -> Result<()> {
         s.wall_seconds,
         s.adapter,
         s.particle_steps_per_second,
-        // A free or clamped scene has no boundary stress to report.
-        if !case.loading.loads_specimen() {
-            String::new()
-        } else {
-            format!(
-                "; peak stress {:.4e} Pa at strain {:.4e}{}",
-                s.peak_stress,
-                s.strain_at_peak,
-                // A Brazilian disc's strength is 2 P/(π D t); a direct-tension
-                // run reports its peak tensile stress under that name.
-                match (s.tensile_strength, s.peak_tensile_stress) {
-                    (Some(t), _) => format!("; tensile strength {t:.4e} Pa"),
-                    (None, Some(t)) => format!("; peak tensile stress {t:.4e} Pa"),
-                    (None, None) => String::new(),
-                }
-            )
-        }
     );
-    println!("outputs in {}", out.display());
-    Ok(())
+    // A free or clamped scene has no boundary stress to report.
+    if !case.loading.loads_specimen() {
+        return head;
+    }
+    let peak = format!(
+        "; peak force {:.4e} N at strain {:.4e}",
+        s.peak_force, s.strain_at_peak
+    );
+    let stress = match (
+        s.tensile_strength,
+        s.peak_nominal_stress,
+        s.peak_tensile_stress,
+    ) {
+        (Some(t), _, _) => format!("; tensile strength 2P/(πDt) {t:.4e} Pa"),
+        (None, Some(n), _) => format!("; nominal stress 2P/(πDt) {n:.4e} Pa"),
+        (None, None, Some(t)) => format!("; peak tensile stress {t:.4e} Pa"),
+        (None, None, None) => format!("; peak platen stress {:.4e} Pa", s.peak_stress),
+    };
+    let outcome = if case.material.model.can_fail() {
+        let failed = end.map_or(0, |r| r.failed);
+        format!(
+            "; {failed} of {} specimen particles failed ({} at the peak)",
+            s.specimen_particles, s.failed_at_peak
+        )
+    } else {
+        "; elastic: the material cannot fail".to_string()
+    };
+    format!("{head}{peak}{stress}{outcome}")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The summary of a loaded run with these strength entries.
+    fn summary(tensile: Option<f64>, nominal: Option<f64>, direct: Option<f64>) -> Summary {
+        Summary {
+            case: "c".into(),
+            peak_force: 2.0e5,
+            peak_stress: 4.0e6,
+            specimen_particles: 100,
+            failed_at_peak: 3,
+            tensile_strength: tensile,
+            peak_nominal_stress: nominal,
+            peak_tensile_stress: direct,
+            ..Default::default()
+        }
+    }
+
+    /// Every kind of loaded scene names its peak after what it is: "tensile
+    /// strength" only for a disc whose material can fail (with the failed count
+    /// at the end, from the last history row), "nominal stress" for an elastic
+    /// disc, "peak platen stress" for an elastic block, and no elastic line
+    /// says "strength".
+    #[test]
+    fn peaks_are_named_after_what_they_are() {
+        let disc = |json: &str| Case::from_json(json, &[]).expect("a shipped disc case");
+        let end = HistoryRow {
+            failed: 42,
+            ..Default::default()
+        };
+        let damage = summary_line(
+            &disc(crate::case::DEFAULT_CASE),
+            &summary(Some(8.0e6), None, None),
+            Some(&end),
+        );
+        assert!(
+            damage.contains("tensile strength 2P/(πDt) 8.0000e6 Pa")
+                && damage.contains("42 of 100 specimen particles failed (3 at the peak)"),
+            "{damage}"
+        );
+        let elastic = summary_line(
+            &disc(include_str!("../../cases/brazilian-2d-elastic.json")),
+            &summary(None, Some(8.0e6), None),
+            None,
+        );
+        assert!(
+            elastic.contains("peak force 2.0000e5 N")
+                && elastic.contains("nominal stress 2P/(πDt) 8.0000e6 Pa")
+                && !elastic.contains("strength"),
+            "{elastic}"
+        );
+        let block =
+            Case::from_json(include_str!("../../cases/ucs-2d.json"), &[]).expect("the UCS case");
+        let mut block_elastic = block.clone();
+        block_elastic.material.model = crate::case::MaterialModel::Elastic;
+        let line = summary_line(&block_elastic, &summary(None, None, None), None);
+        assert!(
+            line.contains("peak platen stress 4.0000e6 Pa") && !line.contains("strength"),
+            "{line}"
+        );
+    }
 }

@@ -112,7 +112,7 @@ pub(super) fn curves_of(info: &RunInfo, rows: &[HistoryRow]) -> Curves {
     if !has_loading(rows) {
         return energy_curves(info, rows);
     }
-    let brazilian = info.tensile_strength.is_some();
+    let brazilian = info.brazilian();
     let tension = !brazilian && info.peak_tensile_stress.is_some();
     let case = info.title_case();
     let line = |name: &str, color: RGBColor, width, f: &dyn Fn(&HistoryRow) -> (f64, f64)| Series {
@@ -150,10 +150,11 @@ pub(super) fn curves_of(info: &RunInfo, rows: &[HistoryRow]) -> Curves {
             .iter()
             .copied()
             .max_by(|a, b| a.1.total_cmp(&b.1));
-        let sigma_t = info
-            .tensile_strength
-            .map(|t| format!(", σt = 2P/(πDt) = {:.2} MPa", t * 1e-6))
-            .unwrap_or_default();
+        let sigma_t = match (info.tensile_strength, info.peak_nominal_stress) {
+            (Some(t), _) => format!(", σt = 2P/(πDt) = {:.2} MPa", t * 1e-6),
+            (None, Some(n)) => format!(", nominal 2P/(πDt) = {:.2} MPa (elastic)", n * 1e-6),
+            (None, None) => String::new(),
+        };
         let p = info
             .peak_force
             .or(peak.map(|p| p.1 * 1e3))

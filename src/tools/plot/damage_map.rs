@@ -99,7 +99,7 @@ pub(super) fn damage_map_of(
         .iter()
         .any(|q| q.points.iter().any(|pt| pt.2 == PLATEN));
     let legend = Legend::DamageBar {
-        platen: platens.then_some(if info.tensile_strength.is_some() {
+        platen: platens.then_some(if info.brazilian() {
             "loaded arc"
         } else {
             "platen"

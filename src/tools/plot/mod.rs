@@ -5,7 +5,8 @@
 //!   and bottom boundaries and their average against the nominal strain (MPa
 //!   against %; direct tension, where `summary.json` has `peak_tensile_stress`:
 //!   tension and extension positive, the title giving the peak tensile stress),
-//!   or for Brazilian scenes (`summary.json` has `tensile_strength`)
+//!   or for Brazilian scenes (`summary.json` has `tensile_strength`, or
+//!   `peak_nominal_stress` where the material cannot fail)
 //!   the boundary forces against the approach of the loading arcs (kN against mm
 //!   or µm), with the damaged and failed particle counts on a second y axis.
 //!   Scenes without loading boundaries (no boundary displacement or force in the
@@ -175,6 +176,8 @@ struct RunInfo {
     strain_at_peak: Option<f64>,
     peak_force: Option<f64>,
     tensile_strength: Option<f64>,
+    /// Brazilian scenes whose material cannot fail: 2P/(πDt), not a strength
+    peak_nominal_stress: Option<f64>,
     /// direct tension only (positive)
     peak_tensile_stress: Option<f64>,
     spacing: Option<f64>,
@@ -190,6 +193,13 @@ impl RunInfo {
         } else {
             format!("{} ({})", self.case, self.backend)
         }
+    }
+
+    /// A Brazilian scene (a loaded disc): `summary.json` has its 2P/(πDt), as
+    /// the tensile strength or, where the material cannot fail, as the nominal
+    /// stress.
+    fn brazilian(&self) -> bool {
+        self.tensile_strength.is_some() || self.peak_nominal_stress.is_some()
     }
 
     fn material(&self, id: u32) -> Option<&MaterialEntry> {
@@ -233,6 +243,7 @@ fn read_info(out_dir: &Path) -> Result<RunInfo> {
         strain_at_peak: num("strain_at_peak"),
         peak_force: num("peak_force"),
         tensile_strength: num("tensile_strength"),
+        peak_nominal_stress: num("peak_nominal_stress"),
         peak_tensile_stress: num("peak_tensile_stress"),
         spacing: num("spacing").filter(|h| *h > 0.0),
         materials: match v.get("materials") {
