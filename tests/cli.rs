@@ -387,7 +387,7 @@ fn run_default_case_on_cpu_splits_the_disc() {
     let last = rocksph::tools::plot::read_snapshot(&vtk.join(format!("snapshot_{steps:08}.vtu")))
         .expect("the last snapshot");
     let x0 = last.x0.as_ref().expect("the snapshot has the displacement");
-    let radius = 0.025;
+    let radius: f64 = 0.025;
     let band = 2.0e-3;
     let bands = (2.0 * 0.6 * radius / band).round() as usize;
     let mut cracked = vec![false; bands];

@@ -282,40 +282,67 @@ fn damaged_band_is_visible() {
     );
 }
 
-/// The default Brazilian disc, coarsened: the curves are force against the
-/// approach of the arcs.
+/// Brazilian discs, coarsened (dx = 1.5 mm, 15 µs): the embedded default (the
+/// UTSS damage disc) and the elastic disc (cases/brazilian-2d-elastic.json).
+/// Both summaries have `peak_nominal_stress`, and both get the force against
+/// the approach of the arcs; the elastic disc's title gives its 2P/(πDt) as a
+/// nominal stress, "not a strength", and no σt.
 #[test]
 fn brazilian_run_gets_force_displacement() {
-    let dir = scratch("plot_brazilian");
-    let d = dir.to_string_lossy().into_owned();
-    let o = rocksph(&[
-        "run",
-        "--backend",
-        "cpu",
-        "--out",
-        &d,
-        "--set",
-        "particles.spacing=0.0015",
-        "--set",
-        "run.end_time=1.5e-5",
-        "--set",
-        "output.vtk_every=100",
-    ]);
-    assert!(o.status.success(), "run failed: {}", stderr(&o));
-    let summary = std::fs::read_to_string(dir.join("summary.json")).expect("summary");
-    assert!(summary.contains("tensile_strength"), "a Brazilian summary");
-    let o = rocksph(&["plot", &d, "--format", "svg", "--snapshots", "last"]);
-    assert!(o.status.success(), "plot failed: {}", stderr(&o));
-    let svg = std::fs::read_to_string(dir.join("plots/curves.svg")).expect("curves.svg");
-    assert!(svg.contains("force (kN"), "force axis");
-    assert!(
-        svg.contains("approach of the loading arcs (µm)"),
-        "displacement axis"
+    let elastic = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/cases/brazilian-2d-elastic.json"
     );
-    assert!(
-        !dir.join("plots/curves.png").exists(),
-        "--format svg writes no PNG"
-    );
+    for (name, case) in [
+        ("plot_brazilian", None),
+        ("plot_brazilian_elastic", Some(elastic)),
+    ] {
+        let dir = scratch(name);
+        let d = dir.to_string_lossy().into_owned();
+        let mut args = vec!["run"];
+        args.extend(case);
+        args.extend([
+            "--backend",
+            "cpu",
+            "--out",
+            &d,
+            "--set",
+            "particles.spacing=0.0015",
+            "--set",
+            "run.end_time=1.5e-5",
+            "--set",
+            "output.vtk_every=100",
+        ]);
+        let o = rocksph(&args);
+        assert!(o.status.success(), "run failed: {}", stderr(&o));
+        let summary = std::fs::read_to_string(dir.join("summary.json")).expect("summary");
+        assert!(
+            summary.contains("peak_nominal_stress"),
+            "a Brazilian summary"
+        );
+        let o = rocksph(&["plot", &d, "--format", "svg", "--snapshots", "last"]);
+        assert!(o.status.success(), "plot failed: {}", stderr(&o));
+        let svg = std::fs::read_to_string(dir.join("plots/curves.svg")).expect("curves.svg");
+        assert!(svg.contains("force (kN"), "force axis");
+        assert!(
+            svg.contains("approach of the loading arcs (µm)"),
+            "displacement axis"
+        );
+        if case.is_some() {
+            assert!(
+                svg.contains("nominal 2P/(πDt) = ") && svg.contains("not a strength"),
+                "the elastic disc's title names a nominal stress"
+            );
+            assert!(
+                !svg.contains("σt"),
+                "no tensile strength for an elastic disc"
+            );
+        }
+        assert!(
+            !dir.join("plots/curves.png").exists(),
+            "--format svg writes no PNG"
+        );
+    }
 }
 
 #[test]

@@ -469,8 +469,7 @@ impl<'a, S: Stepper + ?Sized> Run<'a, S> {
                 .map(|f| f / tr.peak_force),
             tensile_strength: brazilian_strength(case, tr.peak_force)
                 .filter(|_| case.material.model.can_fail()),
-            peak_nominal_stress: brazilian_strength(case, tr.peak_force)
-                .filter(|_| !case.material.model.can_fail()),
+            peak_nominal_stress: brazilian_strength(case, tr.peak_force),
             spacing: scene.dx,
             smoothing_length: scene.h,
             sound_speed: scene.max_sound_speed(),

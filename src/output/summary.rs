@@ -53,8 +53,9 @@ pub struct Summary {
     /// (`MaterialModel::can_fail`)
     #[serde(skip_serializing_if = "Option::is_none")]
     pub tensile_strength: Option<f64>,
-    /// Pa, 2 P_max / (π D t) of a Brazilian scene whose material cannot fail
-    /// (elastic): the nominal stress at the peak force, which is not a strength
+    /// Pa, 2 P_max / (π D t), Brazilian scenes: the nominal stress at the peak
+    /// force, a strength only where `tensile_strength` (the same value) is given
+    /// too; an elastic disc has this one alone
     #[serde(skip_serializing_if = "Option::is_none")]
     pub peak_nominal_stress: Option<f64>,
     /// m

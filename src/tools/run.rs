@@ -234,7 +234,7 @@ mod tests {
         };
         let damage = summary_line(
             &disc(crate::case::DEFAULT_CASE),
-            &summary(Some(8.0e6), None, None),
+            &summary(Some(8.0e6), Some(8.0e6), None),
             Some(&end),
         );
         assert!(

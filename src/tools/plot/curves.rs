@@ -152,7 +152,7 @@ pub(super) fn curves_of(info: &RunInfo, rows: &[HistoryRow]) -> Curves {
             .max_by(|a, b| a.1.total_cmp(&b.1));
         let sigma_t = match (info.tensile_strength, info.peak_nominal_stress) {
             (Some(t), _) => format!(", σt = 2P/(πDt) = {:.2} MPa", t * 1e-6),
-            (None, Some(n)) => format!(", nominal 2P/(πDt) = {:.2} MPa (elastic)", n * 1e-6),
+            (None, Some(n)) => format!(", nominal 2P/(πDt) = {:.2} MPa (not a strength)", n * 1e-6),
             (None, None) => String::new(),
         };
         let p = info

@@ -5,8 +5,8 @@
 //!   and bottom boundaries and their average against the nominal strain (MPa
 //!   against %; direct tension, where `summary.json` has `peak_tensile_stress`:
 //!   tension and extension positive, the title giving the peak tensile stress),
-//!   or for Brazilian scenes (`summary.json` has `tensile_strength`, or
-//!   `peak_nominal_stress` where the material cannot fail)
+//!   or for Brazilian scenes (`summary.json` has `peak_nominal_stress` or
+//!   `tensile_strength`)
 //!   the boundary forces against the approach of the loading arcs (kN against mm
 //!   or µm), with the damaged and failed particle counts on a second y axis.
 //!   Scenes without loading boundaries (no boundary displacement or force in the
@@ -176,7 +176,8 @@ struct RunInfo {
     strain_at_peak: Option<f64>,
     peak_force: Option<f64>,
     tensile_strength: Option<f64>,
-    /// Brazilian scenes whose material cannot fail: 2P/(πDt), not a strength
+    /// Brazilian scenes: 2P/(πDt), a strength only where `tensile_strength` is
+    /// given too
     peak_nominal_stress: Option<f64>,
     /// direct tension only (positive)
     peak_tensile_stress: Option<f64>,
@@ -196,10 +197,10 @@ impl RunInfo {
     }
 
     /// A Brazilian scene (a loaded disc): `summary.json` has its 2P/(πDt), as
-    /// the tensile strength or, where the material cannot fail, as the nominal
-    /// stress.
+    /// the nominal stress (and as the tensile strength where the material can
+    /// fail; older summaries have only that).
     fn brazilian(&self) -> bool {
-        self.tensile_strength.is_some() || self.peak_nominal_stress.is_some()
+        self.peak_nominal_stress.is_some() || self.tensile_strength.is_some()
     }
 
     fn material(&self, id: u32) -> Option<&MaterialEntry> {
