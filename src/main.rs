@@ -18,7 +18,7 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Run a case (with no case: the embedded default, a small 2-D Brazilian disc).
+    /// Run a case (with no case: the embedded default, a 2-D granite Brazilian disc that splits).
     Run(tools::run::Args),
     /// Validate a case and print the values in force and the derived numbers.
     Check(tools::check::Args),

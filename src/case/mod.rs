@@ -101,7 +101,9 @@ impl Dimension {
     }
 }
 
-/// The embedded default scene: a small 2-D elastic Brazilian disc.
+/// The embedded default scene (`cases/default-brazilian-2d.json`): the
+/// calibrated heterogeneous N1-2 granite Brazilian disc with the UTSS damage
+/// model at dx = 1 mm, which splits in seconds (README, DESIGN.md "Interfaces").
 pub const DEFAULT_CASE: &str = include_str!("../../cases/default-brazilian-2d.json");
 
 impl Case {
