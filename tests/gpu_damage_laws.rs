@@ -20,12 +20,12 @@ mod gpu_common;
 use gpu_common::runs::{parity, run_cpu};
 use gpu_common::{case, gpu};
 use rocksph::case::{DamageLaw, DamageUpdate, Dimension, MaterialPreset, MaterialProperties};
-use rocksph::cpu::constitutive::RETURN_ITERATIONS;
+use rocksph::physics::stress_update::RETURN_ITERATIONS;
 use rocksph::gpu::strength_points::{run_paths, StrainPath};
 use rocksph::physics::elastic::Elastic;
 use rocksph::physics::elastic::{elastic_step, strain_rate};
 use rocksph::physics::strength::{particle_strength, Returned};
-use rocksph::physics::tensor::Mat3;
+use rocksph::physics::tensor::{m3, Mat3};
 
 const TOL: f64 = 1e-5;
 /// Plane-stress paths that soften through steps where σ_zz(ε̇_zz) has no root (both
@@ -311,13 +311,14 @@ fn law_paths(keep: impl Fn(&str) -> bool) {
 }
 
 /// The CPU step of a plane-stress path as a function of ε̇_zz (the `eval` of
-/// `cpu::constitutive::update_particle`, whose tensile-cutoff branch these
+/// `physics::stress_update::update_particle`, whose tensile-cutoff branch these
 /// compressive paths do not reach): the returned state and its σ_zz.
 fn szz_at(p: &StrainPath, mean: f64, dev: &[f64; 6], damage: f64, x: f64) -> (Returned, f64) {
     let st = p.strength.for_step(p.dt);
-    let mut d = strain_rate(p.dimension, &p.l, p.elastic, mean + dev[2], p.dt);
+    let l = m3(&p.l);
+    let mut d = strain_rate(p.dimension, &l, p.elastic, mean + dev[2], p.dt);
     d[2] = x;
-    let (m, sd) = elastic_step(mean, dev, &d, &p.l, p.elastic, p.dt, p.rotation);
+    let (m, sd) = elastic_step(mean, dev, &d, &l, p.elastic, p.dt, p.rotation);
     let r = st.return_map(p.elastic.shear, m, &sd, damage, RETURN_ITERATIONS);
     let g = r.mean + r.dev[2];
     (r, g)
@@ -335,7 +336,7 @@ struct Band {
 }
 
 fn szz_band(p: &StrainPath, mean: f64, dev: &[f64; 6], damage: f64) -> Band {
-    let x0 = strain_rate(p.dimension, &p.l, p.elastic, mean + dev[2], p.dt)[2];
+    let x0 = strain_rate(p.dimension, &m3(&p.l), p.elastic, mean + dev[2], p.dt)[2];
     let g0 = szz_at(p, mean, dev, damage, x0).1;
     let elastic = (p.elastic.lambda() + 2.0 * p.elastic.shear) * p.dt;
     let (mut a, mut b, mut step) = (x0, x0, -g0 / elastic);

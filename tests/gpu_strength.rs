@@ -30,7 +30,7 @@ mod gpu_common;
 
 use gpu_common::{gpu, Lcg};
 use rocksph::case::{Dimension, MaterialPreset, MaterialProperties};
-use rocksph::cpu::constitutive::RETURN_ITERATIONS;
+use rocksph::physics::stress_update::RETURN_ITERATIONS;
 use rocksph::gpu::shaders::{pass, reflect, validate, Variant};
 use rocksph::gpu::strength_points::{
     host_layouts, points_source, rounded, run_paths, run_return_map, StrainPath, StressPoint,

@@ -7,7 +7,8 @@
 mod common;
 use common::*;
 use rocksph::cpu::{correction, neighbours, velocity_gradient, CpuStepper};
-use rocksph::physics::tensor::{Mat3, IDENTITY};
+use glam::DMat3;
+use rocksph::physics::tensor::{m3, rows, Mat3, IDENTITY};
 use rocksph::state::{Scene, StepControl, Stepper};
 
 fn block(dim: &str, size: &str, dx: f64, extra: &[&str]) -> rocksph::case::Case {
@@ -37,7 +38,7 @@ fn gradient_error(
     c: &rocksph::case::Case,
     jitter: f64,
     corrected: bool,
-    expected_factor: Option<Mat3>,
+    expected_factor: Option<DMat3>,
     keep: impl Fn(&[f64; 3]) -> bool,
 ) -> (f64, usize) {
     let scene = Scene::new(c);
@@ -65,7 +66,7 @@ fn gradient_error(
     let mut drho = vec![0.0; s.len()];
     velocity_gradient::velocity_gradient(&s, &nb, &b, &mut l, &mut drho);
     let g_ref = match expected_factor {
-        Some(m) => rocksph::physics::tensor::mat_mul(&g, &m),
+        Some(m) => rows(m3(&g) * m),
         None => g,
     };
     let (mut worst, mut n) = (0.0f64, 0);
@@ -117,7 +118,7 @@ fn patch_test_linear_velocity() {
         let (corr_j, n_j) = gradient_error(&c, 0.1, true, None, |_| true);
         println!(
             "{dim}: plain interior error against G: {plain_raw:.3e} (lattice moment M_xx = {:.5})",
-            lattice[0][0]
+            lattice.x_axis.x
         );
         println!("{dim}: plain interior {plain:.2e} ({n_plain}), corrected all {corr:.2e} ({n_corr}), corrected jittered {corr_j:.2e} ({n_j})");
         assert!(n_plain > 10 && n_corr > n_plain && n_j > 0);

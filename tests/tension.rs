@@ -6,7 +6,7 @@ mod common;
 
 use common::{case, case_file, run_cpu};
 use rocksph::case::{Case, Dimension, LoadDirection, PressureRegion};
-use rocksph::cpu::constitutive::update_particle;
+use rocksph::physics::stress_update::update_particle;
 use rocksph::physics::elastic::Elastic;
 use rocksph::physics::strength::particle_strength;
 use rocksph::physics::strength::Strength;
@@ -76,7 +76,7 @@ fn uniaxial_tension_yield_of_the_stress_point_model() {
     // A load step of E ε̇ Δt = 2 kPa.
     let dt = 1e-8;
     let rate = 2e3 / (m.youngs_modulus * dt);
-    let l = [[-nu * rate, 0.0, 0.0], [0.0, rate, 0.0], [0.0, 0.0, 0.0]];
+    let l = glam::DMat3::from_diagonal(glam::DVec3::new(-nu * rate, rate, 0.0));
     let (mut mean, mut dev, mut d) = (0.0, [0.0; 6], 0.0);
     let mut at_yield = None;
     for _ in 0..1_000_000 {

@@ -10,7 +10,7 @@
 //! laterally free platen is frictionless and does no lateral work.
 
 use super::boundary::platen_velocity;
-use crate::physics::tensor::{dot, sym_ddot};
+use crate::physics::tensor::{sym_ddot, v3};
 use crate::state::{Diagnostics, Group, ParticleState, Scene, Vec3};
 
 /// `speed` is the boundary speed of the last step.
@@ -28,31 +28,27 @@ pub fn reduce(
     let region = scene.case.output.pressure_region;
     for i in 0..s.len() {
         let m = s.mass[i];
-        let v = s.v[i];
+        let v = v3(s.v[i]);
         let g = s.group[i];
         let mat = &scene.materials[s.material[i] as usize];
         d.max_signal = d
             .max_signal
-            .max((scene.sound_speed(s, i) + dot(v, v).sqrt()) / scene.h);
+            .max((scene.sound_speed(s, i) + v.length()) / scene.h);
         if g.is_prescribed() {
             let f = if g == Group::Top {
                 &mut d.force_top
             } else {
                 &mut d.force_bottom
             };
-            for k in 0..3 {
-                f[k] += m * acc[i][k];
-            }
+            *f = (v3(*f) + m * v3(acc[i])).to_array();
             d.boundary_power -= m * acc[i][ax] * platen_velocity(g, speed, ax)[ax];
             if scene.platens {
                 continue;
             }
         }
-        for k in 0..3 {
-            d.momentum[k] += m * v[k];
-        }
+        d.momentum = (v3(d.momentum) + m * v).to_array();
         let vi = m / s.rho[i];
-        d.kinetic_energy += 0.5 * m * dot(v, v);
+        d.kinetic_energy += 0.5 * m * v.length_squared();
         d.thermal_energy += m * s.energy[i];
         let dev = &s.dev_stress[i];
         d.strain_energy += vi
@@ -70,7 +66,7 @@ pub fn reduce(
             d.failed += 1;
         }
         if scene.confined {
-            d.boundary_power -= confinement * dot(s.surface[i], v);
+            d.boundary_power -= confinement * v3(s.surface[i]).dot(v);
         }
     }
     d.mean_pressure = if vol > 0.0 { pv / vol } else { 0.0 };

@@ -3,6 +3,7 @@
 //! `e^{n+1} = e^n + Δt ė`. The kick is `integrate_velocity`.
 
 use super::boundary::platen_velocity;
+use crate::physics::tensor::v3;
 use crate::state::{ParticleState, Scene, StepControl};
 use rayon::prelude::*;
 
@@ -22,13 +23,11 @@ pub fn integrate_state(
     let v = &s.v;
     let group = &s.group;
     s.x.par_iter_mut().enumerate().for_each(|(i, x)| {
-        let mut vi = v[i];
+        let mut vi = v3(v[i]);
         if platens && group[i].is_prescribed() {
             vi[axis] = platen_velocity(group[i], ctl.boundary_speed, axis)[axis];
         }
-        for d in 0..3 {
-            x[d] += dt * vi[d];
-        }
+        *x = (v3(*x) + dt * vi).to_array();
     });
     s.rho
         .par_iter_mut()

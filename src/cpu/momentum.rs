@@ -9,7 +9,7 @@
 
 use super::neighbours::{Neighbours, Pair};
 use crate::physics::artificial_stress;
-use crate::physics::tensor::{sym, transposed, v3, Mat3};
+use crate::physics::tensor::{m3, sym, v3, Mat3};
 use crate::physics::viscosity::{eta2, pi_ij};
 use crate::state::{ParticleState, Scene, Vec3};
 use glam::DVec3;
@@ -32,7 +32,7 @@ pub fn pair_force(
     let (rho_i, rho_j) = (s.rho[i], s.rho[j]);
     let grad = v3(p.grad);
     // The corrected gradients B_iᵀ ∇_iW_ij, B_jᵀ ∇_iW_ij.
-    let (gi, gj) = (transposed(&b[i]) * grad, transposed(&b[j]) * grad);
+    let (gi, gj) = (m3(&b[i]).transpose() * grad, m3(&b[j]).transpose() * grad);
     let vij = v3(v(i)) - v3(v(j));
     let xij = v3(s.x[i]) - v3(s.x[j]);
     let ci = scene.sound_speed(s, i);

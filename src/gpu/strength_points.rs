@@ -2,7 +2,7 @@
 //! SPH): host twins of the WGSL structs of `shaders/shared/strength.wgsl` and
 //! `shaders/strength_points.wgsl`, and two runners that the tests compare with the
 //! CPU reference (`physics::strength::Strength::return_map`,
-//! `cpu::constitutive::update_particle`):
+//! `physics::stress_update::update_particle`):
 //! - [`run_return_map`]: the pressure cutoff and radial return of trial states;
 //! - [`run_paths`]: strain paths, `update_particle` stepped under a constant
 //!   velocity gradient (elastic trial, return, plane-stress ε̇_zz solve), in
@@ -16,7 +16,7 @@ use crate::gpu::context::read_buffers;
 use crate::gpu::GpuContext;
 use crate::physics::elastic::Elastic;
 use crate::physics::strength::{Returned, Strength};
-use crate::physics::tensor::Mat3;
+use crate::physics::tensor::{m3, Mat3};
 use crate::state::{SolverError, Sym6};
 use bytemuck::{Pod, Zeroable};
 use wgpu::util::DeviceExt;
@@ -232,16 +232,16 @@ pub struct StrainPath {
 
 impl StrainPath {
     /// The CPU reference of one step of the path from `(mean, dev, damage)`:
-    /// `cpu::constitutive::update_particle` (f64).
+    /// `physics::stress_update::update_particle` (f64).
     pub fn cpu_step(&self, mean: f64, dev: &Sym6, damage: f64) -> Returned {
-        crate::cpu::constitutive::update_particle(
+        crate::physics::stress_update::update_particle(
             self.dimension,
             self.elastic,
             Some(&self.strength),
             mean,
             dev,
             damage,
-            &self.l,
+            &m3(&self.l),
             self.dt,
             self.rotation,
         )

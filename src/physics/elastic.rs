@@ -4,7 +4,8 @@
 //! `dσm/dt = K tr ε̇` (the linear EOS), and the deviator follows the Jaumann rate
 //! `dS/dt = 2G (ε̇ - tr(ε̇)/3 I) + S Ωᵀ + Ω S`.
 
-use super::tensor::{sym_part, Mat3, Sym6};
+use super::tensor::{sym, sym_part, Sym6};
+use glam::DMat3;
 use crate::case::{Dimension, MaterialProperties};
 
 /// Elastic constants of one particle.
@@ -43,7 +44,7 @@ impl Elastic {
 /// plane strain `ε̇_zz = 0`; plane stress the value that keeps `σ_zz = 0` after the
 /// step, `ε̇_zz = -(λ (ε̇_xx + ε̇_yy) + σ_zz/Δt) / (λ + 2G)` (the elastic predictor
 /// of MODEL.md 4 plus the removal of any residual σ_zz).
-pub fn strain_rate(dim: Dimension, l: &Mat3, mat: Elastic, sigma_zz: f64, dt: f64) -> Sym6 {
+pub fn strain_rate(dim: Dimension, l: &DMat3, mat: Elastic, sigma_zz: f64, dt: f64) -> Sym6 {
     let mut d = sym_part(l);
     match dim {
         Dimension::PlaneStrain => d[2] = 0.0,
@@ -63,7 +64,7 @@ pub fn elastic_step(
     mean: f64,
     s: &Sym6,
     d: &Sym6,
-    l: &Mat3,
+    l: &DMat3,
     mat: Elastic,
     dt: f64,
     rotation: bool,
@@ -81,26 +82,23 @@ pub fn elastic_step(
         g2 * d[5],
     ];
     if rotation {
-        // Ω S - S Ω with Ω = (L - Lᵀ)/2 (equal to S Ωᵀ + Ω S).
-        let wxy = 0.5 * (l[0][1] - l[1][0]);
-        let wyz = 0.5 * (l[1][2] - l[2][1]);
-        let wzx = 0.5 * (l[2][0] - l[0][2]);
-        let om: Mat3 = [[0.0, wxy, -wzx], [-wxy, 0.0, wyz], [wzx, -wyz, 0.0]];
-        let sm: Mat3 = [[s[0], s[3], s[5]], [s[3], s[1], s[4]], [s[5], s[4], s[2]]];
-        let mut r = [[0.0; 3]; 3];
-        for (a, row) in r.iter_mut().enumerate() {
-            for (b, v) in row.iter_mut().enumerate() {
-                for c in 0..3 {
-                    *v += om[a][c] * sm[c][b] - sm[a][c] * om[c][b];
-                }
-            }
-        }
-        rate[0] += r[0][0];
-        rate[1] += r[1][1];
-        rate[2] += r[2][2];
-        rate[3] += r[0][1];
-        rate[4] += r[1][2];
-        rate[5] += r[2][0];
+        // Ω S − S Ω with Ω = (L − Lᵀ)/2 (equal to S Ωᵀ + Ω S), each element summed
+        // term by term over c: glam's `Ω * S − S * Ω` would sum the two products
+        // apart and round differently.
+        let omega = 0.5 * (*l - l.transpose());
+        let sm = sym(s);
+        let at = |m: &DMat3, a: usize, b: usize| m.col(b)[a];
+        let r = |a: usize, b: usize| {
+            (0..3).fold(0.0, |v, c| {
+                v + (at(&omega, a, c) * at(&sm, c, b) - at(&sm, a, c) * at(&omega, c, b))
+            })
+        };
+        rate[0] += r(0, 0);
+        rate[1] += r(1, 1);
+        rate[2] += r(2, 2);
+        rate[3] += r(0, 1);
+        rate[4] += r(1, 2);
+        rate[5] += r(2, 0);
     }
     let mut s_new = *s;
     for (v, r) in s_new.iter_mut().zip(rate) {
@@ -124,7 +122,7 @@ mod tests {
         };
         let dt = 1e-8;
         // Uniaxial stress along x: ε̇_yy = -ν ε̇_xx in plane stress.
-        let l: Mat3 = [[1.0, 0.0, 0.0], [0.0, -nu, 0.0], [0.0, 0.0, 0.0]];
+        let l = DMat3::from_diagonal(glam::DVec3::new(1.0, -nu, 0.0));
         let d = strain_rate(Dimension::PlaneStress, &l, mat, 0.0, dt);
         let (m, s) = elastic_step(0.0, &[0.0; 6], &d, &l, mat, dt, true);
         assert!((m + s[2]).abs() < 1e-9 * e * dt);
@@ -144,7 +142,7 @@ mod tests {
         };
         let s0 = [1.0, -0.5, -0.5, 0.3, 0.0, 0.0];
         let w = 1.0;
-        let l: Mat3 = [[0.0, -w, 0.0], [w, 0.0, 0.0], [0.0, 0.0, 0.0]];
+        let l = crate::physics::tensor::m3(&[[0.0, -w, 0.0], [w, 0.0, 0.0], [0.0, 0.0, 0.0]]);
         let d = [0.0; 6];
         let dt = 1e-4;
         let (_, s1) = elastic_step(0.0, &s0, &d, &l, mat, dt, true);

@@ -4,5 +4,6 @@ pub mod artificial_stress;
 pub mod elastic;
 pub mod kernel;
 pub mod strength;
+pub mod stress_update;
 pub mod tensor;
 pub mod viscosity;

@@ -7,7 +7,7 @@
 //! Sign convention: stress positive in tension, `σm = tr σ / 3`,
 //! `p* = σm / pT` (negative in compression), `pT = σt / 3`.
 
-use super::tensor::Sym6;
+use super::tensor::{det, sym, Sym6};
 use crate::case::{DamageUpdate, MaterialProperties};
 
 const SIN60: f64 = 0.866_025_403_784_438_6;
@@ -102,8 +102,7 @@ pub fn j2(s: &Sym6) -> f64 {
 
 /// `J3 = det S`.
 pub fn j3(s: &Sym6) -> f64 {
-    s[0] * (s[1] * s[2] - s[4] * s[4]) - s[3] * (s[3] * s[2] - s[4] * s[5])
-        + s[5] * (s[3] * s[4] - s[1] * s[5])
+    det(&sym(s))
 }
 
 /// Lode angle θ ∈ [0, π/3] from `cos 3θ = (3√3/2) J3 / J2^{3/2}` (MODEL.md 0):
