@@ -31,6 +31,7 @@ use super::microstructure::{
     draw_minerals, generators, stream, GeneratorGrid, Microstructure, MineralDraw, VoronoiParams,
     STREAM_STRENGTH,
 };
+use super::SetupError;
 use crate::case::ParentBlock;
 use crate::state::{Group, Vec3};
 use rayon::prelude::*;
@@ -134,13 +135,13 @@ pub fn parent(
     dx: f64,
     block: &ParentBlock,
     p: &VoronoiParams,
-) -> Result<Parent, String> {
+) -> Result<Parent, SetupError> {
     let lattice = ParentLattice::new(&block.size, dims, dx);
     if lattice.is_empty() {
-        return Err(format!(
-            "heterogeneity.parent.size {:?} m holds no particle at spacing {dx} m",
-            block.size
-        ));
+        return Err(SetupError::EmptyParent {
+            size: block.size.clone(),
+            dx,
+        });
     }
     let last = [lattice.n[0] - 1, lattice.n[1] - 1, lattice.n[2] - 1];
     let (lo, hi) = (lattice.point([0; 3]), lattice.point(last));
@@ -168,7 +169,7 @@ pub fn parent(
             },
         );
     let draw = draw_minerals(&count, &p.fractions, p.fraction_tolerance, p.seed)
-        .map_err(|e| format!("parent block: {e}"))?;
+        .map_err(SetupError::in_parent)?;
     Ok(Parent {
         lattice,
         generators: gens,
@@ -222,7 +223,7 @@ pub fn build_cut(
     dx: f64,
     block: &ParentBlock,
     p: &VoronoiParams,
-) -> Result<Cut, String> {
+) -> Result<Cut, SetupError> {
     let parent = parent(dims, dx, block, p)?;
     let lattice = &parent.lattice;
     let offset = offset_used(lattice, block, x.first().unwrap_or(&[0.0; 3]));
@@ -230,22 +231,21 @@ pub fn build_cut(
     for (i, (xi, g)) in x.iter().zip(group).enumerate() {
         let (idx, off) = lattice.index_of(&add(xi, &offset));
         if off > ON_LATTICE {
-            return Err(format!(
-                "heterogeneity.parent: particle {i} at {xi:?} m lies {off:.3e} dx off the \
-                 parent's particle lattice (the specimen's lattice and the parent's must \
-                 be one lattice)"
-            ));
+            return Err(SetupError::OffParentLattice {
+                index: i,
+                x: *xi,
+                off,
+            });
         }
         let l = lattice.linear(idx);
         if l.is_none() && *g == Group::Specimen {
-            return Err(format!(
-                "heterogeneity.parent: specimen particle {i} at {xi:?} m sits at {:?} m \
-                 in the parent, outside the parent box {:?} m (offset in force {:?} m); \
-                 move heterogeneity.parent.offset or enlarge heterogeneity.parent.size",
-                add(xi, &offset),
-                block.size,
-                &offset[..dims]
-            ));
+            return Err(SetupError::OutsideParent {
+                index: i,
+                x: *xi,
+                at: add(xi, &offset),
+                size: block.size.clone(),
+                offset: offset[..dims].to_vec(),
+            });
         }
         index.push((idx, l));
     }
@@ -258,8 +258,7 @@ pub fn build_cut(
         .iter()
         .map(|g| parent.draw.grain_mineral[*g as usize])
         .collect();
-    let dists = super::heterogeneity::weibull_per_shape(&p.weibull_shapes)
-        .map_err(|e| format!("minerals: {e}"))?;
+    let dists = super::microstructure::mineral_weibulls(&p.weibull_shapes)?;
     let strength_factor: Vec<f64> = index
         .par_iter()
         .zip(&material)
@@ -310,7 +309,7 @@ pub struct ParentReport {
 
 /// The parent block of a cut case, generated again (deterministic: the same as
 /// in `setup::try_build`); `None` where the case has no parent.
-pub fn parent_report(case: &crate::case::Case) -> Option<Result<ParentReport, String>> {
+pub fn parent_report(case: &crate::case::Case) -> Option<Result<ParentReport, SetupError>> {
     let (p, Some(block)) = super::microstructure::voronoi_params(&case.heterogeneity)? else {
         return None;
     };

@@ -49,11 +49,6 @@ pub fn weibull(shape: f64, scale: f64) -> Result<Weibull<f64>, WeibullError> {
     Weibull::new(scale, shape).map_err(|_| WeibullError { shape, scale })
 }
 
-/// One Weibull distribution of scale 1 per shape (per mineral, model II).
-pub fn weibull_per_shape(shapes: &[f64]) -> Result<Vec<Weibull<f64>>, WeibullError> {
-    shapes.iter().map(|m| weibull(*m, 1.0)).collect()
-}
-
 /// One draw of `dist` from `rng` (one `u64` of the stream).
 pub fn sample_factor(dist: &Weibull<f64>, rng: &mut impl Rng) -> f64 {
     dist.sample(rng)

@@ -29,7 +29,9 @@
 //! Everything is drawn on the host in f64 from the seed, so the same case gives the
 //! same microstructure on every machine and backend.
 
-use super::heterogeneity::{sample_factor, weibull_per_shape};
+use super::heterogeneity::{sample_factor, weibull};
+use super::SetupError;
+use rand_distr::Weibull;
 use crate::state::{Group, Vec3};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -258,6 +260,21 @@ pub struct MineralDraw {
     pub draws: usize,
 }
 
+/// One Weibull distribution of scale 1 per mineral (model II), from each
+/// mineral's `weibull_shape`; the error names the mineral's field.
+pub fn mineral_weibulls(shapes: &[f64]) -> Result<Vec<Weibull<f64>>, SetupError> {
+    shapes
+        .iter()
+        .enumerate()
+        .map(|(k, m)| {
+            weibull(*m, 1.0).map_err(|source| SetupError::Weibull {
+                field: format!("heterogeneity.minerals[{k}].weibull_shape"),
+                source,
+            })
+        })
+        .collect()
+}
+
 /// Draw a mineral per grain against `targets` (summing to 1) until every realised
 /// fraction, weighting grain g by `grain_count[g]` particles, is within `tol` of its
 /// target; at most [`MAX_DRAWS`] draws, after which the error names the closest
@@ -267,7 +284,7 @@ pub fn draw_minerals(
     targets: &[f64],
     tol: f64,
     seed: u64,
-) -> Result<MineralDraw, String> {
+) -> Result<MineralDraw, SetupError> {
     let mut rng = stream(seed, STREAM_MINERALS);
     let total: u64 = grain_count.iter().sum();
     let total = total.max(1) as f64;
@@ -308,13 +325,14 @@ pub fn draw_minerals(
             best = (worst, realised);
         }
     }
-    Err(format!(
-        "no mineral draw in {MAX_DRAWS} tries put every fraction within {tol} of its \
-         target {targets:?}; the closest reached {:?} ({} grains hold specimen \
-         particles): raise heterogeneity.fraction_tolerance or use smaller grains",
-        best.1,
-        grain_count.iter().filter(|c| **c > 0).count()
-    ))
+    Err(SetupError::MineralDraw {
+        in_parent: false,
+        draws: MAX_DRAWS,
+        tolerance: tol,
+        targets: targets.to_vec(),
+        closest: best.1,
+        grains: grain_count.iter().filter(|c| **c > 0).count(),
+    })
 }
 
 /// A resolved microstructure for a set of particles.
@@ -382,7 +400,7 @@ pub fn build(
     group: &[Group],
     dims: usize,
     p: &VoronoiParams,
-) -> Result<Microstructure, String> {
+) -> Result<Microstructure, SetupError> {
     let mut lo = [0.0; 3];
     let mut hi = [0.0; 3];
     for d in 0..dims {
@@ -403,7 +421,7 @@ pub fn build(
         .iter()
         .map(|g| draw.grain_mineral[*g as usize])
         .collect();
-    let dists = weibull_per_shape(&p.weibull_shapes).map_err(|e| format!("minerals: {e}"))?;
+    let dists = mineral_weibulls(&p.weibull_shapes)?;
     let mut rng = stream(p.seed, STREAM_STRENGTH);
     let strength_factor = material
         .iter()

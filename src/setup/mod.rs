@@ -3,19 +3,22 @@
 
 pub mod bodies;
 pub mod cut;
+mod error;
 pub mod heterogeneity;
 mod lattice;
 pub mod microstructure;
 
+pub use error::SetupError;
 pub use lattice::fill_shape;
 
 use crate::case::{Case, Geometry, Loading};
 use crate::state::{Group, ParticleState, Vec3};
 
 /// Build the initial particle state of a case (all stresses zero, ρ = ρ0); the
-/// error says why a Voronoi microstructure could not be drawn (a mineral draw
-/// that cannot meet its fraction tolerance).
-pub fn try_build(case: &Case) -> Result<ParticleState, String> {
+/// error says why the heterogeneity could not be drawn (a mineral draw that
+/// cannot meet its fraction tolerance, a specimen off or outside its parent
+/// block, a Weibull shape rand_distr refuses) and names the field.
+pub fn try_build(case: &Case) -> Result<ParticleState, SetupError> {
     let dims = case.dimension.dims();
     let dx = case.particles.spacing;
     let axis = case.dimension.load_axis();
@@ -72,13 +75,10 @@ pub fn try_build(case: &Case) -> Result<ParticleState, String> {
     let volume = dx.powi(dims as i32) * thickness;
     let micro = match microstructure::voronoi_params(&case.heterogeneity) {
         Some((p, None)) => Some(
-            microstructure::build(&points, &groups, dims, &p)
-                .map_err(|e| format!("heterogeneity (voronoi): {e}"))?,
+            microstructure::build(&points, &groups, dims, &p)?,
         ),
         Some((p, Some(parent))) => Some(
-            cut::build_cut(&points, &groups, dims, dx, parent, &p)
-                .map_err(|e| format!("heterogeneity (voronoi): {e}"))?
-                .micro,
+            cut::build_cut(&points, &groups, dims, dx, parent, &p)?.micro,
         ),
         None => None,
     };
@@ -124,10 +124,16 @@ pub fn try_build(case: &Case) -> Result<ParticleState, String> {
     } = case.heterogeneity
     {
         heterogeneity::weibull_strength(&mut state, shape, seed, normalisation)
-            .map_err(|e| format!("heterogeneity.shape: {e}"))?;
+            .map_err(|source| SetupError::Weibull {
+                field: "heterogeneity.shape".into(),
+                source,
+            })?;
         if let Some(m) = moduli {
             heterogeneity::weibull_moduli(&mut state, &m, seed)
-                .map_err(|e| format!("heterogeneity.moduli.shape: {e}"))?;
+                .map_err(|source| SetupError::Weibull {
+                    field: "heterogeneity.moduli.shape".into(),
+                    source,
+                })?;
         }
     }
     if let Some(r) = case.heterogeneity.reference_spacing() {

@@ -18,7 +18,7 @@ pub fn print_check(case: &Case) -> Result<(), String> {
         .map(|a| estimate.check_host(crate::tools::memory::Path::Gpu, Some(&a)));
     let state = match &fits {
         Some(Err(_)) => None,
-        _ => Some(crate::setup::try_build(case)?),
+        _ => Some(crate::setup::try_build(case).map_err(|e| e.to_string())?),
     };
     let mat = case.material_properties();
     let materials = &scene.materials;
@@ -57,7 +57,7 @@ pub fn print_check(case: &Case) -> Result<(), String> {
             println!("  mineral fractions  {f:?} (realised, specimen particles)");
         }
         if let Some(r) = crate::setup::cut::parent_report(case) {
-            let r = r?;
+            let r = r.map_err(|e| e.to_string())?;
             let f: Vec<f64> = minerals
                 .iter()
                 .map(|m| r.fractions[m.mineral.name()])

@@ -125,7 +125,7 @@ fn columns(scene: &Scene, d: &Diagnostics) -> Vec<(&'static str, f64)> {
 #[derive(Debug, thiserror::Error)]
 pub enum CompareError {
     #[error("building the particles: {0}")]
-    Build(String),
+    Build(crate::setup::SetupError),
     #[error(transparent)]
     Solver(#[from] SolverError),
     #[error(transparent)]

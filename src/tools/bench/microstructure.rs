@@ -71,11 +71,11 @@ pub fn bench(dx: f64) -> Result<Vec<MicrostructureRow>, String> {
     };
     Ok(vec![
         timed("prism as its own parent", &|| {
-            let c = build_cut(&x, &group, 3, dx, &block, &p)?;
+            let c = build_cut(&x, &group, 3, dx, &block, &p).map_err(|e| e.to_string())?;
             Ok((c.micro.generators.len(), c.micro.draws))
         })?,
         timed("no parent", &|| {
-            let m = build(&x, &group, 3, &p)?;
+            let m = build(&x, &group, 3, &p).map_err(|e| e.to_string())?;
             Ok((m.generators.len(), m.draws))
         })?,
     ])

@@ -306,9 +306,9 @@ pub fn bench_stepper(
         source,
     };
     let sc = Scene::new(&scene.case);
-    let state = crate::setup::try_build(&scene.case).map_err(|message| BenchError::Build {
+    let state = crate::setup::try_build(&scene.case).map_err(|e| BenchError::Build {
         scene: scene.label.clone(),
-        message,
+        message: e.to_string(),
     })?;
     let n = state.len();
     let opts = RunOptions {
