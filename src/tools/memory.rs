@@ -38,8 +38,9 @@
 
 use crate::cpu::neighbours::Pair;
 use crate::gpu::buffers::{self, Sizes};
+use crate::gpu::pack;
 use crate::gpu::shaders::Variant;
-use crate::state::{Group, Scene, SolverError, Sym6, Vec3};
+use crate::state::{Group, ParticleState, Scene, SolverError, Sym6, Vec3};
 use std::mem::size_of;
 use thiserror::Error;
 
@@ -149,7 +150,6 @@ impl MemoryEstimate {
         let n = particles;
         let state = state_bytes_per_particle() * n;
         let nb = neighbours_per_particle(scene.dims, scene.case.particles.h_over_dx);
-        let damage = scene.damage;
         let vtk = VTK_BYTES_PER_PARTICLE * n;
         let cpu_host = vec![
             Item {
@@ -181,10 +181,12 @@ impl MemoryEstimate {
                 bytes: vtk,
             },
         ];
-        // Upload: ~15 (18 with damage) arrays converted to f32 on the host and
-        // the same bytes again queued in wgpu's staging until the submission.
-        let upload_per = 244 + if damage { 16 } else { 0 };
-        let readback_per = 148 + if damage { 12 } else { 0 };
+        // Upload: the arrays converted to f32 on the host and the same bytes
+        // again queued in wgpu's staging until the submission; download: one
+        // host copy per row read back, and the order (both from the buffer table).
+        let variant = Variant::of(scene);
+        let upload_per = upload_bytes_per_particle(scene, &variant);
+        let readback_per = download_bytes_per_particle(&variant);
         let gpu_host = vec![
             Item {
                 name: "initial particle state (held by the driver)",
@@ -309,26 +311,15 @@ impl MemoryEstimate {
                 self.spacing
             )
         };
-        if let Some(b) = self.largest(true) {
-            let limit = limits.max_storage_buffer_binding_size;
-            if b.bytes > limit {
+        let checks = [
+            (true, "storage buffer", "max_storage_buffer_binding_size", limits.max_storage_buffer_binding_size),
+            (false, "buffer", "max_buffer_size", limits.max_buffer_size),
+        ];
+        for (storage, what, limit_name, limit) in checks {
+            if let Some(b) = self.largest(storage).filter(|b| b.bytes > limit) {
                 return Err(SolverError::Limits(format!(
-                    "{n} particles need a {} storage buffer '{}' ({} bytes), over the adapter's \
-                     max_storage_buffer_binding_size = {limit} bytes ({}); nothing was allocated; {}",
-                    gib(b.bytes),
-                    b.name,
-                    b.bytes,
-                    gib(limit),
-                    fix(b.bytes, limit)
-                )));
-            }
-        }
-        if let Some(b) = self.largest(false) {
-            let limit = limits.max_buffer_size;
-            if b.bytes > limit {
-                return Err(SolverError::Limits(format!(
-                    "{n} particles need a {} buffer '{}' ({} bytes), over the adapter's \
-                     max_buffer_size = {limit} bytes ({}); nothing was allocated; {}",
+                    "{n} particles need a {} {what} '{}' ({} bytes), over the adapter's \
+                     {limit_name} = {limit} bytes ({}); nothing was allocated; {}",
                     gib(b.bytes),
                     b.name,
                     b.bytes,
@@ -383,6 +374,41 @@ impl MemoryEstimate {
             gib(self.gpu_bytes()),
         )
     }
+}
+
+/// Bytes per particle that the GPU upload writes: the buffer-table sizes of the
+/// rows `gpu::pack::pack_state` fills for `variant` (found by packing one
+/// particle, so the list is the packer's own).
+pub fn upload_bytes_per_particle(scene: &Scene, variant: &Variant) -> u64 {
+    let one = ParticleState {
+        x0: vec![[0.0; 3]],
+        x: vec![[0.0; 3]],
+        v: vec![[0.0; 3]],
+        rho: vec![1.0],
+        mass: vec![1.0],
+        energy: vec![0.0],
+        mean_stress: vec![0.0],
+        dev_stress: vec![[0.0; 6]],
+        group: vec![Group::Specimen],
+        material: vec![0],
+        damage: vec![0.0],
+        plastic_strain: vec![0.0],
+        strength_factor: vec![1.0],
+        modulus_factor: vec![1.0],
+        surface: vec![[0.0; 3]],
+    };
+    pack::pack_state(&one, scene, variant)
+        .map(|rows| rows.iter().map(|(b, _)| b.bytes_per_particle()).sum())
+        .unwrap_or(0)
+}
+
+/// Bytes per particle that a GPU download reads back: the buffer-table rows
+/// marked `downloaded` that `variant` has.
+pub fn download_bytes_per_particle(variant: &Variant) -> u64 {
+    buffers::of_variant(variant)
+        .filter(|b| b.downloaded)
+        .map(|b| b.bytes_per_particle())
+        .sum()
 }
 
 /// The GPU buffers of `n` particles (see the module doc): the rows of the
@@ -511,6 +537,36 @@ mod tests {
     #[test]
     fn state_bytes_match_the_fields() {
         assert_eq!(state_bytes_per_particle(), 216);
+    }
+
+    /// The host transfer sizes follow the buffer table, counted here by hand
+    /// from its rows: uploaded for an elastic scene x0m, disp, disp_lo, disp_old,
+    /// vel (16 B each), dens (8), stress a/b and their compensation (4 × 16), B
+    /// (48), energy and info (4 each), surface (16), perm (4): 228 B; with damage
+    /// 16 more (damage 4, εp 8, strength factor 4). Read back: disp, vel, dens,
+    /// stress a/b, energy, disp_lo, stress_lo a/b, perm, 128 B, and 12 more with
+    /// damage. (The figures written by hand before were 244 and 148 B.)
+    #[test]
+    fn host_transfers_follow_the_buffer_table() {
+        let case = |model: &str| {
+            let set = format!("material.model=\"{model}\"");
+            crate::case::Case::from_json(include_str!("../../cases/ucs-2d.json"), &[set])
+                .expect("case")
+        };
+        let elastic = Scene::new(&case("elastic"));
+        let v = Variant::of(&elastic);
+        assert!(!v.damage);
+        assert_eq!(
+            (upload_bytes_per_particle(&elastic, &v), download_bytes_per_particle(&v)),
+            (5 * 16 + 8 + 4 * 16 + 48 + 4 + 4 + 16 + 4, 128)
+        );
+        let damage = Scene::new(&case("utss-damage"));
+        let v = Variant::of(&damage);
+        assert!(v.damage);
+        assert_eq!(
+            (upload_bytes_per_particle(&damage, &v), download_bytes_per_particle(&v)),
+            (228 + 16, 128 + 12)
+        );
     }
 
     #[test]
