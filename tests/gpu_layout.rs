@@ -3,6 +3,9 @@
 //! the `#[repr(C)]` host twins in src/gpu/layout.rs, member by member and by name.
 //! Exact equality: a single byte off would feed shaders shifted constants.
 
+mod gpu_common;
+
+use gpu_common::assert_host_layouts;
 use rocksph::case::Dimension;
 use rocksph::gpu::layout::host_layouts;
 use rocksph::gpu::shaders::{pass, validate, Variant};
@@ -25,31 +28,5 @@ fn host_structs_match_wgsl_layout() {
     };
     let src = v.compose(pass("momentum").expect("momentum pass"));
     let (module, _) = validate(&src).expect("valid WGSL");
-    let mut layouter = naga::proc::Layouter::default();
-    layouter.update(module.to_ctx()).expect("layout");
-    for (name, size, fields) in host_layouts() {
-        let (handle, ty) = module
-            .types
-            .iter()
-            .find(|(_, t)| t.name.as_deref() == Some(name))
-            .unwrap_or_else(|| panic!("WGSL struct {name} not found"));
-        let naga::TypeInner::Struct { members, span } = &ty.inner else {
-            panic!("{name} is not a struct");
-        };
-        assert_eq!(layouter[handle].size, *span);
-        assert_eq!(
-            *span as usize, size,
-            "{name}: WGSL size {span} vs Rust {size}"
-        );
-        assert_eq!(members.len(), fields.len(), "{name}: member count");
-        for (m, (fname, off)) in members.iter().zip(&fields) {
-            assert_eq!(m.name.as_deref(), Some(*fname), "{name}: member order");
-            assert_eq!(
-                m.offset as usize, *off,
-                "{name}.{fname}: WGSL offset {} vs Rust {off}",
-                m.offset
-            );
-        }
-        eprintln!("{name}: {size} bytes, {} members agree", fields.len());
-    }
+    assert_host_layouts(&module, &host_layouts());
 }

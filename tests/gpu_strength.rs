@@ -28,7 +28,7 @@
 
 mod gpu_common;
 
-use gpu_common::{gpu, Lcg};
+use gpu_common::{assert_host_layouts, gpu, Lcg};
 use rocksph::case::{Dimension, MaterialPreset, MaterialProperties};
 use rocksph::physics::stress_update::RETURN_ITERATIONS;
 use rocksph::gpu::shaders::{pass, reflect, validate, Variant};
@@ -298,28 +298,7 @@ fn utss_sketch(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workg
 #[test]
 fn host_structs_match_wgsl_layout() {
     let (module, _) = validate(&points_source()).expect("valid WGSL");
-    let mut layouter = naga::proc::Layouter::default();
-    layouter.update(module.to_ctx()).expect("layout");
-    for (name, size, fields) in host_layouts() {
-        let (handle, ty) = module
-            .types
-            .iter()
-            .find(|(_, t)| t.name.as_deref() == Some(name))
-            .unwrap_or_else(|| panic!("WGSL struct {name} not found"));
-        let naga::TypeInner::Struct { members, span } = &ty.inner else {
-            panic!("{name} is not a struct");
-        };
-        assert_eq!(layouter[handle].size, *span);
-        assert_eq!(
-            *span as usize, size,
-            "{name}: WGSL size {span} vs Rust {size}"
-        );
-        assert_eq!(members.len(), fields.len(), "{name}: member count");
-        for (m, (fname, off)) in members.iter().zip(&fields) {
-            assert_eq!(m.name.as_deref(), Some(*fname), "{name}: member order");
-            assert_eq!(m.offset as usize, *off, "{name}.{fname}: offset");
-        }
-    }
+    assert_host_layouts(&module, &host_layouts());
 }
 
 /// (b) Cutoff + return of every test point: the GPU (f32) against

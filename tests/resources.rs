@@ -56,6 +56,26 @@ fn rocksph(args: &[&str], envs: &[(&str, &str)]) -> (Output, Duration) {
 
 /// A refusal: non-zero exit, quickly, one line, no panic, each needle present,
 /// and no output folder written.
+/// `rocksph run` of [`HUGE_3D`] (written to a scratch folder `name`) on
+/// `backend` with `extra` arguments and `envs`; also the output folder it was
+/// given.
+fn run_huge(
+    name: &str,
+    backend: &str,
+    extra: &[&str],
+    envs: &[(&str, &str)],
+) -> (Output, Duration, PathBuf) {
+    let dir = scratch(name);
+    let case_path = dir.join("case.json");
+    std::fs::write(&case_path, HUGE_3D).unwrap();
+    let out_dir = dir.join("out");
+    let (p, o) = (case_path.to_string_lossy(), out_dir.to_string_lossy());
+    let mut args = vec!["run", &p, "--backend", backend, "--out", &o];
+    args.extend_from_slice(extra);
+    let (out, took) = rocksph(&args, envs);
+    (out, took, out_dir)
+}
+
 fn expect_refusal(out: &Output, took: Duration, out_dir: &std::path::Path, needles: &[&str]) {
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(
@@ -172,21 +192,7 @@ fn huge_scene_is_refused_against_the_machine() {
             return;
         }
     };
-    let dir = scratch("huge-machine");
-    let case_path = dir.join("case.json");
-    std::fs::write(&case_path, HUGE_3D).unwrap();
-    let out_dir = dir.join("out");
-    let (out, took) = rocksph(
-        &[
-            "run",
-            &case_path.to_string_lossy(),
-            "--backend",
-            "cpu",
-            "--out",
-            &out_dir.to_string_lossy(),
-        ],
-        &[],
-    );
+    let (out, took, out_dir) = run_huge("huge-machine", "cpu", &[], &[]);
     let source = if avail.source.contains("cgroup") {
         "cgroup"
     } else {
@@ -311,21 +317,10 @@ fn gpu_limits_are_named() {
 /// ROCKSPH_REQUIRE_GPU=1).
 #[test]
 fn stated_gpu_memory_is_checked() {
-    let dir = scratch("gpu-stated");
-    let case_path = dir.join("case.json");
-    std::fs::write(&case_path, HUGE_3D).unwrap();
-    let out_dir = dir.join("out");
-    let (out, took) = rocksph(
-        &[
-            "run",
-            &case_path.to_string_lossy(),
-            "--backend",
-            "gpu",
-            "--out",
-            &out_dir.to_string_lossy(),
-            "--set",
-            "particles.spacing=6e-3",
-        ],
+    let (out, took, out_dir) = run_huge(
+        "gpu-stated",
+        "gpu",
+        &["--set", "particles.spacing=6e-3"],
         &[(resources::GPU_MEMORY_ENV, "0.01")],
     );
     let stderr = String::from_utf8_lossy(&out.stderr);

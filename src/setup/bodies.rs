@@ -102,17 +102,6 @@ pub fn body_velocities(bodies: &[Body], dx: f64) -> Vec<Vec3> {
 /// neighbour counts.
 pub fn detached(x: &[Vec3], body: &[u32], radius: f64) -> Vec<usize> {
     use std::collections::HashMap;
-    let key = |p: &Vec3| {
-        [
-            (p[0] / radius).floor() as i64,
-            (p[1] / radius).floor() as i64,
-            (p[2] / radius).floor() as i64,
-        ]
-    };
-    let mut bins: HashMap<[i64; 3], Vec<usize>> = HashMap::new();
-    for (i, p) in x.iter().enumerate() {
-        bins.entry(key(p)).or_default().push(i);
-    }
     let mut parent: Vec<usize> = (0..x.len()).collect();
     fn root(parent: &mut [usize], mut i: usize) -> usize {
         while parent[i] != i {
@@ -121,21 +110,13 @@ pub fn detached(x: &[Vec3], body: &[u32], radius: f64) -> Vec<usize> {
         }
         i
     }
-    let r2 = radius * radius;
-    for i in 0..x.len() {
-        let k = key(&x[i]);
-        for c in (-1..=1).flat_map(|a| {
-            (-1..=1).flat_map(move |b| (-1..=1).map(move |c| [k[0] + a, k[1] + b, k[2] + c]))
-        }) {
-            for &j in bins.get(&c).map(Vec::as_slice).unwrap_or(&[]) {
-                let d: f64 = (0..3).map(|e| (x[i][e] - x[j][e]).powi(2)).sum();
-                if j > i && body[j] == body[i] && d <= r2 {
-                    let (ri, rj) = (root(&mut parent, i), root(&mut parent, j));
-                    parent[ri.max(rj)] = ri.min(rj);
-                }
-            }
+    // Each set's root is its smallest index, whatever the order of the unions.
+    for_close_pairs(x, radius, |i, j| {
+        if body[j] == body[i] {
+            let (ri, rj) = (root(&mut parent, i), root(&mut parent, j));
+            parent[ri.max(rj)] = ri.min(rj);
         }
-    }
+    });
     let roots: Vec<usize> = (0..x.len()).map(|i| root(&mut parent, i)).collect();
     let mut size: HashMap<usize, usize> = HashMap::new();
     for r in &roots {
@@ -162,37 +143,41 @@ pub fn detached(x: &[Vec3], body: &[u32], radius: f64) -> Vec<usize> {
 /// bonds without detaching particles ([`detached`]); an elastic body under
 /// strains far below `limit/bond − 1` breaks none.
 pub fn broken_bonds(x0: &[Vec3], x: &[Vec3], body: &[u32], bond: f64, limit: f64) -> usize {
+    let mut broken = 0;
+    for_close_pairs(x0, bond, |i, j| {
+        if body[j] == body[i] && dist2(&x[i], &x[j]) > limit * limit {
+            broken += 1;
+        }
+    });
+    broken
+}
+
+fn dist2(a: &Vec3, b: &Vec3) -> f64 {
+    (0..3).map(|e| (a[e] - b[e]).powi(2)).sum()
+}
+
+/// Calls `f(i, j)` for every pair `i < j` of points of `x` within `radius` of
+/// each other (distance² ≤ radius²), found through bins of edge `radius`: O(n)
+/// for bounded neighbour counts.
+fn for_close_pairs(x: &[Vec3], radius: f64, mut f: impl FnMut(usize, usize)) {
     use std::collections::HashMap;
-    let key = |p: &Vec3| {
-        [
-            (p[0] / bond).floor() as i64,
-            (p[1] / bond).floor() as i64,
-            (p[2] / bond).floor() as i64,
-        ]
-    };
+    let key = |p: &Vec3| p.map(|c| (c / radius).floor() as i64);
     let mut bins: HashMap<[i64; 3], Vec<usize>> = HashMap::new();
-    for (i, p) in x0.iter().enumerate() {
+    for (i, p) in x.iter().enumerate() {
         bins.entry(key(p)).or_default().push(i);
     }
-    let dist2 = |a: &Vec3, b: &Vec3| (0..3).map(|e| (a[e] - b[e]).powi(2)).sum::<f64>();
-    let mut broken = 0;
-    for i in 0..x0.len() {
-        let k = key(&x0[i]);
+    for i in 0..x.len() {
+        let k = key(&x[i]);
         for c in (-1..=1).flat_map(|a| {
             (-1..=1).flat_map(move |b| (-1..=1).map(move |c| [k[0] + a, k[1] + b, k[2] + c]))
         }) {
             for &j in bins.get(&c).map(Vec::as_slice).unwrap_or(&[]) {
-                if j > i
-                    && body[j] == body[i]
-                    && dist2(&x0[i], &x0[j]) <= bond * bond
-                    && dist2(&x[i], &x[j]) > limit * limit
-                {
-                    broken += 1;
+                if j > i && dist2(&x[i], &x[j]) <= radius * radius {
+                    f(i, j);
                 }
             }
         }
     }
-    broken
 }
 
 #[cfg(test)]

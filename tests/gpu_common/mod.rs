@@ -138,3 +138,36 @@ pub fn rel_max(a: &[f64], b: &[f64]) -> f64 {
         err
     }
 }
+
+/// Each host twin in `layouts` has the size, the member names and order and the
+/// offsets of the WGSL struct of the same name in `module` (naga's layouter),
+/// exactly: a single byte off would feed shaders shifted constants.
+pub fn assert_host_layouts(module: &naga::Module, layouts: &[rocksph::gpu::layout::HostLayout]) {
+    let mut layouter = naga::proc::Layouter::default();
+    layouter.update(module.to_ctx()).expect("layout");
+    for (name, size, fields) in layouts {
+        let (handle, ty) = module
+            .types
+            .iter()
+            .find(|(_, t)| t.name.as_deref() == Some(*name))
+            .unwrap_or_else(|| panic!("WGSL struct {name} not found"));
+        let naga::TypeInner::Struct { members, span } = &ty.inner else {
+            panic!("{name} is not a struct");
+        };
+        assert_eq!(layouter[handle].size, *span);
+        assert_eq!(
+            *span as usize, *size,
+            "{name}: WGSL size {span} vs Rust {size}"
+        );
+        assert_eq!(members.len(), fields.len(), "{name}: member count");
+        for (m, (fname, off)) in members.iter().zip(fields) {
+            assert_eq!(m.name.as_deref(), Some(*fname), "{name}: member order");
+            assert_eq!(
+                m.offset as usize, *off,
+                "{name}.{fname}: WGSL offset {} vs Rust {off}",
+                m.offset
+            );
+        }
+        eprintln!("{name}: {size} bytes, {} members agree", fields.len());
+    }
+}
