@@ -20,11 +20,11 @@ mod gpu_common;
 use gpu_common::runs::{parity, run_cpu};
 use gpu_common::{case, gpu};
 use rocksph::case::{DamageLaw, DamageUpdate, Dimension, MaterialPreset, MaterialProperties};
-use rocksph::physics::stress_update::RETURN_ITERATIONS;
 use rocksph::gpu::strength_points::{run_paths, StrainPath};
 use rocksph::physics::elastic::Elastic;
 use rocksph::physics::elastic::{elastic_step, strain_rate};
 use rocksph::physics::strength::{particle_strength, Returned};
+use rocksph::physics::stress_update::RETURN_ITERATIONS;
 use rocksph::physics::tensor::{m3, Mat3};
 
 const TOL: f64 = 1e-5;

@@ -30,7 +30,6 @@ mod gpu_common;
 
 use gpu_common::{assert_host_layouts, gpu, Lcg};
 use rocksph::case::{Dimension, MaterialPreset, MaterialProperties};
-use rocksph::physics::stress_update::RETURN_ITERATIONS;
 use rocksph::gpu::shaders::{pass, reflect, validate, Variant};
 use rocksph::gpu::strength_points::{
     host_layouts, points_source, rounded, run_paths, run_return_map, StrainPath, StressPoint,
@@ -38,6 +37,7 @@ use rocksph::gpu::strength_points::{
 };
 use rocksph::physics::elastic::Elastic;
 use rocksph::physics::strength::{j2, lode_angle, particle_strength, Returned, Strength};
+use rocksph::physics::stress_update::RETURN_ITERATIONS;
 use rocksph::physics::tensor::Mat3;
 use rocksph::state::Sym6;
 

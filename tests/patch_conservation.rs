@@ -6,8 +6,8 @@
 
 mod common;
 use common::*;
-use rocksph::cpu::{correction, neighbours, velocity_gradient, CpuStepper};
 use glam::DMat3;
+use rocksph::cpu::{correction, neighbours, velocity_gradient, CpuStepper};
 use rocksph::physics::tensor::{m3, rows, Mat3, IDENTITY};
 use rocksph::state::{Scene, StepControl, Stepper};
 

@@ -6,10 +6,10 @@ mod common;
 
 use common::{case, case_file, run_cpu};
 use rocksph::case::{Case, Dimension, LoadDirection, PressureRegion};
-use rocksph::physics::stress_update::update_particle;
 use rocksph::physics::elastic::Elastic;
 use rocksph::physics::strength::particle_strength;
 use rocksph::physics::strength::Strength;
+use rocksph::physics::stress_update::update_particle;
 
 const SQRT_2_3: f64 = 0.816_496_580_927_726;
 

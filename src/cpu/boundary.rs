@@ -29,7 +29,9 @@
 //! VALIDATION.md.
 
 use super::neighbours::Neighbours;
+use crate::physics::tensor::v3;
 use crate::state::{Group, ParticleState, Sym6, Vec3};
+use glam::{BVec3, DVec3};
 use rayon::prelude::*;
 
 /// Kernel-weighted mean over the specimen neighbours of particle `i`, of whatever
@@ -102,8 +104,8 @@ pub fn boundary_stress(s: &mut ParticleState, nb: &Neighbours, axis: usize, late
 }
 
 /// The prescribed (rigid) velocity of a platen particle of group `g`.
-pub fn platen_velocity(g: Group, speed: f64, axis: usize) -> Vec3 {
-    let mut v = [0.0; 3];
+pub fn platen_velocity(g: Group, speed: f64, axis: usize) -> DVec3 {
+    let mut v = DVec3::ZERO;
     v[axis] = if g == Group::Top { -speed } else { speed };
     v
 }
@@ -116,26 +118,23 @@ pub fn boundary_velocity(
     axis: usize,
     lateral_fixed: bool,
 ) {
+    // The components that take the ghost velocity: the load axis, and the lateral
+    // ones of a bonded platen; the others keep ṽ (free slip).
+    let mirrored = if lateral_fixed {
+        BVec3::TRUE
+    } else {
+        BVec3::new(axis == 0, axis == 1, axis == 2)
+    };
     let updates: Vec<(usize, Vec3)> = (0..s.len())
         .into_par_iter()
         .filter(|&i| s.group[i].is_prescribed())
         .map(|i| {
             let wall = platen_velocity(s.group[i], speed, axis);
-            let ghost = match specimen_mean(s, nb, i, |j| s.v[j]) {
+            let ghost = match specimen_mean(s, nb, i, |j| s.v[j]).map(v3) {
                 None => wall,
-                Some(vt) => {
-                    let mut g = [0.0; 3];
-                    for k in 0..3 {
-                        g[k] = if k == axis || lateral_fixed {
-                            2.0 * wall[k] - vt[k]
-                        } else {
-                            vt[k]
-                        };
-                    }
-                    g
-                }
+                Some(vt) => DVec3::select(mirrored, 2.0 * wall - vt, vt),
             };
-            (i, ghost)
+            (i, ghost.to_array())
         })
         .collect();
     for (i, v) in updates {

@@ -10,8 +10,8 @@
 //! with elastic arcs the disc splits along the loaded diameter at 8.9 MPa.
 
 use crate::physics::elastic::Elastic;
-use crate::physics::stress_update::update_particle;
 use crate::physics::strength::particle_strength;
+use crate::physics::stress_update::update_particle;
 use crate::physics::tensor::{m3, Mat3};
 use crate::state::{ParticleState, Scene};
 use rayon::prelude::*;
@@ -127,8 +127,8 @@ mod law_tests {
     use super::*;
     use crate::case::{DamageLaw, Dimension, MaterialPreset, MaterialProperties};
     use crate::physics::strength::Returned;
-    use crate::state::Sym6;
     use crate::physics::strength::{j2, lode_angle};
+    use crate::state::Sym6;
 
     /// Granite (Table 3-2) with σc and σt times `w`: w = 6.7 is the calibrated
     /// feldspar (σc 1.05 GPa), whose softening modulus at p* = 0,

@@ -32,6 +32,10 @@ pub fn correction(
     out: &mut [Mat3],
 ) {
     out.par_iter_mut().enumerate().for_each(|(i, b)| {
-        *b = rows(guarded_inverse(&moment_matrix(i, s, nb), dims, min_eigenvalue));
+        *b = rows(guarded_inverse(
+            &moment_matrix(i, s, nb),
+            dims,
+            min_eigenvalue,
+        ));
     });
 }

@@ -39,7 +39,11 @@ pub fn smoothing(scene: &Scene, s: &mut ParticleState, nb: &Neighbours, alpha: f
             } else {
                 s.energy[i]
             };
-            (s.rho[i] + alpha * (rho / wsum - s.rho[i]), vi.to_array(), ei)
+            (
+                s.rho[i] + alpha * (rho / wsum - s.rho[i]),
+                vi.to_array(),
+                ei,
+            )
         })
         .collect();
     for (i, (r, v, e)) in new.into_iter().enumerate() {

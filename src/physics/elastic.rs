@@ -5,8 +5,8 @@
 //! `dS/dt = 2G (ε̇ - tr(ε̇)/3 I) + S Ωᵀ + Ω S`.
 
 use super::tensor::{sym, sym_part, Sym6};
-use glam::DMat3;
 use crate::case::{Dimension, MaterialProperties};
+use glam::DMat3;
 
 /// Elastic constants of one particle.
 #[derive(Debug, Clone, Copy, PartialEq)]

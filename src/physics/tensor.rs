@@ -164,7 +164,10 @@ mod tests {
         for r in 0..3 {
             assert_eq!(mv[r], a[r][0] * v[0] + a[r][1] * v[1] + a[r][2] * v[2]);
             for c in 0..3 {
-                assert_eq!(p[r][c], a[r][0] * b[0][c] + a[r][1] * b[1][c] + a[r][2] * b[2][c]);
+                assert_eq!(
+                    p[r][c],
+                    a[r][0] * b[0][c] + a[r][1] * b[1][c] + a[r][2] * b[2][c]
+                );
             }
         }
     }

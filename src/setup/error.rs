@@ -11,10 +11,7 @@ pub enum SetupError {
     /// from (`heterogeneity.shape`, `heterogeneity.moduli.shape`,
     /// `heterogeneity.minerals[k].weibull_shape`).
     #[error("{field}: {source}")]
-    Weibull {
-        field: String,
-        source: WeibullError,
-    },
+    Weibull { field: String, source: WeibullError },
     /// No mineral draw in `draws` tries put every realised fraction within
     /// `heterogeneity.fraction_tolerance` of its target.
     #[error(
@@ -93,14 +90,28 @@ mod tests {
     #[test]
     fn errors_name_the_field() {
         let e = draw_minerals(&[1], &[0.5, 0.5], 0.1, 1).expect_err("impossible draw");
-        assert!(matches!(e, SetupError::MineralDraw { in_parent: false, grains: 1, .. }));
+        assert!(matches!(
+            e,
+            SetupError::MineralDraw {
+                in_parent: false,
+                grains: 1,
+                ..
+            }
+        ));
         let text = e.clone().to_string();
-        assert!(text.starts_with("heterogeneity.fraction_tolerance: no mineral draw in"), "{text}");
+        assert!(
+            text.starts_with("heterogeneity.fraction_tolerance: no mineral draw in"),
+            "{text}"
+        );
         let text = e.in_parent().to_string();
-        assert!(text.contains("no mineral draw of the parent block in"), "{text}");
+        assert!(
+            text.contains("no mineral draw of the parent block in"),
+            "{text}"
+        );
         let e = mineral_weibulls(&[5.0, 0.0]).expect_err("zero shape");
         assert!(
-            e.to_string().starts_with("heterogeneity.minerals[1].weibull_shape: "),
+            e.to_string()
+                .starts_with("heterogeneity.minerals[1].weibull_shape: "),
             "{e}"
         );
     }

@@ -31,10 +31,10 @@
 
 use super::heterogeneity::{sample_factor, weibull};
 use super::SetupError;
-use rand_distr::Weibull;
 use crate::state::{Group, Vec3};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use rand_distr::Weibull;
 use rayon::prelude::*;
 
 /// Stream of the generator jitter.

@@ -74,12 +74,10 @@ pub fn try_build(case: &Case) -> Result<ParticleState, SetupError> {
     let thickness = case.thickness_2d();
     let volume = dx.powi(dims as i32) * thickness;
     let micro = match microstructure::voronoi_params(&case.heterogeneity) {
-        Some((p, None)) => Some(
-            microstructure::build(&points, &groups, dims, &p)?,
-        ),
-        Some((p, Some(parent))) => Some(
-            cut::build_cut(&points, &groups, dims, dx, parent, &p)?.micro,
-        ),
+        Some((p, None)) => Some(microstructure::build(&points, &groups, dims, &p)?),
+        Some((p, Some(parent))) => {
+            Some(cut::build_cut(&points, &groups, dims, dx, parent, &p)?.micro)
+        }
         None => None,
     };
     let material = micro
@@ -123,17 +121,19 @@ pub fn try_build(case: &Case) -> Result<ParticleState, SetupError> {
         ..
     } = case.heterogeneity
     {
-        heterogeneity::weibull_strength(&mut state, shape, seed, normalisation)
-            .map_err(|source| SetupError::Weibull {
+        heterogeneity::weibull_strength(&mut state, shape, seed, normalisation).map_err(
+            |source| SetupError::Weibull {
                 field: "heterogeneity.shape".into(),
                 source,
-            })?;
+            },
+        )?;
         if let Some(m) = moduli {
-            heterogeneity::weibull_moduli(&mut state, &m, seed)
-                .map_err(|source| SetupError::Weibull {
+            heterogeneity::weibull_moduli(&mut state, &m, seed).map_err(|source| {
+                SetupError::Weibull {
                     field: "heterogeneity.moduli.shape".into(),
                     source,
-                })?;
+                }
+            })?;
         }
     }
     if let Some(r) = case.heterogeneity.reference_spacing() {

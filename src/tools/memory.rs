@@ -312,7 +312,12 @@ impl MemoryEstimate {
             )
         };
         let checks = [
-            (true, "storage buffer", "max_storage_buffer_binding_size", limits.max_storage_buffer_binding_size),
+            (
+                true,
+                "storage buffer",
+                "max_storage_buffer_binding_size",
+                limits.max_storage_buffer_binding_size,
+            ),
             (false, "buffer", "max_buffer_size", limits.max_buffer_size),
         ];
         for (storage, what, limit_name, limit) in checks {
@@ -557,14 +562,20 @@ mod tests {
         let v = Variant::of(&elastic);
         assert!(!v.damage);
         assert_eq!(
-            (upload_bytes_per_particle(&elastic, &v), download_bytes_per_particle(&v)),
+            (
+                upload_bytes_per_particle(&elastic, &v),
+                download_bytes_per_particle(&v)
+            ),
             (5 * 16 + 8 + 4 * 16 + 48 + 4 + 4 + 16 + 4, 128)
         );
         let damage = Scene::new(&case("utss-damage"));
         let v = Variant::of(&damage);
         assert!(v.damage);
         assert_eq!(
-            (upload_bytes_per_particle(&damage, &v), download_bytes_per_particle(&v)),
+            (
+                upload_bytes_per_particle(&damage, &v),
+                download_bytes_per_particle(&v)
+            ),
             (228 + 16, 128 + 12)
         );
     }
