@@ -23,6 +23,9 @@ impl Benchable for GpuStepper {
             _ => None,
         }
     }
+    fn work_search(&self) -> Option<super::model::Search> {
+        Some(super::model::Search::CellWalk)
+    }
     fn pass_timer(&self) -> &'static str {
         if self.has_timestamps() {
             "gpu timestamps"

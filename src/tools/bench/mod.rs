@@ -25,11 +25,16 @@ pub mod features;
 pub mod gpu;
 pub mod host;
 pub mod microstructure;
+pub mod model;
+pub mod predict;
 pub mod table;
 
 pub use features::{feature_scenes, feature_summary, feature_table, FeatureRow};
 pub use host::{machine_name, process_cpu_seconds, utc_date};
-pub use table::{print_table, print_work, row_line, table_header};
+pub use table::{
+    print_model, print_model_check, print_predictions, print_table, print_work, row_line,
+    table_header,
+};
 
 use crate::case::Case;
 use crate::cpu::CpuStepper;
@@ -96,6 +101,11 @@ pub trait Benchable: Stepper {
     /// How the pass times were taken.
     fn pass_timer(&self) -> &'static str {
         "host timers"
+    }
+    /// The neighbour search of a GPU stepper, for the work model
+    /// (`bench::model`); `None`: no model (the CPU path).
+    fn work_search(&self) -> Option<model::Search> {
+        None
     }
 }
 
@@ -242,6 +252,12 @@ pub struct BenchRow {
     pub passes_per_step: Option<u32>,
     /// Estimated bytes moved per particle-step, where known.
     pub bytes_per_particle_step: Option<f64>,
+    /// The work counts of a GPU step on this scene, counted on the host
+    /// (`bench::model`), where the backend has a model.
+    pub work_model: Option<model::WorkModel>,
+    /// Throughput predicted from `work_model` for hardware GPUs, with the
+    /// blocking read-backs of this bench (one per submission).
+    pub predictions: Vec<predict::Prediction>,
 }
 
 /// Throughput of consecutive sizes of one backend and dimension.
@@ -291,11 +307,14 @@ pub fn default_steps(n: usize) -> u32 {
 /// driver at the fixed at-rest Δt of the initial state ([`Scene::at_rest_dt_of`]:
 /// the same steps on every backend). The timed interval is one `advance` of the driver (one stepper call
 /// of all the steps) and a `diagnostics` read-back.
+/// `warp`: the SIMT width of the work model (`bench::model`), computed where
+/// the stepper has one.
 pub fn bench_stepper(
     scene: &BenchScene,
     stepper: &mut dyn Benchable,
     steps: u32,
     warmup: u32,
+    warp: usize,
 ) -> Result<BenchRow, BenchError> {
     let err = |source| BenchError::Solver {
         scene: scene.label.clone(),
@@ -311,6 +330,15 @@ pub fn bench_stepper(
         message,
     })?;
     let n = state.len();
+    let work_model = match stepper.work_search() {
+        Some(search) => Some(
+            model::work_model(&sc, &state, search, warp).map_err(|message| BenchError::Build {
+                scene: scene.label.clone(),
+                message,
+            })?,
+        ),
+        None => None,
+    };
     let opts = RunOptions {
         dt: DtRule::Fixed(sc.at_rest_dt_of(&state)),
         ..Default::default()
@@ -375,6 +403,17 @@ pub fn bench_stepper(
     let counts = stepper.pair_counts();
     let info = stepper.info();
     let per_step = wall / steps_f;
+    // This bench reads the guard back once per submission (at most
+    // `reorder_every` = 100 steps) and the diagnostics once.
+    let readbacks = (steps_f / 100.0).ceil().max(1.0) / steps_f;
+    let predictions = work_model
+        .iter()
+        .flat_map(|m| {
+            predict::DEVICES
+                .iter()
+                .map(move |d| predict::predict(m, d, readbacks))
+        })
+        .collect();
     Ok(BenchRow {
         backend: info.backend,
         adapter: info.adapter,
@@ -395,6 +434,8 @@ pub fn bench_stepper(
         pass_timer: stepper.pass_timer().to_string(),
         passes_per_step: stepper.passes_per_step(),
         bytes_per_particle_step: stepper.bytes_per_particle_step(),
+        work_model,
+        predictions,
     })
 }
 
@@ -405,6 +446,7 @@ pub fn bench_stepper(
 pub fn bench_with<'a>(
     scenes: &[BenchScene],
     steps: Option<u32>,
+    warp: usize,
     mut make: impl FnMut(&Scene) -> Result<Box<dyn Benchable + 'a>, crate::state::SolverError>,
     mut on_row: impl FnMut(&BenchRow),
 ) -> Result<Vec<BenchRow>, BenchError> {
@@ -421,6 +463,7 @@ pub fn bench_with<'a>(
             stepper.as_mut(),
             steps.unwrap_or_else(|| default_steps(n)),
             1,
+            warp,
         )?;
         on_row(&row);
         rows.push(row);
@@ -437,6 +480,7 @@ pub fn bench_cpu(
     bench_with(
         scenes,
         steps,
+        32,
         |sc| Ok(Box::new(CpuStepper::new(sc)) as Box<dyn Benchable>),
         on_row,
     )
@@ -535,6 +579,77 @@ pub struct Args {
     /// (the feature matrix: medians of per-round ratios to the elastic scene).
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=100))]
     repeat: u32,
+    /// Instead of timing, the work model of CASE (a case file): the work a GPU
+    /// step does, per pass, counted on the host with the cell walk and with
+    /// Verlet lists, and the throughput predicted for hardware GPUs.
+    #[arg(long, value_name = "CASE")]
+    model: Option<std::path::PathBuf>,
+    /// Override a field of the --model case by its JSON path.
+    #[arg(long = "set", value_name = "PATH=VALUE", requires = "model")]
+    sets: Vec<String>,
+    /// SIMT width of the work model: 32 for NVIDIA warps, 8 for llvmpipe's
+    /// 256-bit vectors.
+    #[arg(long, default_value_t = 32, value_parser = clap::value_parser!(u32).range(1..=1024))]
+    warp: u32,
+    /// Skin of the modelled Verlet lists, as a fraction of the support 2h
+    /// (--model; 0 to 1).
+    #[arg(long, default_value_t = crate::cpu::neighbours::VERLET_SKIN)]
+    skin: f64,
+    /// Steps between rebuilds of the modelled Verlet lists (--model).
+    #[arg(long, default_value_t = 100, value_parser = clap::value_parser!(u32).range(1..))]
+    rebuild_every: u32,
+}
+
+/// `rocksph bench --model CASE`: the work model of one case with the cell walk
+/// and with Verlet lists, and its predictions (JSON: [`ModelReport`]).
+#[derive(Debug, Clone, Serialize)]
+pub struct ModelReport {
+    pub case: String,
+    pub particles: usize,
+    pub models: Vec<model::WorkModel>,
+    /// Per model, per device: with `rocksph run`'s read-backs (two per
+    /// `numerics.dt_every` steps), and with none.
+    pub predictions: Vec<predict::Prediction>,
+}
+
+fn model_report(
+    path: &std::path::Path,
+    sets: &[String],
+    warp: usize,
+    skin: f64,
+    rebuild_every: u32,
+) -> anyhow::Result<ModelReport> {
+    use anyhow::Context;
+    if !(0.0..=1.0).contains(&skin) {
+        anyhow::bail!("--skin {skin}: the skin is a fraction of the support 2h, from 0 to 1");
+    }
+    let case =
+        Case::from_file(path, sets).with_context(|| format!("reading {}", path.display()))?;
+    let sc = Scene::new(&case);
+    let state = crate::setup::try_build(&case).map_err(anyhow::Error::msg)?;
+    let searches = [
+        model::Search::CellWalk,
+        model::Search::Verlet {
+            skin: skin * sc.kernel.support(),
+            rebuild_every,
+        },
+    ];
+    let run_readbacks = 2.0 / case.numerics.dt_every.max(1) as f64;
+    let mut models = Vec::new();
+    let mut predictions = Vec::new();
+    for s in searches {
+        let m = model::work_model(&sc, &state, s, warp).map_err(anyhow::Error::msg)?;
+        for rb in [run_readbacks, 0.0] {
+            predictions.extend(predict::DEVICES.iter().map(|d| predict::predict(&m, d, rb)));
+        }
+        models.push(m);
+    }
+    Ok(ModelReport {
+        case: path.display().to_string(),
+        particles: state.len(),
+        models,
+        predictions,
+    })
 }
 
 /// `rocksph bench`: run the scene ladder on the chosen backend, print the table,
@@ -550,7 +665,29 @@ pub fn execute(args: Args) -> anyhow::Result<()> {
         dims,
         features,
         repeat,
+        model,
+        sets,
+        warp,
+        skin,
+        rebuild_every,
     } = args;
+    let warp = warp as usize;
+    if let Some(path) = model {
+        let rep = model_report(&path, &sets, warp, skin, rebuild_every)?;
+        for (k, m) in rep.models.iter().enumerate() {
+            print_model(&rep.case, m);
+            let per = rep.predictions.len() / rep.models.len().max(1);
+            println!("  predicted (bench::predict; rb/step: blocking read-backs per step):");
+            print_predictions(&rep.predictions[k * per..(k + 1) * per]);
+        }
+        if let Some(path) = json {
+            let text = serde_json::to_vec_pretty(&rep)?;
+            crate::output::write_atomic(&path, &text)
+                .with_context(|| format!("writing {}", path.display()))?;
+            println!("wrote {}", path.display());
+        }
+        return Ok(());
+    }
     let scenes = if features {
         feature_scenes(dims.map(usize::from))?
     } else {
@@ -612,6 +749,7 @@ pub fn execute(args: Args) -> anyhow::Result<()> {
                 measured.extend(bench_with(
                     one,
                     steps,
+                    warp,
                     |sc| Ok(Box::new(GpuStepper::new(ctx, sc)?) as Box<dyn Benchable>),
                     progress,
                 )?);
@@ -640,6 +778,16 @@ pub fn execute(args: Args) -> anyhow::Result<()> {
     }
     print_table(&typical, &report.scaling);
     print_work(&typical);
+    for r in typical.iter().filter(|r| r.work_model.is_some()) {
+        if let Some(m) = &r.work_model {
+            print_model(&r.scene, m);
+            println!(
+                "  predicted (bench::predict; rb/step: this bench's blocking read-backs per step):"
+            );
+            print_predictions(&r.predictions);
+        }
+        print_model_check(r);
+    }
     report.microstructure = microstructure::bench(6.25e-4).map_err(anyhow::Error::msg)?;
     microstructure::print(&report.microstructure);
     if let Some(path) = json {
@@ -674,6 +822,8 @@ pub(crate) fn test_row(scene: &str, n: usize, t: f64) -> BenchRow {
         pass_timer: "host timers".into(),
         passes_per_step: None,
         bytes_per_particle_step: None,
+        work_model: None,
+        predictions: Vec::new(),
     }
 }
 
@@ -709,7 +859,7 @@ mod tests {
             case,
         };
         let mut cpu = CpuStepper::new(&Scene::new(&scene.case));
-        let row = bench_stepper(&scene, &mut cpu, 3, 1).expect("bench");
+        let row = bench_stepper(&scene, &mut cpu, 3, 1, 32).expect("bench");
         assert!(row.particles > 0 && row.particle_steps_per_second > 0.0);
         assert!(row.mean_neighbours.is_some_and(|m| m > 1.0));
         assert!(row.candidates_per_particle >= row.mean_neighbours);

@@ -148,3 +148,121 @@ pub fn print_work(rows: &[BenchRow]) {
         }
     }
 }
+
+/// Print a work model (`bench::model`): per pass, the counts per particle
+/// (a pass that runs every R steps: per run), then the per-step totals.
+pub fn print_model(label: &str, m: &super::model::WorkModel) {
+    let n = m.particles.max(1) as f64;
+    println!();
+    println!(
+        "work model, {label}: {}, {}-wide SIMT, {} particles (per particle; a pass run every R steps: per run)",
+        m.search_label, m.warp, m.particles
+    );
+    println!(
+        "  {:<18} {:>5} {:>5} {:>8} {:>8} {:>10} {:>10} {:>6} {:>8} {:>8}",
+        "pass", "every", "disp", "cand", "kept", "lane-it", "body-it", "SIMT", "B read", "B write"
+    );
+    for p in &m.passes {
+        let l = p.loops;
+        let f = |v: Option<u64>| v.map_or("-".to_string(), |x| format!("{:.1}", x as f64 / n));
+        println!(
+            "  {:<18} {:>5} {:>5} {:>8} {:>8} {:>10} {:>10} {:>6} {:>8.0} {:>8.0}",
+            p.pass,
+            p.every,
+            p.dispatches,
+            f(l.map(|l| l.candidates)),
+            f(l.map(|l| l.kept)),
+            f(l.map(|l| l.lane_iterations)),
+            f(l.map(|l| l.body_lane_iterations)),
+            p.simt_efficiency
+                .map_or("-".to_string(), |e| format!("{:.2}", e)),
+            p.bytes_read as f64 / n,
+            p.bytes_written as f64 / n,
+        );
+    }
+    let t = m.totals();
+    println!(
+        "  per step: {:.2} dispatches; per particle {:.1} candidates, {:.1} kept, {:.1} lane iterations \
+         ({:.1} with a body), SIMT efficiency {:.3}, {:.0} bytes",
+        t.dispatches,
+        t.candidates / n,
+        t.kept / n,
+        t.lane_iterations / n,
+        t.body_lane_iterations / n,
+        t.kept / t.lane_iterations.max(1.0),
+        t.bytes / n
+    );
+}
+
+/// Print predicted throughputs (`bench::predict`), each bound in µs per step.
+pub fn print_predictions(preds: &[super::predict::Prediction]) {
+    println!(
+        "  {:<16} {:>9} {:>10} {:>9} {:>10} {:>9} {:>9} {:>12}  binds",
+        "device", "rb/step", "memory µs", "issue µs", "dispatch", "host µs", "step µs", "p-steps/s"
+    );
+    for p in preds {
+        println!(
+            "  {:<16} {:>9.3} {:>10.1} {:>9.1} {:>10.1} {:>9.1} {:>9.1} {:>12.3e}  {}",
+            p.device,
+            p.readbacks_per_step,
+            p.memory_s * 1e6,
+            p.issue_s * 1e6,
+            p.dispatch_s * 1e6,
+            p.host_s * 1e6,
+            p.step_s * 1e6,
+            p.particle_steps_per_second,
+            p.binding
+        );
+    }
+}
+
+/// The model's check on a measured row: per pass with a neighbour loop, the
+/// measured time per step, the model's lane-instructions (loop trips × the
+/// test's cost + body trips × the body's, `bench::predict`) and the time per
+/// lane-instruction. Counts that describe the work leave the last column about
+/// equal across the gather passes.
+pub fn print_model_check(r: &BenchRow) {
+    let Some(m) = &r.work_model else { return };
+    if r.passes.is_empty() {
+        return;
+    }
+    println!();
+    println!(
+        "model check, {} {} ({}-wide): measured time per pass against the model's lane-instructions",
+        r.backend, r.scene, m.warp
+    );
+    println!(
+        "  {:<18} {:>10} {:>8} {:>14} {:>8} {:>16}",
+        "pass", "ms/step", "share", "lane-instr", "share", "ps/lane-instr"
+    );
+    let rows: Vec<(String, f64, f64)> = m
+        .passes
+        .iter()
+        .filter_map(|p| {
+            let l = p.loops?;
+            let t: f64 = r
+                .passes
+                .iter()
+                .filter(|q| q.name == p.pass)
+                .map(|q| q.seconds_per_step)
+                .sum();
+            let instr = l.lane_iterations as f64 * super::predict::loop_cost(m.search)
+                + l.body_lane_iterations as f64 * super::predict::body_cost(&p.pass);
+            (t > 0.0).then(|| (p.pass.clone(), t, instr))
+        })
+        .collect();
+    let (tt, ti) = rows
+        .iter()
+        .fold((0.0, 0.0), |(a, b), (_, t, i)| (a + t, b + i));
+    for (name, t, i) in &rows {
+        println!(
+            "  {:<18} {:>10.2} {:>7.1}% {:>14.3e} {:>7.1}% {:>16.1}",
+            name,
+            t * 1e3,
+            100.0 * t / tt,
+            i,
+            100.0 * i / ti,
+            t / i * 1e12
+        );
+    }
+}
