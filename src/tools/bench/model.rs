@@ -17,7 +17,11 @@
 //!   the entry point reads (or writes) counted once, from naga's analysis of
 //!   the scene's composed shader variant ([`naga::valid::GlobalUse`]); gathers
 //!   of neighbour data are taken to hit the caches (the particles are in cell
-//!   order), and list entries are streamed (4 B per candidate);
+//!   order), and list entries are streamed (4 B per candidate). The boundary
+//!   passes, whose specimen threads return after reading their group, count
+//!   the rest for the groups of threads with a platen thread only. Other early
+//!   returns (the platens in `integrate_velocity` and `constitutive`) are not
+//!   taken off: those figures are upper bounds;
 //! - **dispatches** per step.
 //!
 //! The cell grid is the GPU's: cells of size 2h hashed into the same table with
@@ -460,6 +464,10 @@ pub fn work_model(
     let grid = HostGrid::new(&pos, inv_cell, strides, sizes.table);
     let all = vec![true; n];
     let platens: Vec<bool> = group.iter().map(|g| *g != Group::Specimen).collect();
+    // The share of groups of `warp` threads with a platen thread.
+    let groups = platens.chunks(warp);
+    let platen_groups =
+        groups.clone().filter(|g| g.iter().any(|&p| p)).count() as f64 / groups.len().max(1) as f64;
     let walk = |active: &[bool]| {
         Walk {
             pos: &pos,
@@ -549,7 +557,14 @@ pub fn work_model(
             } else {
                 &[]
             };
-            let (r, wr) = traffic.of(d.file, d.entry, skip)?;
+            let (mut r, mut wr) = traffic.of(d.file, d.entry, skip)?;
+            if matches!(p, Pass::BoundaryStress | Pass::BoundaryVelocity) {
+                // Specimen threads read their group and return: the rest is
+                // read (written) by the groups of threads with a platen lane.
+                let info = 4 * n as u64;
+                r = info + ((r - info.min(r)) as f64 * platen_groups) as u64;
+                wr = (wr as f64 * platen_groups) as u64;
+            }
             w.bytes_read += r;
             w.bytes_written += wr;
             if loops_here {
