@@ -129,7 +129,7 @@ if bench:
         rows.append(["bench (median of %d rounds)" % len(rs), scene, r["adapter"], r["particles"], r["steps"],
                      "%.3f" % (r["seconds_per_step"] * 1e3), "%.3e" % r["particle_steps_per_second"],
                      "%.3e" % h if h else "", "%.3e" % a if a else "",
-                     "%.3f" % (r["particle_steps_per_second"] / h) if h else ""])
+                     "%.3g" % (r["particle_steps_per_second"] / h) if h else ""])
 if summ:
     h = a = None
     if model:
@@ -140,7 +140,7 @@ if summ:
     rows.append(["rocksph run, damage + correction", summ["case"], summ["adapter"], summ["particles"],
                  summ["steps"], "%.3f" % (summ["wall_seconds"] / max(summ["steps"], 1) * 1e3),
                  "%.3e" % rate, "%.3e" % h if h else "", "%.3e" % a if a else "",
-                 "%.3f" % (rate / h) if h else ""])
+                 "%.3g" % (rate / h) if h else ""])
 with open(os.path.join(out, "device.csv"), "w") as f:
     f.write(",".join(head) + "\n")
     for r in rows:

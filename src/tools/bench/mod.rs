@@ -902,6 +902,36 @@ mod tests {
         assert_eq!((m[1].scene.as_str(), m[1].round), ("b", 2));
     }
 
+    /// `bench --model CASE`: both searches of a small case file, each with
+    /// predictions for every device at `rocksph run`'s read-backs and none; the
+    /// lists test fewer candidates than the cell walk for the same kept pairs
+    /// (per gather pass); a skin outside 0..1 is refused, naming the option.
+    #[test]
+    fn model_report_of_a_case_file() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("cases")
+            .join("elastic-modulus-3d.json");
+        let rep = model_report(&path, &[], 32, 0.2, 100).expect("model");
+        assert_eq!(rep.models.len(), 2);
+        assert_eq!(rep.predictions.len(), 2 * 2 * predict::DEVICES.len());
+        assert!(rep
+            .predictions
+            .iter()
+            .all(|p| p.particle_steps_per_second > 0.0 && !p.binding.is_empty()));
+        let momentum = |m: &model::WorkModel| {
+            m.passes
+                .iter()
+                .find(|p| p.pass == "momentum")
+                .and_then(|p| p.loops)
+                .expect("a gather loop")
+        };
+        let (cells, lists) = (momentum(&rep.models[0]), momentum(&rep.models[1]));
+        assert_eq!(cells.kept, lists.kept);
+        assert!(lists.candidates < cells.candidates);
+        let err = model_report(&path, &[], 32, 1.5, 100).expect_err("skin out of range");
+        assert!(err.to_string().contains("--skin"));
+    }
+
     #[test]
     fn date_format() {
         let d = utc_date();
