@@ -67,7 +67,7 @@ fn return_points(@builtin(global_invocation_id) gid: vec3<u32>) {
         return;
     }
     let p = points[i];
-    let r = utss_return_map(strengths[i], p.c.x, p.a.w, p.a.xyz, p.b.xyz, p.b.w);
+    let r = utss_return_map(strengths[i], p.c.y, p.c.x, p.a.w, p.a.xyz, p.b.xyz, p.b.w);
     out[i] = point_out(r, utss_lode_angle(p.a.xyz, p.b.xyz));
 }
 

@@ -42,6 +42,7 @@ fn law(update: DamageUpdate, scale: f64, time: f64) -> DamageLaw {
         update,
         fracture_strain_scale: scale,
         damage_rate_time: time,
+        tension_softening: false,
     }
 }
 
@@ -318,7 +319,14 @@ fn szz_at(p: &StrainPath, mean: f64, dev: &[f64; 6], damage: f64, x: f64) -> (Re
     let mut d = strain_rate(p.dimension, &p.l, p.elastic, mean + dev[2], p.dt);
     d[2] = x;
     let (m, sd) = elastic_step(mean, dev, &d, &p.l, p.elastic, p.dt, p.rotation);
-    let r = st.return_map(p.elastic.shear, m, &sd, damage, RETURN_ITERATIONS);
+    let r = st.return_map(
+        p.elastic.bulk,
+        p.elastic.shear,
+        m,
+        &sd,
+        damage,
+        RETURN_ITERATIONS,
+    );
     let g = r.mean + r.dev[2];
     (r, g)
 }

@@ -142,7 +142,7 @@ fn magnitude(mean: f64, dev: &Sym6) -> f64 {
 /// the meridians, random 3-D states in rotated axes, plane (xy-only) states, tiny
 /// deviators; D ∈ {0, 0.25, 0.6, 0.999, 1}; b ∈ {0, 0.6, 1}; strength factors.
 fn test_points() -> Vec<StressPoint> {
-    let g = elastic().shear;
+    let (k, g) = (elastic().bulk, elastic().shear);
     let mut pts = Vec::new();
     let mut rng = Lcg(7);
     let pi3 = std::f64::consts::FRAC_PI_3;
@@ -155,6 +155,7 @@ fn test_points() -> Vec<StressPoint> {
                     mean,
                     dev,
                     damage,
+                    bulk: k,
                     shear: g,
                     strength: st,
                 })
@@ -344,7 +345,7 @@ fn return_map_matches_cpu() {
         q.dev = deviatoric(&q.dev);
         let c = q
             .strength
-            .return_map(q.shear, q.mean, &q.dev, q.damage, RETURN_ITERATIONS);
+            .return_map(q.bulk, q.shear, q.mean, &q.dev, q.damage, RETURN_ITERATIONS);
         let g = &o.returned;
         // Floor 1 Pa: the tiny-deviator points (1e-30 Pa) are there for robustness.
         let scale = magnitude(q.mean, &q.dev).max(1.0);

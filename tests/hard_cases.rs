@@ -386,8 +386,8 @@ fn zero_strength_factor_stress_point() {
         ..particle_strength(m, 1.0)
     };
     let dev = [-2.0e8 / 3.0, 1.0e8 / 3.0, 1.0e8 / 3.0, 0.0, 0.0, 0.0];
-    let shear = 31.33e9;
-    let ok = floored.return_map(shear, -5.0e7, &dev, 0.0, 50);
+    let (bulk, shear) = (41.8e9, 31.33e9);
+    let ok = floored.return_map(bulk, shear, -5.0e7, &dev, 0.0, 50);
     assert!(
         ok.mean.is_finite() && ok.dev.iter().all(|c| c.is_finite()) && ok.damage.is_finite(),
         "floored: {ok:?}"
@@ -397,6 +397,6 @@ fn zero_strength_factor_stress_point() {
         ok.plastic_increment > 0.0 && ok.damage > 0.0 && norm(&ok.dev) < norm(&dev),
         "a zero-strength particle yields: {ok:?}"
     );
-    let bad = raw.return_map(shear, -5.0e7, &dev, 0.0, 50);
+    let bad = raw.return_map(bulk, shear, -5.0e7, &dev, 0.0, 50);
     assert!(!bad.plastic_increment.is_finite(), "unfloored: {bad:?}");
 }

@@ -98,8 +98,8 @@
 //    and, in plane stress with plastic flow, solves σ_zz(ε̇_zz) = 0 as the CPU's
 //    `plane_stress_solve` (bracket, then Illinois regula falsi to |σ_zz| < 1e-6 σc;
 //    UTSS_PLANE_STRESS_ITERATIONS = the CPU's PLANE_STRESS_ITERATIONS = 8).
-// 4. The return alone (an SPH code with its own trial): `utss_return_map(st, G,
-//    mean, dev_d, dev_o, D)`.
+// 4. The return alone (an SPH code with its own trial): `utss_return_map(st, K,
+//    G, mean, dev_d, dev_o, D)`.
 
 const UTSS_SIN60: f32 = 0.8660254037844386;
 const UTSS_SQRT_2_3: f32 = 0.816496580927726;
@@ -146,7 +146,9 @@ struct Strength {
     /// Largest ΔD of one return: Δt/τc (set per step by `utss_for_step`), or 2
     /// (no limit: ΔD ≤ 1 anyway).
     damage_cap: f32,
-    _pad: f32,
+    /// εtf of the tension softening (material.tensile_failure = "softening"); 0:
+    /// the outright cutoff.
+    tensile_fracture_strain: f32,
 }
 
 /// What the return did (Rust: `physics::strength::Returned`).
@@ -357,14 +359,55 @@ fn utss_fracture_strain(st: Strength, mean: f32) -> f32 {
     return max(st.d1 * utss_pow(max(1.0 - p, 0.0), st.d2), UTSS_MIN_FRACTURE_STRAIN);
 }
 
-/// Pressure cutoff and radial return of an elastic trial state (MODEL.md 5.3-5.5),
-/// `Strength::return_map` of the CPU with its bisection.
-fn utss_return_map(st: Strength, shear: f32, mean: f32, dev_d: vec3<f32>, dev_o: vec3<f32>, damage: f32) -> UtssReturned {
-    var r = UtssReturned(mean, dev_d, dev_o, damage, 0.0, false, false);
-    if mean > st.p_t * (1.0 - damage) {
-        // Tensile failure: D = 1, σm = 0, S = 0.
-        return UtssReturned(0.0, vec3<f32>(0.0), vec3<f32>(0.0), 1.0, 0.0, true, true);
+/// A trial mean stress beyond the hydrostatic tensile limit pT (1 − D)
+/// (`Strength::tension_return`): (σm, D, 1) after the step, or z = 0 where the
+/// particle fails outright (the cutoff; with tension softening, Bažant & Oh
+/// 1983's crack band on the limit, where the limit still falls short at D = 1).
+/// Softening: Δεv = (σm_tr − pT (1 − D_old)) / (K − pT/εtf), D = D_old + Δεv/εtf,
+/// σm = pT (1 − D), D at most D_end = min(D_old + ΔDmax, 1).
+fn utss_tension_return(st: Strength, bulk: f32, mean: f32, damage: f32) -> vec3<f32> {
+    let eps_t = st.tensile_fracture_strain;
+    if !(eps_t > 0.0) {
+        return vec3<f32>(0.0, 1.0, 0.0);
     }
+    let excess = mean - st.p_t * (1.0 - damage);
+    var d_end = 1.0;
+    if st.damage_cap < 1.0 - damage {
+        d_end = damage + st.damage_cap;
+    }
+    // The excess left at D_end (linear in Δεv).
+    if excess - bulk * (d_end - damage) * eps_t + st.p_t * (d_end - damage) > 0.0 {
+        if d_end < 1.0 {
+            return vec3<f32>(st.p_t * (1.0 - d_end), d_end, 1.0);
+        }
+        return vec3<f32>(0.0, 1.0, 0.0);
+    }
+    let d = min(damage + excess / (bulk - st.p_t / eps_t) / eps_t, d_end);
+    return vec3<f32>(st.p_t * (1.0 - d), d, 1.0);
+}
+
+/// Pressure cutoff and radial return of an elastic trial state (MODEL.md 5.3-5.5),
+/// `Strength::return_map` of the CPU with its bisection (bulk K: the tension
+/// softening's K Δεv).
+fn utss_return_map(st_in: Strength, bulk: f32, shear: f32, mean_in: f32, dev_d: vec3<f32>, dev_o: vec3<f32>, damage_in: f32) -> UtssReturned {
+    var st = st_in;
+    var mean = mean_in;
+    var damage = damage_in;
+    var softened = false;
+    if mean > st.p_t * (1.0 - damage) {
+        let t = utss_tension_return(st, bulk, mean, damage);
+        if t.z == 0.0 {
+            // Tensile failure: D = 1, σm = 0, S = 0.
+            return UtssReturned(0.0, vec3<f32>(0.0), vec3<f32>(0.0), 1.0, 0.0, true, true);
+        }
+        // Tension softening: the shear return starts from the limit, with what
+        // is left of the damage-rate cap.
+        st.damage_cap = st.damage_cap - (t.y - damage);
+        mean = t.x;
+        damage = t.y;
+        softened = true;
+    }
+    var r = UtssReturned(mean, dev_d, dev_o, damage, 0.0, false, softened);
     // σeff = sqrt(3 J2), scaled so that J2 neither underflows nor overflows.
     let big = max(max(max(abs(dev_d.x), abs(dev_d.y)), max(abs(dev_d.z), abs(dev_o.x))), max(abs(dev_o.y), abs(dev_o.z)));
     if !(big > 0.0) {
@@ -539,8 +582,10 @@ fn utss_update(plane_stress: bool, plane_strain: bool, rotation: bool,
         dd.z = -(lambda * (dd.x + dd.y) + sigma_zz / dt) / (lambda + 2.0 * shear);
     }
     let t = utss_elastic_trial(mean, dev_d, dev_o, dd, doff, l0, l1, l2, bulk, shear, dt, rotation);
-    var r = utss_return_map(st, shear, t.mean, t.dev_d, t.dev_o, damage);
-    if plane_stress && r.plastic > 0.0 {
+    var r = utss_return_map(st, bulk, shear, t.mean, t.dev_d, t.dev_o, damage);
+    // Plastic flow or tension softening (the state left the elastic trial
+    // without failing): solve for σ_zz = 0.
+    if plane_stress && (r.plastic > 0.0 || (r.damage > damage && !r.failed)) {
         let tol = 1e-6 * st.sigma_c;
         // The predictor was not cut (its Δεp > 0): σ_zz is the returned one.
         let g0 = r.mean + r.dev_d.z;
@@ -567,7 +612,7 @@ fn utss_update(plane_stress: bool, plane_strain: bool, rotation: bool,
             var dx = dd;
             dx.z = x;
             let tx = utss_elastic_trial(mean, dev_d, dev_o, dx, doff, l0, l1, l2, bulk, shear, dt, rotation);
-            let rx = utss_return_map(st, shear, tx.mean, tx.dev_d, tx.dev_o, damage);
+            let rx = utss_return_map(st, bulk, shear, tx.mean, tx.dev_d, tx.dev_o, damage);
             let gx = select(rx.mean + rx.dev_d.z, tx.mean + tx.dev_d.z, rx.failed);
             let conv = abs(gx) < tol;
             // Bracketing: the sign changed against a's; regula falsi: x is on b's side.

@@ -20,6 +20,10 @@ pub struct MaterialSpec {
     /// [`Regularisation`].
     #[serde(default)]
     pub regularisation: Regularisation,
+    /// What `utss-damage` does to a particle beyond its hydrostatic tensile limit
+    /// `σm > pT (1 − D)` (default `cutoff`); see [`TensileFailure`].
+    #[serde(default)]
+    pub tensile_failure: TensileFailure,
     /// Any preset constant may be overridden here (SI units).
     #[serde(flatten)]
     pub overrides: presets::MaterialOverrides,
@@ -39,6 +43,32 @@ pub enum DamageUpdate {
     /// surface at D_old, `Δεp = (σeff_tr − sqrt(3/2) r(σm, θ, D_old))/(3G)`, then
     /// `D = min(D_old + Δεp/εpf, 1)`.
     Explicit,
+}
+
+/// What `utss-damage` does to a particle whose trial mean stress exceeds its
+/// hydrostatic tensile limit `pT (1 − D)` (MODEL.md 5.5;
+/// `physics::strength::Strength::tension_return`).
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum TensileFailure {
+    /// The pressure cutoff of the thesis: `D = 1`, `σm = 0`, `S = 0` in one step.
+    #[default]
+    Cutoff,
+    /// Linear tension softening of the limit, a smeared (crack-band) tensile
+    /// crack after Bažant & Oh 1983 ("Crack band theory for fracture of
+    /// concrete", Matériaux et Constructions 16, 155-177), here on the
+    /// hydrostatic limit of the UTSS surface: the volumetric strain beyond the
+    /// limit is inelastic, `Δεv` with `σm = σm_tr − K Δεv`, and drives the damage,
+    /// `D += Δεv/εtf`, so that the limit `pT (1 − D)` falls linearly to zero over
+    /// the tensile fracture strain `εtf`, taken as the shear law's fracture
+    /// strain at `σm = 0` (`D1`, times the crack band's `l_c/dx` where
+    /// `material.regularisation` is `crack-band`: the energy per unit crack area
+    /// `dx pT εtf / 2 = l_c pT D1 / 2` then does not depend on dx). Implicit in D
+    /// (closed form; under either `damage_update`) and capped by the damage-rate
+    /// limit. Where `pT/εtf ≥ K` the softening branch snaps back (Bažant & Oh's
+    /// limit on the band width) and the particle fails in one step, as with
+    /// `cutoff`.
+    Softening,
 }
 
 /// Regularisation of the softening of `utss-damage`, so that the result does not
@@ -105,6 +135,7 @@ impl MaterialSpec {
             update: self.damage_update,
             fracture_strain_scale: scale,
             damage_rate_time: time,
+            tension_softening: self.tensile_failure == TensileFailure::Softening,
         }
     }
 }

@@ -179,15 +179,20 @@ pub struct DamageLaw {
     pub fracture_strain_scale: f64,
     /// Characteristic time τc of the damage-rate limit ΔD ≤ Δt/τc, s; 0: none.
     pub damage_rate_time: f64,
+    /// `material.tensile_failure = "softening"`: tension softening of the
+    /// hydrostatic limit over εtf = D1 × `fracture_strain_scale`, instead of the
+    /// outright cutoff.
+    pub tension_softening: bool,
 }
 
 impl Default for DamageLaw {
-    /// The local implicit law (today's).
+    /// The local implicit law with the pressure cutoff (the thesis').
     fn default() -> Self {
         DamageLaw {
             update: super::DamageUpdate::Implicit,
             fracture_strain_scale: 1.0,
             damage_rate_time: 0.0,
+            tension_softening: false,
         }
     }
 }

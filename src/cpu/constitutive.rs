@@ -52,9 +52,15 @@ pub fn update_particle(
         let (m, s) = elastic_step(mean, dev, &d, l, mat, dt, rotation);
         match strength {
             Some(st) => {
-                let r = st.return_map(mat.shear, m, &s, damage, RETURN_ITERATIONS);
-                let cut = m > st.p_t() * (1.0 - damage);
-                (r, if cut { m + s[2] } else { r.mean + r.dev[2] })
+                let r = st.return_map(mat.bulk, mat.shear, m, &s, damage, RETURN_ITERATIONS);
+                (
+                    r,
+                    if r.failed {
+                        m + s[2]
+                    } else {
+                        r.mean + r.dev[2]
+                    },
+                )
             }
             None => (
                 Returned {
@@ -62,13 +68,17 @@ pub fn update_particle(
                     dev: s,
                     damage,
                     plastic_increment: 0.0,
+                    failed: false,
                 },
                 m + s[2],
             ),
         }
     };
     let (mut r, g0) = eval(d0[2]);
-    if dim == Dimension::PlaneStress && r.plastic_increment > 0.0 {
+    // Plastic flow, or tension softening (the state left the elastic trial
+    // without failing): solve for σ_zz = 0.
+    let inelastic = r.plastic_increment > 0.0 || (r.damage > damage && !r.failed);
+    if dim == Dimension::PlaneStress && inelastic {
         if let Some(st) = strength {
             r = plane_stress_solve(
                 &eval,
@@ -271,6 +281,7 @@ mod law_tests {
             },
             fracture_strain_scale: scale,
             damage_rate_time: time,
+            tension_softening: false,
         }
     }
 
@@ -454,6 +465,162 @@ mod law_tests {
             let jumps = local.iter().filter(|s| s.after.damage > s.before.2).count();
             // Implicit: one step; explicit: a few (ΔD grows ×H/3G ≈ 6 per step).
             assert!(10 * jumps < softening, "local law: {jumps} damaging steps");
+        }
+    }
+}
+
+/// Stress-point tests of the tension softening (`material.tensile_failure =
+/// "softening"`, `Strength::tension_return`) on a 3-D hydrostatic tension path.
+#[cfg(test)]
+mod tension_tests {
+    use super::*;
+    use crate::case::{DamageLaw, DamageUpdate, MaterialPreset, MaterialProperties};
+
+    const DT: f64 = 1e-7;
+
+    fn material(scale: f64, time: f64, softening: bool) -> MaterialProperties {
+        MaterialProperties::from_constants(&MaterialPreset::Granite.constants()).with_law(
+            DamageLaw {
+                update: DamageUpdate::Implicit,
+                fracture_strain_scale: scale,
+                damage_rate_time: time,
+                tension_softening: softening,
+            },
+        )
+    }
+
+    /// Steps of ε̇ = `rate` I (3-D, S = 0 to rounding throughout) from rest until D = 1 or
+    /// `max` steps: (σm before, σm after, D before, D after) of each step.
+    fn hydrostatic(m: &MaterialProperties, rate: f64, max: usize) -> Vec<[f64; 4]> {
+        let mat = Elastic::of(m);
+        let st = particle_strength(m, 1.0);
+        let l: Mat3 = [[rate, 0.0, 0.0], [0.0, rate, 0.0], [0.0, 0.0, rate]];
+        let (mut mean, mut d) = (0.0, 0.0);
+        let mut out = Vec::new();
+        for _ in 0..max {
+            let r = update_particle(
+                Dimension::Three,
+                mat,
+                Some(&st),
+                mean,
+                &[0.0; 6],
+                d,
+                &l,
+                DT,
+                true,
+            );
+            // S stays at the rounding of ε̇ − tr ε̇/3 (~1e-11 Pa).
+            assert!(r.dev.iter().all(|c| c.abs() < 1e-3), "S {:?}", r.dev);
+            out.push([mean, r.mean, d, r.damage]);
+            (mean, d) = (r.mean, r.damage);
+            if d >= 1.0 {
+                break;
+            }
+        }
+        out
+    }
+
+    /// Work per unit volume σm tr Δε of a hydrostatic path (trapezoid).
+    fn work(path: &[[f64; 4]], rate: f64) -> f64 {
+        path.iter()
+            .map(|s| 0.5 * (s[0] + s[1]) * 3.0 * rate * DT)
+            .sum()
+    }
+
+    /// Tension softening on the hydrostatic path, against the closed form of the
+    /// law (granite, Table 3-2: pT = 5.367 MPa, K = 41.8 GPa, εtf = D1 = 1.748e-4,
+    /// so pT/εtf = 0.73 K: no snap-back):
+    /// - every softening step lands on the limit, σm = pT (1 − D) (to 1e-9 of
+    ///   pT), D grows by Δεv/εtf with Δεv = tr Δε − Δσm/K the inelastic
+    ///   volumetric strain (to 1e-9), and D reaches 1 gradually (more than 100
+    ///   steps with 0 < D < 1 at this rate);
+    /// - the work per unit volume to failure, ∫σm dεv, equals the area of the
+    ///   σm-εv triangle, pT εtf / 2 (σm = 0 at D = 1, so all of it is
+    ///   dissipated), within 1 % (the trapezoid on ~100 steps and the step that
+    ///   crosses the limit, a few 1e-3);
+    /// - with the crack band (εtf × l_c/dx, Bažant & Oh 1983) at dx = 1 and
+    ///   0.5 mm, l_c = 10 mm, the energy per unit crack area dx ∫σm dεv is the same
+    ///   at both spacings within 1 % and equal to l_c pT D1 / 2 within 1 %;
+    /// - the outright cutoff (the default) on the same path fails the particle in
+    ///   the step that crosses pT, with the work pT²/(2K) per volume (to 1 %):
+    ///   asserted, so the test tells the laws apart;
+    /// - the damage-rate limit caps the tension branch too: ΔD ≤ Δt/τc (1e-15).
+    #[test]
+    fn tension_softening_follows_the_limit_and_dissipates_pt_eps_over_2() {
+        let base = material(1.0, 0.0, true);
+        let st = particle_strength(&base, 1.0);
+        let k = Elastic::of(&base).bulk;
+        let pt = st.p_t();
+        let eps_t = st.tensile_fracture_strain;
+        assert_eq!(eps_t, base.damage_d1);
+        // Failure near step 1000: εv = 3 rate t reaches εtf.
+        let rate = eps_t / (3.0 * 1000.0 * DT);
+        let path = hydrostatic(&base, rate, 5000);
+        assert_eq!(path.last().map(|s| s[3]), Some(1.0));
+        let mut softening = 0;
+        for s in &path {
+            let [m0, m1, d0, d1] = *s;
+            if d1 > d0 && d1 < 1.0 {
+                softening += 1;
+                assert!(
+                    (m1 - pt * (1.0 - d1)).abs() < 1e-9 * pt,
+                    "σm {m1} off the limit"
+                );
+                let inelastic = 3.0 * rate * DT - (m1 - m0) / k;
+                assert!(
+                    ((d1 - d0) - inelastic / eps_t).abs() < 1e-9,
+                    "ΔD {} against Δεv/εtf {}",
+                    d1 - d0,
+                    inelastic / eps_t
+                );
+            }
+        }
+        assert!(softening > 100, "{softening} softening steps");
+        let w = work(&path, rate);
+        assert!(
+            (w / (pt * eps_t / 2.0) - 1.0).abs() < 0.01,
+            "work {w} against pT εtf/2 = {}",
+            pt * eps_t / 2.0
+        );
+        // Crack band at two spacings.
+        let l_c = 10e-3;
+        let g: Vec<f64> = [1e-3, 0.5e-3]
+            .iter()
+            .map(|dx| {
+                let m = material(l_c / dx, 0.0, true);
+                let r = rate * l_c / dx;
+                let p = hydrostatic(&m, r, 5000);
+                assert_eq!(p.last().map(|s| s[3]), Some(1.0));
+                dx * work(&p, r)
+            })
+            .collect();
+        let analytic = l_c * pt * base.damage_d1 / 2.0;
+        eprintln!(
+            "G_t {:.5} / {:.5} J/m² (analytic {analytic:.5})",
+            g[0], g[1]
+        );
+        assert!((g[1] / g[0] - 1.0).abs() < 0.01, "G_t {g:?}");
+        for v in &g {
+            assert!(
+                (v / analytic - 1.0).abs() < 0.01,
+                "G_t {v} against {analytic}"
+            );
+        }
+        // The outright cutoff.
+        let cut = hydrostatic(&material(1.0, 0.0, false), rate, 5000);
+        let jumps = cut.iter().filter(|s| s[3] > s[2]).count();
+        assert_eq!(jumps, 1);
+        let w_cut = work(&cut[..cut.len() - 1], rate);
+        assert!(
+            (w_cut / (pt * pt / (2.0 * k)) - 1.0).abs() < 0.01,
+            "cutoff work {w_cut}"
+        );
+        // The damage-rate limit on the tension branch.
+        let tau = 50.0 * DT;
+        let capped = hydrostatic(&material(1.0, tau, true), rate, 5000);
+        assert_eq!(capped.last().map(|s| s[3]), Some(1.0));
+        for s in &capped {
+            assert!(s[3] - s[2] <= DT / tau + 1e-15, "ΔD {}", s[3] - s[2]);
         }
     }
 }

@@ -66,7 +66,8 @@ pub struct StrengthGpu {
     pub inv_rate_time: f32,
     /// Largest ΔD of one return (2: no limit; the shader sets Δt/τc per step).
     pub damage_cap: f32,
-    pub _pad: f32,
+    /// εtf of the tension softening (`material.tensile_failure`); 0: the cutoff.
+    pub tensile_fracture_strain: f32,
 }
 
 impl StrengthGpu {
@@ -100,7 +101,7 @@ impl StrengthGpu {
                 0.0
             },
             damage_cap: s.damage_cap.min(2.0) as f32,
-            _pad: 0.0,
+            tensile_fracture_strain: s.tensile_fracture_strain as f32,
         }
     }
 }
@@ -166,7 +167,10 @@ pub fn host_layouts() -> Vec<crate::gpu::layout::HostLayout> {
                 ("explicit_update", offset_of!(StrengthGpu, explicit_update)),
                 ("inv_rate_time", offset_of!(StrengthGpu, inv_rate_time)),
                 ("damage_cap", offset_of!(StrengthGpu, damage_cap)),
-                ("_pad", offset_of!(StrengthGpu, _pad)),
+                (
+                    "tensile_fracture_strain",
+                    offset_of!(StrengthGpu, tensile_fracture_strain),
+                ),
             ],
         ),
         (
@@ -210,6 +214,8 @@ pub struct StressPoint {
     pub mean: f64,
     pub dev: Sym6,
     pub damage: f64,
+    /// Bulk modulus K, Pa (the tension softening's `K Δεv`).
+    pub bulk: f64,
     /// Shear modulus G, Pa.
     pub shear: f64,
     pub strength: Strength,
@@ -339,6 +345,7 @@ fn unpack(o: &PointOut) -> GpuReturned {
             ],
             damage: d(o.b[3]),
             plastic_increment: d(o.c[0]),
+            failed: o.c[1] != 0.0,
         },
         failed: o.c[1] != 0.0,
         theta: d(o.c[2]),
@@ -353,6 +360,7 @@ pub fn rounded(p: &StressPoint) -> StressPoint {
         mean: r(p.mean),
         dev: p.dev.map(r),
         damage: r(p.damage),
+        bulk: r(p.bulk),
         shear: r(p.shear),
         strength: p.strength,
     }
@@ -481,10 +489,7 @@ pub fn run_return_map(
     ctx: &GpuContext,
     points: &[StressPoint],
 ) -> Result<Vec<GpuReturned>, SolverError> {
-    let el = |g: f64| Elastic {
-        bulk: 0.0,
-        shear: g,
-    };
+    let el = |k: f64, g: f64| Elastic { bulk: k, shear: g };
     let pts: Vec<PointGpu> = points
         .iter()
         .map(|p| {
@@ -492,7 +497,7 @@ pub fn run_return_map(
                 p.mean,
                 &p.dev,
                 p.damage,
-                el(p.shear),
+                el(p.bulk, p.shear),
                 &[[0.0; 3]; 3],
                 0.0,
                 [0; 4],

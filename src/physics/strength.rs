@@ -44,6 +44,9 @@ pub struct Strength {
     pub damage_cap: f64,
     /// τc of the damage-rate limit, s; 0: none.
     pub damage_rate_time: f64,
+    /// Tensile fracture strain εtf of `material.tensile_failure = "softening"`
+    /// (`d1`, the crack band's scale included); 0: the outright cutoff.
+    pub tensile_fracture_strain: f64,
 }
 
 /// What the return did to a particle.
@@ -54,6 +57,8 @@ pub struct Returned {
     pub damage: f64,
     /// Effective plastic strain increment Δεp.
     pub plastic_increment: f64,
+    /// The pressure cutoff failed the particle outright (`D = 1`, σ = 0).
+    pub failed: bool,
 }
 
 /// The smallest strength factor the strength model uses. A Weibull draw
@@ -92,6 +97,11 @@ pub fn particle_strength(m: &MaterialProperties, w: f64) -> Strength {
         explicit: law.update == DamageUpdate::Explicit,
         damage_cap: f64::INFINITY,
         damage_rate_time: law.damage_rate_time,
+        tensile_fracture_strain: if law.tension_softening {
+            m.damage_d1 * law.fracture_strain_scale
+        } else {
+            0.0
+        },
     }
 }
 
@@ -171,6 +181,15 @@ impl Strength {
         (self.d1 * (1.0 - p).max(0.0).powf(self.d2)).max(1e-12)
     }
 
+    /// Softening modulus `H = −dσeff/dεp` of the damaged surface at `(σm, θ)`:
+    /// `σc (r/rc)(σi* − σf*)/εpf`, Pa (the surface's σeff falls linearly in D,
+    /// D grows by Δεp/εpf). The implicit return stops short of `D = 1` only
+    /// where `H < 3G` (MODEL.md 5.4).
+    pub fn softening_modulus(&self, mean: f64, theta: f64) -> f64 {
+        let (intact, fractured, _) = self.meridians(mean / self.p_t(), 0.0);
+        self.sigma_c * self.shape(theta) * (intact - fractured) / self.fracture_strain(mean)
+    }
+
     /// The constants for one step of length `dt`: the damage-rate limit's cap
     /// `ΔD ≤ dt/τc` (unchanged without the limit).
     pub fn for_step(&self, dt: f64) -> Strength {
@@ -181,10 +200,48 @@ impl Strength {
         s
     }
 
-    /// Pressure cutoff and radial return of an elastic trial state (MODEL.md 5.3-5.5).
+    /// The hydrostatic tensile limit of a trial mean stress beyond it,
+    /// `σm > pT (1 − D)` (MODEL.md 5.5): `None` fails the particle outright
+    /// (`D = 1`, σ = 0), else `(σm, D)` after the step.
+    ///
+    /// With the outright cutoff (`tensile_fracture_strain` 0) always `None`. With
+    /// tension softening (`material.tensile_failure = "softening"`, Bažant & Oh
+    /// 1983's crack band on the hydrostatic limit; `case::TensileFailure`): find
+    /// `Δεv ≥ 0` with `σm_tr − K Δεv = pT (1 − D_old − Δεv/εtf)`, i.e.
+    /// `Δεv = (σm_tr − pT (1 − D_old)) / (K − pT/εtf)`, and return onto the
+    /// limit, `D = D_old + Δεv/εtf`, `σm = pT (1 − D)`. If the state is still
+    /// beyond the limit at `D_end = min(D_old + ΔDmax, 1)` (always when
+    /// `pT/εtf ≥ K`, the snap-back): `None` where `D_end = 1`, else (the
+    /// damage-rate cap) `(pT (1 − D_end), D_end)`.
+    pub fn tension_return(&self, bulk: f64, mean: f64, damage: f64) -> Option<(f64, f64)> {
+        let eps_t = self.tensile_fracture_strain;
+        if eps_t <= 0.0 {
+            return None;
+        }
+        let pt = self.p_t();
+        let excess = mean - pt * (1.0 - damage);
+        let d_end = if self.damage_cap < 1.0 - damage {
+            damage + self.damage_cap
+        } else {
+            1.0
+        };
+        // The excess left at D_end (linear in Δεv): K Δεv_full against the
+        // limit's fall pT (D_end − D_old).
+        if excess - bulk * (d_end - damage) * eps_t + pt * (d_end - damage) > 0.0 {
+            return (d_end < 1.0).then(|| (pt * (1.0 - d_end), d_end));
+        }
+        let d = (damage + excess / (bulk - pt / eps_t) / eps_t).min(d_end);
+        Some((pt * (1.0 - d), d))
+    }
+
+    /// Pressure cutoff and radial return of an elastic trial state (MODEL.md 5.3-5.5)
+    /// for a particle of bulk modulus `bulk` and shear modulus `shear`.
     ///
     /// Tension beyond `σm > pT (1 - D)` fails the particle (`D = 1`, `σm = 0`,
-    /// `S = 0`). Otherwise, outside the surface (the flow direction is `S` itself,
+    /// `S = 0`), or with tension softening returns σm onto the limit with the
+    /// damage it takes ([`Strength::tension_return`]; the shear return below then
+    /// starts from that σm and D, with what is left of the damage-rate cap).
+    /// Otherwise, outside the surface (the flow direction is `S` itself,
     /// so σm and θ are unchanged and the return is exact), with
     /// `D_end = min(D_old + ΔDmax, 1)` (`ΔDmax` = `damage_cap`, infinite but for
     /// the damage-rate limit):
@@ -198,6 +255,7 @@ impl Strength {
     ///   by `sqrt(3/2) r(D_old)/σeff_tr`, then `D = min(D_old + Δεp/εpf, D_end)`.
     pub fn return_map(
         &self,
+        bulk: f64,
         shear: f64,
         mean: f64,
         dev: &Sym6,
@@ -205,13 +263,33 @@ impl Strength {
         iterations: u32,
     ) -> Returned {
         if mean > self.p_t() * (1.0 - damage) {
-            return Returned {
-                mean: 0.0,
-                dev: [0.0; 6],
-                damage: 1.0,
-                plastic_increment: 0.0,
+            let Some((m, d)) = self.tension_return(bulk, mean, damage) else {
+                return Returned {
+                    mean: 0.0,
+                    dev: [0.0; 6],
+                    damage: 1.0,
+                    plastic_increment: 0.0,
+                    failed: true,
+                };
             };
+            let rest = Strength {
+                damage_cap: self.damage_cap - (d - damage),
+                ..*self
+            };
+            return rest.shear_return(shear, m, dev, d, iterations);
         }
+        self.shear_return(shear, mean, dev, damage, iterations)
+    }
+
+    /// The radial return of a state within the hydrostatic limit (`return_map`).
+    fn shear_return(
+        &self,
+        shear: f64,
+        mean: f64,
+        dev: &Sym6,
+        damage: f64,
+        iterations: u32,
+    ) -> Returned {
         let sigma_eff = (3.0 * j2(dev)).sqrt();
         if sigma_eff == 0.0 {
             return Returned {
@@ -219,6 +297,7 @@ impl Strength {
                 dev: *dev,
                 damage,
                 plastic_increment: 0.0,
+                failed: false,
             };
         }
         let theta = lode_angle(dev);
@@ -230,6 +309,7 @@ impl Strength {
                 dev: *dev,
                 damage,
                 plastic_increment: 0.0,
+                failed: false,
             };
         }
         let eps_f = self.fracture_strain(mean);
@@ -248,6 +328,7 @@ impl Strength {
                 dev: dev.map(|c| c * scale),
                 damage: (damage + delta / eps_f).min(d_end),
                 plastic_increment: delta,
+                failed: false,
             };
         }
         // F(Δ) = σeff_tr − 3GΔ − sqrt(3/2) r(D_old + Δ/εpf): F(0) > 0.
@@ -273,6 +354,7 @@ impl Strength {
             dev: dev.map(|c| c * scale),
             damage: (damage + delta / eps_f).min(d_end),
             plastic_increment: delta,
+            failed: false,
         }
     }
 }
@@ -297,10 +379,12 @@ mod tests {
             explicit: false,
             damage_cap: f64::INFINITY,
             damage_rate_time: 0.0,
+            tensile_fracture_strain: 0.0,
         }
     }
 
     const G: f64 = 31.33e9;
+    const K: f64 = 41.8e9;
 
     /// Deviator of a principal stress state.
     fn principal(s1: f64, s2: f64, s3: f64) -> (f64, Sym6) {
@@ -382,7 +466,7 @@ mod tests {
         let s = granite(0.6);
         let (m, dev) = principal(-700e6, -60e6, -40e6);
         let theta = lode_angle(&dev);
-        let r = s.return_map(G, m, &dev, 0.0, 60);
+        let r = s.return_map(K, G, m, &dev, 0.0, 60);
         assert!(r.plastic_increment > 0.0);
         assert_eq!(r.mean, m);
         assert!((lode_angle(&r.dev) - theta).abs() < 1e-9);
@@ -399,7 +483,7 @@ mod tests {
     fn damage_saturates() {
         let s = granite(0.6);
         let (m, dev) = principal(-900e6, -40e6, -40e6);
-        let r = s.return_map(G, m, &dev, 0.9, 60);
+        let r = s.return_map(K, G, m, &dev, 0.9, 60);
         assert_eq!(r.damage, 1.0);
         let radius = (2.0 * j2(&r.dev)).sqrt();
         assert!((radius / s.radius(m, lode_angle(&dev), 1.0) - 1.0).abs() < 1e-9);
@@ -412,7 +496,7 @@ mod tests {
         let s = granite(0.6);
         let dev = [6.8e-68, -2.0e-67, 1.36e-67, 4.4e-68, 0.0, 0.0];
         assert!(lode_angle(&dev).is_finite());
-        let r = s.return_map(G, -1.3e-67, &dev, 0.0, 60);
+        let r = s.return_map(K, G, -1.3e-67, &dev, 0.0, 60);
         assert_eq!((r.damage, r.plastic_increment), (0.0, 0.0));
     }
 
@@ -421,9 +505,9 @@ mod tests {
     fn tensile_cutoff() {
         let s = granite(0.6);
         let pt = s.p_t();
-        let r = s.return_map(G, 1.01 * pt * 0.5, &[0.0; 6], 0.5, 60);
+        let r = s.return_map(K, G, 1.01 * pt * 0.5, &[0.0; 6], 0.5, 60);
         assert_eq!((r.damage, r.mean, r.dev), (1.0, 0.0, [0.0; 6]));
-        let r = s.return_map(G, 0.99 * pt * 0.5, &[0.0; 6], 0.5, 60);
+        let r = s.return_map(K, G, 0.99 * pt * 0.5, &[0.0; 6], 0.5, 60);
         assert_eq!(r.damage, 0.5);
     }
 
@@ -437,7 +521,7 @@ mod tests {
         for k in 1..200_000 {
             sig = k as f64 * 1e3;
             let (m, dev) = principal(0.0, 0.0, -sig);
-            let r = s.return_map(G, m, &dev, 0.0, 60);
+            let r = s.return_map(K, G, m, &dev, 0.0, 60);
             if r.plastic_increment > 0.0 {
                 break;
             }
