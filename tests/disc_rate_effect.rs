@@ -127,3 +127,62 @@ fn damage_rate_disc_has_more_damaged_than_failed_at_the_peak() {
         );
     }
 }
+
+/// Damage before the peak: with the crack band and the tension softening
+/// (`material.regularisation = {"kind": "crack-band", "length": 0.02}`,
+/// `material.tensile_failure = "softening"`), the two-target calibrated disc
+/// (cases/brazilian-2d-n1-2-calibrated-dx1mm.json) coarsened to dx = 2 mm
+/// (489 particles), 1 /s, seed 1, has at least three times as many damaged
+/// (D > 0) as failed (D = 1) particles at the peak force: the target of the
+/// damage-law work (VALIDATION.md "Damage laws", "Damage before the peak"),
+/// where the thesis' disc shows its first cracks at ~60 % of the peak. The
+/// band length keeps l_c/dx = 10 as in the dx = 1 mm runs (l_c = 10 mm there),
+/// so every particle's softening modulus is below 0.3 × 3G at both sizes.
+/// Against: the default law on the same disc, where every damaged particle
+/// has failed (measured 5/5: a softening modulus up to 2.8 × 3G makes a
+/// yielding particle jump to D = 1 in one step), asserted below 3 × so that the
+/// test tells the laws apart. Measured at this size (CPU, f64; `cargo run
+/// --release --example failure_mechanism -- cases/brazilian-2d-n1-2-calibrated-dx1mm.json
+/// particles.spacing=2e-3 loading.v0=0.025 run.end_time=0.02005 [the two sets]
+/// heterogeneity.seed=S`): 14/2, 15/3, 20/4 damaged/failed at the peak for
+/// seeds 1-3 (σt 10.54, 11.38, 10.50 MPa; default seed 1: 7.43 MPa). The runs
+/// are deterministic, so the bound 3 × (14 against 6 for seed 1) fails only if
+/// the law again fails particles outright before they soften. About 8 s and
+/// 6 s alone on one core.
+#[test]
+fn tension_softening_disc_has_three_times_as_many_damaged_as_failed_at_the_peak() {
+    let run = |extra: &[&str]| {
+        let json = case_file("brazilian-2d-n1-2-calibrated-dx1mm.json");
+        let mut sets = vec![
+            "particles.spacing=2e-3",
+            "loading.v0=0.025",
+            "run.end_time=0.02005",
+            "output.vtk_every=0",
+        ];
+        sets.extend_from_slice(extra);
+        let r = run_cpu(&case(&json, &sets));
+        let s = r.summary;
+        eprintln!(
+            "{extra:?}: σt {:.4} MPa, damaged/failed at the peak {}/{}, {} steps ({}), {:.1} s",
+            s.tensile_strength.unwrap_or(f64::NAN) / 1e6,
+            s.damaged_at_peak,
+            s.failed_at_peak,
+            s.steps,
+            s.stop_reason,
+            s.wall_seconds
+        );
+        assert!(s.stop_reason.contains("of the peak"), "{}", s.stop_reason);
+        (s.damaged_at_peak, s.failed_at_peak)
+    };
+    let (damaged, failed) = run(&[
+        r#"material.regularisation={"kind": "crack-band", "length": 0.02}"#,
+        "material.tensile_failure=softening",
+    ]);
+    assert!(failed > 0, "no particle failed by the peak");
+    assert!(
+        damaged >= 3 * failed,
+        "damaged {damaged} against failed {failed} at the peak"
+    );
+    let (d0, f0) = run(&[]);
+    assert!(f0 > 0 && d0 < 3 * f0, "default law: {d0}/{f0}");
+}

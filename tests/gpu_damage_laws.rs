@@ -46,6 +46,14 @@ fn law(update: DamageUpdate, scale: f64, time: f64) -> DamageLaw {
     }
 }
 
+/// The implicit law with `material.tensile_failure = "softening"`.
+fn tension_law(scale: f64, time: f64) -> DamageLaw {
+    DamageLaw {
+        tension_softening: true,
+        ..law(DamageUpdate::Implicit, scale, time)
+    }
+}
+
 /// (a) Paths of each law, 240 steps of 1e-7 s, all through D = 1:
 /// - plane-strain pure shear (ε̇xy only, σm = 0): the explicit local law at the
 ///   granite strength (softening modulus 0.9 × 3G: gradual), and at the
@@ -179,6 +187,54 @@ fn law_paths(keep: impl Fn(&str) -> bool) {
             labels.push(format!("{name}, {what}, w {ww}"));
         }
     }
+    // Tension softening (`material.tensile_failure = "softening"`, granite:
+    // pT/εtf = 0.73 K without the band): hydrostatic tension in 3-D (S = 0, the
+    // tension branch alone), rate set so that εv reaches εtf in step 200
+    // (local: the limit at step ~147; band ×10: at step ~15); plane-stress
+    // uniaxial tension (the shear surface on the tensile meridian first, then
+    // the tension branch, both inside the σ_zz solve), yield near step 40.
+    for (name, l) in [
+        ("tension softening", tension_law(1.0, 0.0)),
+        ("tension softening crack band x10", tension_law(10.0, 0.0)),
+        // τc = 80.5 Δt: the cap (ΔD ≤ 1/80.5) binds on the hydrostatic path,
+        // whose uncapped softening takes ~53 steps.
+        (
+            "tension softening damage rate 80.5 dt",
+            tension_law(1.0, 80.5 * dt),
+        ),
+    ] {
+        let m = granite(l);
+        let el = Elastic::of(&m);
+        let st = particle_strength(&m, 1.0);
+        // εv = εtf half-way through step 200, not on a step's end (where
+        // rounding would decide the step of D = 1).
+        let v = st.tensile_fracture_strain / (3.0 * 200.5 * dt);
+        let hydro: Mat3 = [[v, 0.0, 0.0], [0.0, v, 0.0], [0.0, 0.0, v]];
+        let u = 0.45 * st.sigma_t / (m.youngs_modulus * 40.0 * dt);
+        let nu = m.poisson_ratio;
+        let uniaxial: Mat3 = [[-nu * u, 0.0, 0.0], [0.0, u, 0.0], [0.0, 0.0, 0.0]];
+        for (dim, lg, what) in [
+            (Dimension::Three, hydro, "hydrostatic tension"),
+            (
+                Dimension::PlaneStress,
+                uniaxial,
+                "uniaxial tension plane stress",
+            ),
+        ] {
+            paths.push(StrainPath {
+                dimension: dim,
+                rotation: true,
+                elastic: el,
+                strength: st,
+                mean: 0.0,
+                dev: [0.0; 6],
+                damage: 0.0,
+                l: lg,
+                dt,
+            });
+            labels.push(format!("{name}, {what}, w 1"));
+        }
+    }
     let kept: Vec<bool> = labels.iter().map(|l| keep(l)).collect();
     let mut k = 0;
     paths.retain(|_| {
@@ -240,7 +296,7 @@ fn law_paths(keep: impl Fn(&str) -> bool) {
             // Plane stress with plastic flow: the σ_zz solve stops at any ε̇_zz with
             // |σ_zz| < 1e-6 σc, so the CPU's step determines the stress only to the
             // span of the states in that band (`szz_band`).
-            let band = if p.dimension == Dimension::PlaneStress && c1.plastic_increment > 0.0 {
+            let band = if p.dimension == Dimension::PlaneStress && inelastic(&c1, damage) {
                 let b = szz_band(p, mean, &dev, damage);
                 diff(&b.lo, &b.hi).0
             } else {
@@ -293,8 +349,10 @@ fn law_paths(keep: impl Fn(&str) -> bool) {
         };
         let left = c.iter().filter(|r| rootless(r)).count()
             + g.iter().filter(|r| rootless(&r.returned)).count();
-        let plastic_ps =
-            p.dimension == Dimension::PlaneStress && c.iter().any(|r| r.plastic_increment > 0.0);
+        let plastic_ps = p.dimension == Dimension::PlaneStress
+            && c.iter()
+                .zip(std::iter::once(p.damage).chain(c.iter().map(|r| r.damage)))
+                .any(|(r, d0)| inelastic(r, d0));
         let tol = if left > 0 || plastic_ps {
             PATH_TOL_SOFTENING
         } else {
@@ -309,6 +367,12 @@ fn law_paths(keep: impl Fn(&str) -> bool) {
         }
     }
     assert!(bad.is_empty(), "paths off: {bad:?}");
+}
+
+/// A step that ran the plane-stress σ_zz solve (`update_particle`): plastic
+/// flow, or tension softening (D grew without an outright failure).
+fn inelastic(r: &Returned, damage_before: f64) -> bool {
+    r.plastic_increment > 0.0 || (r.damage > damage_before && !r.failed)
 }
 
 /// The CPU step of a plane-stress path as a function of ε̇_zz (the `eval` of
@@ -509,4 +573,52 @@ fn summary_reports_first_failure_and_damage_at_peak() {
     assert_eq!(e.summary.first_failure_fraction, None);
     let json = serde_json::to_value(&e.summary).expect("summary json");
     assert!(json.get("first_failure_fraction").is_none());
+}
+
+/// (b) `material.tensile_failure = "softening"` with a crack band l_c = 20 mm
+/// (εpf and εtf × 10 at dx = 2 mm): GPU against CPU, whole run, on the
+/// two-target calibrated N1-2 disc (cases/brazilian-2d-n1-2-calibrated-dx1mm.json)
+/// coarsened to dx = 2 mm (489 particles), 120 /s (v0 = ε̇ D/2 = 3 m/s), to 70 %
+/// after the peak (~440 steps), with the acceptance figures of
+/// `gpu_common::runs::parity` (peak 2 %, pre-peak RMS 1 %: the scientific bar
+/// for the GPU path, not a rounding measure). Measured on the CPU
+/// (`cargo run --release --example failure_mechanism -- CASE` with these sets):
+/// 78/21 damaged/failed at the peak; of the 21 failures before the peak 2 through
+/// the tension branch reaching D = 1 and 19 through the shear return, all
+/// gradual (D before the failing step 0.95-1), so both branches of the law act
+/// before the compared peak; asserted here: damaged > failed at the peak on both
+/// paths. Measured on lavapipe: peak +5.5e-7, pre-peak RMS 1.7e-7, 78/21 on both
+/// paths, 480 steps each; CPU 0.5 s, GPU 7.6 s.
+#[test]
+fn tension_softening_whole_run_matches_cpu() {
+    let Some(ctx) = gpu() else { return };
+    let disc = include_str!("../cases/brazilian-2d-n1-2-calibrated-dx1mm.json");
+    let sets = [
+        "particles.spacing=2e-3",
+        "output.vtk_every=0",
+        "loading.v0=3",
+        "run.end_time=2.167e-4",
+        r#"material.regularisation={"kind": "crack-band", "length": 0.02}"#,
+        "material.tensile_failure=softening",
+    ];
+    let (rc, rg) = parity(&ctx, &case(disc, &sets), true, true);
+    for r in [&rc, &rg] {
+        let s = &r.summary;
+        eprintln!(
+            "{}: σt {:.4} MPa, damaged/failed at the peak {}/{}, {} steps, {:.1} s",
+            s.backend,
+            s.tensile_strength.unwrap_or(f64::NAN) / 1e6,
+            s.damaged_at_peak,
+            s.failed_at_peak,
+            s.steps,
+            s.wall_seconds
+        );
+        assert!(
+            s.damaged_at_peak > s.failed_at_peak,
+            "{}: damaged {} / failed {} at the peak",
+            s.backend,
+            s.damaged_at_peak,
+            s.failed_at_peak
+        );
+    }
 }
