@@ -173,17 +173,7 @@ fn law_paths(keep: impl Fn(&str) -> bool) {
                 1.0,
             ),
         ] {
-            paths.push(StrainPath {
-                dimension: dim,
-                rotation: true,
-                elastic: el,
-                strength: particle_strength(&m, ww),
-                mean: 0.0,
-                dev: [0.0; 6],
-                damage: 0.0,
-                l: lg,
-                dt,
-            });
+            paths.push(from_rest(dim, el, particle_strength(&m, ww), lg, dt));
             labels.push(format!("{name}, {what}, w {ww}"));
         }
     }
@@ -221,17 +211,7 @@ fn law_paths(keep: impl Fn(&str) -> bool) {
                 "uniaxial tension plane stress",
             ),
         ] {
-            paths.push(StrainPath {
-                dimension: dim,
-                rotation: true,
-                elastic: el,
-                strength: st,
-                mean: 0.0,
-                dev: [0.0; 6],
-                damage: 0.0,
-                l: lg,
-                dt,
-            });
+            paths.push(from_rest(dim, el, st, lg, dt));
             labels.push(format!("{name}, {what}, w 1"));
         }
     }
@@ -367,6 +347,27 @@ fn law_paths(keep: impl Fn(&str) -> bool) {
         }
     }
     assert!(bad.is_empty(), "paths off: {bad:?}");
+}
+
+/// A path from rest (σ = 0, D = 0) with rotation, under the constant gradient `l`.
+fn from_rest(
+    dimension: Dimension,
+    elastic: Elastic,
+    strength: rocksph::physics::strength::Strength,
+    l: Mat3,
+    dt: f64,
+) -> StrainPath {
+    StrainPath {
+        dimension,
+        rotation: true,
+        elastic,
+        strength,
+        mean: 0.0,
+        dev: [0.0; 6],
+        damage: 0.0,
+        l,
+        dt,
+    }
 }
 
 /// A step that ran the plane-stress σ_zz solve (`update_particle`): plastic

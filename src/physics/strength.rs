@@ -262,7 +262,7 @@ impl Strength {
         damage: f64,
         iterations: u32,
     ) -> Returned {
-        if mean > self.p_t() * (1.0 - damage) {
+        let (st, mean, damage) = if mean > self.p_t() * (1.0 - damage) {
             let Some((m, d)) = self.tension_return(bulk, mean, damage) else {
                 return Returned {
                     mean: 0.0,
@@ -272,24 +272,16 @@ impl Strength {
                     failed: true,
                 };
             };
+            // Tension softening: the shear return starts from the limit, with
+            // what is left of the damage-rate cap.
             let rest = Strength {
                 damage_cap: self.damage_cap - (d - damage),
                 ..*self
             };
-            return rest.shear_return(shear, m, dev, d, iterations);
-        }
-        self.shear_return(shear, mean, dev, damage, iterations)
-    }
-
-    /// The radial return of a state within the hydrostatic limit (`return_map`).
-    fn shear_return(
-        &self,
-        shear: f64,
-        mean: f64,
-        dev: &Sym6,
-        damage: f64,
-        iterations: u32,
-    ) -> Returned {
+            (rest, m, d)
+        } else {
+            (*self, mean, damage)
+        };
         let sigma_eff = (3.0 * j2(dev)).sqrt();
         if sigma_eff == 0.0 {
             return Returned {
@@ -301,8 +293,8 @@ impl Strength {
             };
         }
         let theta = lode_angle(dev);
-        let shape = self.shape(theta);
-        let rc_of = |d: f64| self.rc(mean, d.min(1.0));
+        let shape = st.shape(theta);
+        let rc_of = |d: f64| st.rc(mean, d.min(1.0));
         if SQRT_2_3 * sigma_eff <= rc_of(damage) * shape {
             return Returned {
                 mean,
@@ -312,14 +304,14 @@ impl Strength {
                 failed: false,
             };
         }
-        let eps_f = self.fracture_strain(mean);
+        let eps_f = st.fracture_strain(mean);
         // The damage a return may reach: 1, or D_old + Δt/τc under the rate limit.
-        let (d_full, d_end) = if self.damage_cap < 1.0 - damage {
-            (self.damage_cap * eps_f, damage + self.damage_cap)
+        let (d_full, d_end) = if st.damage_cap < 1.0 - damage {
+            (st.damage_cap * eps_f, damage + st.damage_cap)
         } else {
             ((1.0 - damage) * eps_f, 1.0)
         };
-        if self.explicit {
+        if st.explicit {
             let radius = SQRT_3_2 * rc_of(damage) * shape;
             let delta = (sigma_eff - radius) / (3.0 * shear);
             let scale = (radius / sigma_eff).max(0.0);
