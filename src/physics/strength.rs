@@ -228,7 +228,7 @@ impl Strength {
         // The excess left at D_end (linear in Δεv): K Δεv_full against the
         // limit's fall pT (D_end − D_old).
         if excess - bulk * (d_end - damage) * eps_t + pt * (d_end - damage) > 0.0 {
-            return (d_end < 1.0).then(|| (pt * (1.0 - d_end), d_end));
+            return (d_end < 1.0).then_some((pt * (1.0 - d_end), d_end));
         }
         let d = (damage + excess / (bulk - pt / eps_t) / eps_t).min(d_end);
         Some((pt * (1.0 - d), d))
