@@ -102,7 +102,8 @@ fn calibrated_disc_dif_120_above_floor() {
 /// particle at 1 /s; the runs are deterministic f64, so it fails only if the
 /// law stops leaving a partially damaged particle at the peak). It shows the
 /// law can hold damage below failure at the peak; it does not show the
-/// "3 × as many damaged as failed" target, which no law meets yet. (With the
+/// "3 × as many damaged as failed" target, which the tension softening with a
+/// crack band meets (the next test). (With the
 /// earlier hand-written draw: 3/2, 5/4, 7/4 and 54/14, 32/9, 44/14.) The crack
 /// band l_c = 20 mm (εpf × 10) gave 3/3 at 1 /s for seed 1 (hand-written draw),
 /// so it is not the law asserted. About 15 s (1 /s) and 1 s
@@ -135,7 +136,8 @@ fn damage_rate_disc_has_more_damaged_than_failed_at_the_peak() {
 /// (489 particles), 1 /s, seed 1, has at least three times as many damaged
 /// (D > 0) as failed (D = 1) particles at the peak force: the target of the
 /// damage-law work (VALIDATION.md "Damage laws", "Damage before the peak"),
-/// where the thesis' disc shows its first cracks at ~60 % of the peak. The
+/// (the thesis' disc shows its first cracks at 58-61 % of the peak force at 50
+/// and 120 /s, its section 8.3.1, and a nonlinear stage before the peak). The
 /// band length keeps l_c/dx = 10 as in the dx = 1 mm runs (l_c = 10 mm there),
 /// so every particle's softening modulus is below 0.3 × 3G at both sizes.
 /// Against: the default law on the same disc, where every damaged particle
