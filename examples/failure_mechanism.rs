@@ -1,5 +1,7 @@
-//! How the particles of a damage run fail: through the pressure cutoff (MODEL.md 5.5:
-//! `σm > pT (1 − D)` sets `D = 1` with no plastic strain) or through the shear return
+//! How the particles of a damage run fail: through the tension branch (MODEL.md 5.5:
+//! `σm > pT (1 − D)`; the cutoff sets `D = 1` at once, the tension softening of
+//! `material.tensile_failure = "softening"` reaches it gradually; either way with
+//! no plastic strain in the failing step) or through the shear return
 //! (MODEL.md 5.3: `D` grows by `Δεp/εpf`), and whether they reach `D = 1` in one step
 //! from `D = 0`; for each failure also the ratio of the particle's softening modulus
 //! `H = σc (r/rc)(σi* − σf*)/εpf` (the slope dσeff/dεp of the damaged surface at
@@ -23,7 +25,7 @@ use rocksph::state::*;
 /// One particle reaching `D = 1`.
 struct Failure {
     time: f64,
-    /// Through the shear return (`Δεp > 0` in the step), else the pressure cutoff.
+    /// Through the shear return (`Δεp > 0` in the step), else the tension branch.
     shear: bool,
     /// `D` before the step.
     damage_before: f64,
@@ -167,7 +169,7 @@ fn main() -> Result<()> {
         t0.elapsed().as_secs_f64()
     );
     println!(
-        "failed up to the peak: {} (cutoff {c0}, shear {s0}; from D = 0 in one step {o0}); \
+        "failed up to the peak: {} (tension {c0}, shear {s0}; from D = 0 in one step {o0}); \
          most particles with 0 < D < 1 at once up to the peak: {partial_max}",
         before.len()
     );
@@ -182,7 +184,7 @@ fn main() -> Result<()> {
     );
     println!("  D before the failing step where > 0: min {lo:.3}, median {med:.3}, max {hi:.3}");
     println!(
-        "failed over the run: {} (cutoff {c1}, shear {s1}; from D = 0 in one step {o1})",
+        "failed over the run: {} (tension {c1}, shear {s1}; from D = 0 in one step {o1})",
         all.len()
     );
     // The state at the peak row.
