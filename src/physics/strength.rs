@@ -503,6 +503,38 @@ mod tests {
         assert_eq!(r.damage, 0.5);
     }
 
+    /// Tension softening (`tension_return`), closed form against the formula of
+    /// the law: a trial 1 % beyond the limit at D = 0.5 returns onto
+    /// `pT (1 − D)` with `ΔD = Δεv/εtf`, `Δεv = (σm_tr − σm)/K` (1e-12); the
+    /// damage-rate cap stops it at D_old + cap on that cap's limit; where
+    /// `pT/εtf ≥ K` (snap-back) it fails outright (`None`), as the cutoff does.
+    #[test]
+    fn tension_softening_returns_onto_the_limit() {
+        let mut s = granite(0.6);
+        s.tensile_fracture_strain = s.d1;
+        let pt = s.p_t();
+        let trial = 1.01 * pt * 0.5;
+        let (m, d) = s.tension_return(K, trial, 0.5).expect("softens");
+        assert!((m - pt * (1.0 - d)).abs() < 1e-12 * pt);
+        assert!(((d - 0.5) - (trial - m) / K / s.d1).abs() < 1e-12);
+        assert!(d > 0.5 && d < 1.0);
+        let r = s.return_map(K, G, trial, &[0.0; 6], 0.5, 60);
+        assert_eq!((r.mean, r.damage, r.failed), (m, d, false));
+        let capped = Strength {
+            damage_cap: 0.1 * (d - 0.5),
+            ..s
+        };
+        let (mc, dc) = capped.tension_return(K, trial, 0.5).expect("capped");
+        assert_eq!(dc, 0.5 + 0.1 * (d - 0.5));
+        assert_eq!(mc, pt * (1.0 - dc));
+        let brittle = Strength {
+            tensile_fracture_strain: pt / K,
+            ..s
+        };
+        assert_eq!(brittle.tension_return(K, trial, 0.5), None);
+        assert!(brittle.return_map(K, G, trial, &[0.0; 6], 0.5, 60).failed);
+    }
+
     /// Uniaxial compression path of a homogeneous stress point (elastic trial,
     /// σ = E ε along the axis, lateral free) reaches the intact surface at 166.3 MPa
     /// (MODEL.md 5.6) within 0.5 %.
