@@ -45,9 +45,15 @@ pub fn update_particle(
         let (m, s) = elastic_step(mean, dev, &d, l, mat, dt, rotation);
         match strength {
             Some(st) => {
-                let r = st.return_map(mat.shear, m, &s, damage, RETURN_ITERATIONS);
-                let cut = m > st.p_t() * (1.0 - damage);
-                (r, if cut { m + s[2] } else { r.mean + r.dev[2] })
+                let r = st.return_map(mat.bulk, mat.shear, m, &s, damage, RETURN_ITERATIONS);
+                (
+                    r,
+                    if r.failed {
+                        m + s[2]
+                    } else {
+                        r.mean + r.dev[2]
+                    },
+                )
             }
             None => (
                 Returned {
@@ -55,13 +61,17 @@ pub fn update_particle(
                     dev: s,
                     damage,
                     plastic_increment: 0.0,
+                    failed: false,
                 },
                 m + s[2],
             ),
         }
     };
     let (mut r, g0) = eval(d0[2]);
-    if dim == Dimension::PlaneStress && r.plastic_increment > 0.0 {
+    // Plastic flow, or tension softening (the state left the elastic trial
+    // without failing): solve for σ_zz = 0.
+    let inelastic = r.plastic_increment > 0.0 || (r.damage > damage && !r.failed);
+    if dim == Dimension::PlaneStress && inelastic {
         if let Some(st) = strength {
             r = plane_stress_solve(
                 &eval,
