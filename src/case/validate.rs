@@ -215,13 +215,7 @@ impl Case {
             1.0,
             true,
         )?;
-        positive("run.end_time", self.run.end_time)?;
-        if let Some(s) = self.run.end_strain {
-            check_range("run.end_strain", s, 0.0, 1.0, true)?;
-        }
-        if let Some(f) = self.run.stop_after_peak_fraction {
-            check_range("run.stop_after_peak_fraction", f, 0.0, 1.0, true)?;
-        }
+        self.validate_run_limits()?;
         let l = &self.run.limits;
         if let Some(v) = l.max_speed {
             check_range("run.limits.max_speed", v, 0.0, 1.0e9, true)?;
@@ -445,6 +439,45 @@ impl Case {
             return Err(field(
                 "loading.kind",
                 "a 'bodies' geometry is a scene of free bodies; allowed: none",
+            ));
+        }
+        Ok(())
+    }
+
+    /// `run.end_time`, `run.end_strain`, `run.stop_after_peak_fraction`: their
+    /// ranges, at least one of them, and a time cap that can be derived from the
+    /// loading where no end time is given ([`Case::time_cap`]).
+    fn validate_run_limits(&self) -> Result<(), CaseError> {
+        let r = &self.run;
+        if let Some(t) = r.end_time {
+            positive("run.end_time", t)?;
+        }
+        if let Some(s) = r.end_strain {
+            check_range("run.end_strain", s, 0.0, 1.0, true)?;
+        }
+        if let Some(f) = r.stop_after_peak_fraction {
+            check_range("run.stop_after_peak_fraction", f, 0.0, 1.0, true)?;
+        }
+        if r.end_time.is_none() && r.end_strain.is_none() && r.stop_after_peak_fraction.is_none() {
+            return Err(field(
+                "run",
+                "no stop criterion: give at least one of run.end_time (s), run.end_strain \
+                 (nominal strain) or run.stop_after_peak_fraction (of the peak stress)",
+            ));
+        }
+        if r.end_time.is_none() && self.time_cap().is_none() {
+            return Err(field(
+                "run.end_time",
+                format!(
+                    "missing, and it cannot be derived from the loading: {} moves no boundary, \
+                     so no time reaches a strain; give run.end_time (s), or load the specimen \
+                     (loading.kind \"platens\" or \"diametral\" with loading.v0 > 0)",
+                    if self.loading.loads_specimen() {
+                        "loading.v0 = 0".to_string()
+                    } else {
+                        format!("loading.kind = \"{}\"", self.loading.kind())
+                    }
+                ),
             ));
         }
         Ok(())

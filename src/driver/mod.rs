@@ -10,10 +10,12 @@
 
 pub mod checkpoint;
 mod error;
+pub mod eta;
 pub mod failure;
 mod progress;
 mod run;
 pub mod schedule;
+pub mod strength_reached;
 
 pub use error::DriverError;
 pub use progress::Progress;

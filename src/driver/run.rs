@@ -5,8 +5,11 @@
 
 use super::checkpoint::{self, DriverState as Tracker};
 use super::error::{DriverError, OutputContext};
+use super::eta::{self, PeakState, StopCriteria};
 use super::schedule::{self, DtRule};
-use super::{brazilian_strength, failure, Progress, RunOptions, RunResult, Start};
+use super::{
+    brazilian_strength, failure, strength_reached, Progress, RunOptions, RunResult, Start,
+};
 use crate::case::LoadDirection;
 use crate::output::{HistoryRow, HistoryWriter, Summary, VtkSeries};
 use crate::state::{BackendInfo, Diagnostics, Group, Scene, SolverError, StepControl, Stepper};
@@ -40,6 +43,11 @@ pub struct Run<'a, S: Stepper + ?Sized> {
     /// Simulated time of the last chunk, s (the boundary work's first interval).
     chunk_time: f64,
     stop_reason: String,
+    /// The case's stop criteria as the progress estimate takes them.
+    criteria: StopCriteria,
+    /// The peak so far and the last row's stress, in the loading sense (from
+    /// the history on a resumed run).
+    peak: PeakState,
     progress: Progress,
 }
 
@@ -85,7 +93,9 @@ impl<'a, S: Stepper + ?Sized> Run<'a, S> {
             last_vtk_step: 0,
             chunk_time: 0.0,
             stop_reason: String::from("end time"),
-            progress: Progress::new(false, particles),
+            criteria: StopCriteria::of(&scene.case),
+            peak: PeakState::default(),
+            progress: Progress::new(false, particles, 0),
         };
         match start {
             Start::Fresh(state) => run.open_outputs(&state)?,
@@ -93,7 +103,8 @@ impl<'a, S: Stepper + ?Sized> Run<'a, S> {
         }
         run.last_checkpoint = (run.tr.step, Instant::now());
         run.last_vtk_step = run.tr.step;
-        run.progress = Progress::new(opts.progress, particles);
+        run.peak = PeakState::of_rows(&run.history, scene.case.loading.direction().sign());
+        run.progress = Progress::new(opts.progress, particles, run.tr.step);
         Ok(run)
     }
 
@@ -259,6 +270,7 @@ impl<'a, S: Stepper + ?Sized> Run<'a, S> {
         if row.failed > 0 && tr.first_failure_force.is_none() {
             tr.first_failure_force = Some(force);
         }
+        self.peak.follow(row.step, sense * row.stress_avg);
         if let Some(w) = self.history_file.as_mut() {
             w.write(&row)?;
         }
@@ -272,7 +284,10 @@ impl<'a, S: Stepper + ?Sized> Run<'a, S> {
         }
         let mut stop = None;
         if let Some(es) = case.run.end_strain {
-            if row.strain >= es {
+            // In the loading sense (an extension in direct tension); the
+            // rounding allowance lets a run whose time cap is the time to reach
+            // the end strain (no run.end_time) stop by it at its last step.
+            if sense * row.strain >= es * (1.0 - 1e-9) {
                 stop = Some("end strain".into());
             }
         }
@@ -365,6 +380,7 @@ impl<'a, S: Stepper + ?Sized> Run<'a, S> {
         let dt_every = case.numerics.dt_every as u64;
         let vtk_every = case.output.vtk_every as u64;
         let max_steps = self.max_steps();
+        let end_time = case.end_time();
         loop {
             if self.advance(self.steps_to_next_event())? == 0 {
                 break;
@@ -372,7 +388,7 @@ impl<'a, S: Stepper + ?Sized> Run<'a, S> {
             let step = self.tr.step;
             let need_history = step % h_every == 0;
             let need_dt = step % dt_every == 0;
-            let at_end = self.tr.time >= case.run.end_time * (1.0 - 1e-12) || step >= max_steps;
+            let at_end = self.tr.time >= end_time * (1.0 - 1e-12) || step >= max_steps;
             if need_history || need_dt || at_end {
                 self.sample()?;
             }
@@ -397,7 +413,8 @@ impl<'a, S: Stepper + ?Sized> Run<'a, S> {
             if checkpoint_due && !stop {
                 self.checkpoint()?;
             }
-            self.progress.update(step, self.tr.time, case.run.end_time);
+            let predicted = eta::predict(step, self.tr.time, self.dt, &self.criteria, &self.peak);
+            self.progress.update(step, self.tr.time, &predicted);
             if stop {
                 break;
             }
@@ -424,7 +441,7 @@ impl<'a, S: Stepper + ?Sized> Run<'a, S> {
         }
         let summary = self.summary(wall_seconds);
         if let Some(dir) = &self.opts.out_dir {
-            let json = serde_json::to_vec_pretty(&summary)?;
+            let json = summary.to_json()?;
             let path = dir.join("summary.json");
             crate::output::write_atomic(&path, &json).map_err(|error| DriverError::Write {
                 what: format!("writing {}", path.display()),
@@ -475,6 +492,8 @@ impl<'a, S: Stepper + ?Sized> Run<'a, S> {
         };
         summary.extras(&self.opts.extras);
         summary.backend_info(&self.info);
+        summary.strength_reached = strength_reached::strength_reached(scene, &self.history);
+        summary.withhold_unreached_strength();
         summary
     }
 

@@ -23,13 +23,15 @@ pub enum DtRule {
 /// The controls of up to `n` steps of `case` from time `t` at `dt`: step k starts
 /// at `t_k` (the sum of the Δt before it), its boundary speed is the ramp's at
 /// the half step `t_k + Δt/2` (`Loading::speed_at`), its confinement the ramp's
-/// at `t_k`. The last step is shortened to end exactly at `run.end_time`; none
-/// is made from there on (so fewer than `n` near the end, none at it).
+/// at `t_k`. The last step is shortened to end exactly at the end time in
+/// force (`run.end_time`, or the cap derived from the loading: [`Case::time_cap`]);
+/// none is made from there on (so fewer than `n` near the end, none at it).
 pub fn controls(case: &Case, t: f64, dt: f64, n: u64) -> Vec<StepControl> {
     let mut out = Vec::with_capacity(n.min(1 << 16) as usize);
     let mut t = t;
+    let end_time = case.end_time();
     for _ in 0..n {
-        let step_dt = dt.min(case.run.end_time - t);
+        let step_dt = dt.min(end_time - t);
         if step_dt <= 0.0 {
             break;
         }

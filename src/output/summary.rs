@@ -25,11 +25,24 @@ pub struct Summary {
     pub wall_seconds: f64,
     pub particle_steps_per_second: f64,
     /// Pa, peak of stress_avg in the loading sense, in the history's convention
-    /// (compression positive: negative in direct tension)
+    /// (compression positive: negative in direct tension). In summary.json
+    /// `max_stress_reached` where `strength_reached` is false.
+    #[serde(alias = "max_stress_reached")]
     pub peak_stress: f64,
+    /// `strain_at_max_stress` in summary.json where `strength_reached` is false
+    #[serde(alias = "strain_at_max_stress")]
     pub strain_at_peak: f64,
-    /// N, peak of the average boundary force (the same convention)
+    /// N, peak of the average boundary force (the same convention);
+    /// `max_force_reached` in summary.json where `strength_reached` is false
+    #[serde(alias = "max_force_reached")]
     pub peak_force: f64,
+    /// Damage runs of a loaded specimen only: whether the stress fell after its
+    /// peak to the post-peak criterion (`run.stop_after_peak_fraction`, else 0.9
+    /// of the peak), so that the peak is the specimen's strength
+    /// (`driver::strength_reached`). Where false, no strength is reported
+    /// ([`Summary::withhold_unreached_strength`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub strength_reached: Option<bool>,
     /// Pa, direct tension only (`loading.direction = "tension"`): the peak tensile
     /// stress, the largest −stress_avg, as a positive number
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -163,7 +176,47 @@ pub struct SummaryExtras {
     pub parent_mineral_fractions: Option<std::collections::BTreeMap<String, f64>>,
 }
 
+/// The summary.json names of the peak entries of a run that did not reach its
+/// strength: (name where the peak is the strength, name that claims none).
+const UNREACHED_NAMES: [(&str, &str); 3] = [
+    ("peak_stress", "max_stress_reached"),
+    ("peak_force", "max_force_reached"),
+    ("strain_at_peak", "strain_at_max_stress"),
+];
+
 impl Summary {
+    /// A damage run that stopped before its post-peak criterion
+    /// (`strength_reached: false`) has no strength: no Brazilian
+    /// `tensile_strength`, no direct-tension `peak_tensile_stress`; its largest
+    /// stress and force stay, under names that claim no strength in
+    /// summary.json ([`Summary::to_json`]).
+    pub fn withhold_unreached_strength(&mut self) {
+        if self.strength_reached == Some(false) {
+            self.tensile_strength = None;
+            self.peak_tensile_stress = None;
+        }
+    }
+
+    /// summary.json's text: the fields as named, except that a run with
+    /// `strength_reached: false` has `max_stress_reached`, `max_force_reached`
+    /// and `strain_at_max_stress` in place of `peak_stress`, `peak_force` and
+    /// `strain_at_peak` (they read back into those fields).
+    pub fn to_json(&self) -> serde_json::Result<Vec<u8>> {
+        if self.strength_reached != Some(false) {
+            return serde_json::to_vec_pretty(self);
+        }
+        // Through a map (whose keys come out sorted) only here.
+        let mut v = serde_json::to_value(self)?;
+        if let Some(map) = v.as_object_mut() {
+            for (strength, reached) in UNREACHED_NAMES {
+                if let Some(x) = map.remove(strength) {
+                    map.insert(reached.to_string(), x);
+                }
+            }
+        }
+        serde_json::to_vec_pretty(&v)
+    }
+
     /// Fill in the set-up's entries.
     pub fn extras(&mut self, e: &SummaryExtras) {
         self.mineral_fractions = e.mineral_fractions.clone();

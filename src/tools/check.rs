@@ -128,11 +128,13 @@ pub fn print_check(case: &Case) -> Result<(), String> {
         "  time step dt       {:.6e} s (cfl {} at rest)",
         dt, case.numerics.cfl
     );
+    print_run_limits(case);
+    let end_time = case.end_time();
     println!(
-        "  steps to end time  {:.0}",
-        (case.run.end_time / dt).ceil()
+        "  steps to end time  {:.0} (at the time step at rest)",
+        (end_time / dt).ceil()
     );
-    let steps = (case.run.end_time / dt).ceil() as u64;
+    let steps = (end_time / dt).ceil() as u64;
     let steps = case.run.max_steps.map_or(steps, |m| m.min(steps));
     print_snapshot_sizes(&scene, particles, steps, &auto);
     let g = &scene.guard;
@@ -152,6 +154,32 @@ pub fn print_check(case: &Case) -> Result<(), String> {
         );
     }
     Ok(())
+}
+
+/// The run limits in force: the time cap and where it comes from (given, or
+/// derived from the loading), the end strain's time, the post-peak stop, and
+/// the warnings on them ([`Case::run_limit_warnings`]).
+fn print_run_limits(case: &Case) {
+    if let Some(cap) = case.time_cap() {
+        println!(
+            "  end time           {:.6e} s ({})",
+            cap.seconds,
+            cap.describe(case)
+        );
+    }
+    if let Some(e) = case.run.end_strain {
+        if let Some(t) = case.time_to_strain(e) {
+            println!("  end strain         {e} at t = {t:.6e} s (run.end_strain)");
+        }
+    }
+    if let Some(f) = case.run.stop_after_peak_fraction {
+        println!(
+            "  post-peak stop     when the stress falls below {f} of its peak (run.stop_after_peak_fraction)"
+        );
+    }
+    for w in case.run_limit_warnings() {
+        println!("warning: {w}");
+    }
 }
 
 /// The snapshot precision in force, and the bytes of one snapshot and of the

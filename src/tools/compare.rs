@@ -210,7 +210,7 @@ pub fn compare_from(
     // The run the comparison makes: `steps` steps, nothing else stops it.
     let mut lockstep_scene = scene.clone();
     let run = &mut lockstep_scene.case.run;
-    run.end_time = f64::INFINITY;
+    run.end_time = Some(f64::INFINITY);
     run.max_steps = Some(steps);
     run.end_strain = None;
     run.stop_after_peak_fraction = None;

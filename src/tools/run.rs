@@ -82,6 +82,29 @@ pub fn backend_line(info: &BackendInfo) -> String {
     )
 }
 
+/// The summary line's end for a damage run that stopped before its post-peak
+/// criterion: that it did, and the largest stress it reached, named as no
+/// strength.
+fn strength_not_reached(case: &Case, s: &crate::output::Summary) -> String {
+    let criterion = match case.run.stop_after_peak_fraction {
+        Some(f) => format!("its stress fell below {f} of the peak"),
+        None => format!(
+            "its stress fell below {} of the peak",
+            driver::strength_reached::PEAK_FALL
+        ),
+    };
+    let raise = match s.stop_reason.as_str() {
+        "end strain" => "raise run.end_strain",
+        "max steps" => "raise run.max_steps",
+        _ if case.run.end_time.is_some() => "raise run.end_time",
+        _ => "give a longer run.end_time",
+    };
+    format!(
+        "; strength not reached: the run stopped ({}) before {criterion}; the largest stress reached {:.4e} Pa at strain {:.4e} is no strength ({raise})",
+        s.stop_reason, s.peak_stress, s.strain_at_peak
+    )
+}
+
 /// Run (or resume) the case, print the summary line.
 pub fn execute(args: Args) -> Result<()> {
     let Args {
@@ -131,6 +154,9 @@ pub fn execute(args: Args) -> Result<()> {
         }
     };
     eprintln!("{}", backend_line(&stepper.info()));
+    for w in case.run_limit_warnings() {
+        eprintln!("warning: {w}");
+    }
     let opts = RunOptions {
         out_dir: Some(out.clone()),
         progress: true,
@@ -159,6 +185,8 @@ pub fn execute(args: Args) -> Result<()> {
         // A free or clamped scene has no boundary stress to report.
         if !case.loading.loads_specimen() {
             String::new()
+        } else if s.strength_reached == Some(false) {
+            strength_not_reached(&case, s)
         } else {
             format!(
                 "; peak stress {:.4e} Pa at strain {:.4e}{}",

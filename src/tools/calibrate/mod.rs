@@ -269,7 +269,7 @@ fn strengths(case: &Case) -> Vec<(String, f64, f64)> {
 
 /// Fraction of the peak below which the stress must have fallen after it for the
 /// peak to count, when the run did not stop by `run.stop_after_peak_fraction`.
-pub const PEAK_DROP: f64 = 0.9;
+pub const PEAK_DROP: f64 = crate::driver::strength_reached::PEAK_FALL;
 
 /// The UCS of a trial: the peak of `stress_avg`, once the stress has passed it.
 fn peak_of(case: &Case, r: &RunResult, iteration: u32, scale: f64) -> Result<f64, CalibrateError> {
@@ -283,7 +283,7 @@ fn peak_of(case: &Case, r: &RunResult, iteration: u32, scale: f64) -> Result<f64
     let (field, now) = match s.stop_reason.as_str() {
         "max steps" => ("run.max_steps", format!("{:?}", case.run.max_steps)),
         "end strain" => ("run.end_strain", format!("{:?}", case.run.end_strain)),
-        _ => ("run.end_time", format!("{} s", case.run.end_time)),
+        _ => ("run.end_time", format!("{} s", case.end_time())),
     };
     Err(CalibrateError::NoPeak {
         iteration,

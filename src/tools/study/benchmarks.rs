@@ -188,7 +188,7 @@ fn march(
     mut sample: impl FnMut(f64, &mut dyn Stepper) -> Result<()>,
 ) -> Result<u64> {
     let mut scene = scene.clone();
-    scene.case.run.end_time = f64::INFINITY;
+    scene.case.run.end_time = Some(f64::INFINITY);
     let opts = RunOptions {
         dt: DtRule::Fixed(scene.at_rest_dt_of(&state)),
         ..Default::default()
@@ -468,7 +468,7 @@ pub fn plate(make: Make, case: &Case) -> Result<Plate> {
     let mut crossings = Vec::new();
     let mut amplitude = 0.0f64;
     let particles = state.len();
-    let steps = march(&scene, stepper, state, case.run.end_time, every, |t, st| {
+    let steps = march(&scene, stepper, state, case.end_time(), every, |t, st| {
         let s = st.download()?;
         let y = mean_of(&tip, |i| s.x[i][ax] - s.x0[i][ax]);
         if !y.is_finite() {
@@ -485,7 +485,7 @@ pub fn plate(make: Make, case: &Case) -> Result<Plate> {
         bail!(
             "the plate's tip crossed zero {} times by run.end_time = {} s; run it past one period (analytic {analytic_period:.4e} s)",
             crossings.len(),
-            case.run.end_time
+            case.end_time()
         );
     }
     let n = crossings.len();

@@ -95,7 +95,7 @@ pub fn rate_case(base: &Case, rate: f64, max_strain: f64) -> Result<Case> {
             if matches!(base.loading, Loading::None) { "none" } else { "clamped" }
         ),
     };
-    c.run.end_time = ramp + max_strain / rate;
+    c.run.end_time = Some(ramp + max_strain / rate);
     c.name = format!("{}-rate-{}", base.name, rate_label(rate));
     c.validate()
         .with_context(|| format!("the case at strain rate {rate} /s"))?;
@@ -497,7 +497,7 @@ fn sweep(
         eprintln!(
             "[{}/{total}] {rate} /s (v0 = {v0:.4e} m/s, end time {:.4e} s) in {}: {what}",
             k + 1,
-            c.run.end_time,
+            c.end_time(),
             dir.display()
         );
         let summary = run_in(&c, &dir, state, backend)
