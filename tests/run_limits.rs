@@ -13,19 +13,16 @@
 //!   replayed over the run's history rows) is within 2x of the steps the run
 //!   took.
 
+mod common;
+
+use common::{case, run_cpu};
 use rocksph::case::{CapSource, Case};
 use rocksph::driver::eta::{predict, PeakState, Phase, StopCriteria};
-use rocksph::driver::{RunOptions, RunResult};
 use std::path::PathBuf;
 use std::process::{Command, Output};
 
 const UCS: &str = include_str!("../cases/ucs-2d.json");
 const BIN: &str = env!("CARGO_BIN_EXE_rocksph");
-
-fn case(json: &str, sets: &[&str]) -> Case {
-    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
-    Case::from_json(json, &sets).unwrap_or_else(|e| panic!("invalid test case: {e}"))
-}
 
 fn case_error(json: &str, sets: &[&str]) -> String {
     let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
@@ -33,13 +30,6 @@ fn case_error(json: &str, sets: &[&str]) -> String {
         Ok(_) => panic!("expected {sets:?} to be refused"),
         Err(e) => e.to_string(),
     }
-}
-
-fn run_cpu(c: &Case) -> RunResult {
-    let scene = rocksph::state::Scene::new(c);
-    let mut st = rocksph::cpu::CpuStepper::new(&scene);
-    rocksph::tools::run::run_case(c, &mut st, &RunOptions::default())
-        .unwrap_or_else(|e| panic!("CPU run of '{}': {e:#}", c.name))
 }
 
 /// The coarse UCS block at 10 /s (v0 = 0.15 m/s over L = 30 mm), no snapshots.

@@ -59,7 +59,7 @@ impl Progress {
         let out = if !requested {
             Output::Off
         } else if std::io::stderr().is_terminal() {
-            let style = ProgressStyle::with_template("{bar:30} {pos}/{len} steps  {msg}")
+            let style = ProgressStyle::with_template("{bar:30} {pos}/{len} steps, {wide_msg}")
                 .unwrap_or_else(|_| ProgressStyle::default_bar());
             let bar = ProgressBar::new(1).with_style(style);
             bar.set_position(step);
@@ -129,19 +129,16 @@ pub fn describe(step: u64, time: f64, p: &Prediction, per_step: Option<f64>, rat
             by,
             may_stop_sooner,
         } => (
-            format!("to the {by} at t = {stop_time:.4e} s"),
-            if may_stop_sooner {
-                format!("ETA at most {eta} (a post-peak stop may come sooner)")
-            } else {
-                format!("ETA {eta}")
-            },
+            format!("to the {by} at {stop_time:.3e} s"),
+            // With a post-peak stop in force the run may end sooner.
+            format!("ETA {}{eta}", if may_stop_sooner { "≤ " } else { "" }),
         ),
         Phase::AfterPeak { fraction, target } => (
-            format!("past the peak: stress at {fraction:.2} of it, stop at {target}"),
+            format!("past the peak: stress {fraction:.2} of it, stops at {target}"),
             format!("ETA {eta}"),
         ),
     };
-    format!("t = {time:.4e} s, {phase}, {eta}, {rate:.3e} particle-steps/s")
+    format!("t = {time:.3e} s, {phase}, {eta}, {rate:.3e} particle-steps/s")
 }
 
 fn format_eta(s: f64) -> String {
