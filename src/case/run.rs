@@ -155,10 +155,7 @@ impl Case {
     /// reaches [`Case::peak_strain_bound`] (or `run.end_strain`, if smaller).
     pub fn run_limit_warnings(&self) -> Vec<String> {
         let mut out = Vec::new();
-        let (Some(end), true) = (
-            self.run.end_time,
-            self.material.model == super::MaterialModel::UtssDamage,
-        ) else {
+        let (Some(end), true) = (self.run.end_time, self.material.model.can_fail()) else {
             return out;
         };
         let bound = self.peak_strain_bound();

@@ -33,12 +33,12 @@ pub fn fell_after_peak(rows: &[HistoryRow], sense: f64, fraction: f64) -> bool {
 }
 
 /// `strength_reached` of a run of `scene` with history `rows`: `None` where the
-/// specimen cannot fail (no damage model) or is not loaded (a clamp, a free
+/// material cannot fail (`MaterialModel::can_fail`) or the specimen is not loaded (a clamp, a free
 /// scene), else whether the stress fell after its peak to the post-peak
 /// criterion in force.
 pub fn strength_reached(scene: &Scene, rows: &[HistoryRow]) -> Option<bool> {
     let case = &scene.case;
-    if !scene.damage || !case.loading.loads_specimen() {
+    if !case.material.model.can_fail() || !case.loading.loads_specimen() {
         return None;
     }
     let fraction = case.run.stop_after_peak_fraction.unwrap_or(PEAK_FALL);

@@ -62,9 +62,20 @@ pub struct Summary {
     /// `output.history_every` steps)
     #[serde(skip_serializing_if = "Option::is_none")]
     pub first_failure_fraction: Option<f64>,
-    /// Pa, 2 P_max / (π D t), Brazilian scenes only
+    /// Pa, 2 P_max / (π D t), Brazilian scenes whose material can fail only
+    /// (`MaterialModel::can_fail`)
     #[serde(skip_serializing_if = "Option::is_none")]
     pub tensile_strength: Option<f64>,
+    /// Pa, 2 P_max / (π D t), Brazilian scenes: the nominal stress at the peak
+    /// force, a strength only where `tensile_strength` (the same value) is given
+    /// too; an elastic disc has this one alone
+    /// (`max_nominal_stress_reached` in summary.json where `strength_reached` is
+    /// false)
+    #[serde(
+        skip_serializing_if = "Option::is_none",
+        alias = "max_nominal_stress_reached"
+    )]
+    pub peak_nominal_stress: Option<f64>,
     /// m
     pub spacing: f64,
     /// m
@@ -178,10 +189,11 @@ pub struct SummaryExtras {
 
 /// The summary.json names of the peak entries of a run that did not reach its
 /// strength: (name where the peak is the strength, name that claims none).
-const UNREACHED_NAMES: [(&str, &str); 3] = [
+const UNREACHED_NAMES: [(&str, &str); 4] = [
     ("peak_stress", "max_stress_reached"),
     ("peak_force", "max_force_reached"),
     ("strain_at_peak", "strain_at_max_stress"),
+    ("peak_nominal_stress", "max_nominal_stress_reached"),
 ];
 
 impl Summary {
@@ -198,9 +210,10 @@ impl Summary {
     }
 
     /// summary.json's text: the fields as named, except that a run with
-    /// `strength_reached: false` has `max_stress_reached`, `max_force_reached`
-    /// and `strain_at_max_stress` in place of `peak_stress`, `peak_force` and
-    /// `strain_at_peak` (they read back into those fields).
+    /// `strength_reached: false` has `max_stress_reached`, `max_force_reached`,
+    /// `strain_at_max_stress` and `max_nominal_stress_reached` in place of
+    /// `peak_stress`, `peak_force`, `strain_at_peak` and `peak_nominal_stress`
+    /// (they read back into those fields).
     pub fn to_json(&self) -> serde_json::Result<Vec<u8>> {
         if self.strength_reached != Some(false) {
             return serde_json::to_vec_pretty(self);

@@ -5,7 +5,8 @@
 //!   and bottom boundaries and their average against the nominal strain (MPa
 //!   against %; direct tension, where `summary.json` has `peak_tensile_stress`:
 //!   tension and extension positive, the title giving the peak tensile stress),
-//!   or for Brazilian scenes (`summary.json` has `tensile_strength`)
+//!   or for Brazilian scenes (`summary.json` has `peak_nominal_stress` or
+//!   `tensile_strength`)
 //!   the boundary forces against the approach of the loading arcs (kN against mm
 //!   or µm), with the damaged and failed particle counts on a second y axis.
 //!   Scenes without loading boundaries (no boundary displacement or force in the
@@ -175,6 +176,9 @@ struct RunInfo {
     strain_at_peak: Option<f64>,
     peak_force: Option<f64>,
     tensile_strength: Option<f64>,
+    /// Brazilian scenes: 2P/(πDt), a strength only where `tensile_strength` is
+    /// given too
+    peak_nominal_stress: Option<f64>,
     /// direct tension only (positive)
     peak_tensile_stress: Option<f64>,
     spacing: Option<f64>,
@@ -190,6 +194,13 @@ impl RunInfo {
         } else {
             format!("{} ({})", self.case, self.backend)
         }
+    }
+
+    /// A Brazilian scene (a loaded disc): `summary.json` has its 2P/(πDt), as
+    /// the nominal stress (and as the tensile strength where the material can
+    /// fail; older summaries have only that).
+    fn brazilian(&self) -> bool {
+        self.peak_nominal_stress.is_some() || self.tensile_strength.is_some()
     }
 
     fn material(&self, id: u32) -> Option<&MaterialEntry> {
@@ -233,6 +244,7 @@ fn read_info(out_dir: &Path) -> Result<RunInfo> {
         strain_at_peak: num("strain_at_peak"),
         peak_force: num("peak_force"),
         tensile_strength: num("tensile_strength"),
+        peak_nominal_stress: num("peak_nominal_stress"),
         peak_tensile_stress: num("peak_tensile_stress"),
         spacing: num("spacing").filter(|h| *h > 0.0),
         materials: match v.get("materials") {
