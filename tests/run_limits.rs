@@ -153,9 +153,10 @@ fn text(o: &Output) -> String {
 
 /// The coarse Brazilian disc (peak at t = 8.4e-5 s, 780 steps to 70 % after
 /// it) cut off by its end time at 4e-5 s, before the peak: summary.json has
-/// `strength_reached: false`, no `tensile_strength`, `peak_stress` or
-/// `peak_force`, and the largest stress and force under `max_stress_reached`
-/// and `max_force_reached`; the run line says the strength was not reached.
+/// `strength_reached: false`, no `tensile_strength`, `peak_stress`,
+/// `peak_force` or `peak_nominal_stress`, and the largest stress, force and
+/// nominal stress under `max_stress_reached`, `max_force_reached` and
+/// `max_nominal_stress_reached`; the run line says the strength was not reached.
 /// The same disc run past its peak (end time 2e-3 s, stopped at 70 % after the
 /// peak) has `strength_reached: true` and its tensile strength, so the keys
 /// depend on the run and not on the scene.
@@ -195,11 +196,15 @@ fn a_damage_run_cut_off_before_its_peak_reports_no_strength() {
         "peak_stress",
         "peak_force",
         "peak_tensile_stress",
+        "peak_nominal_stress",
     ] {
         assert!(!s.contains_key(key), "{key} in a cut-off summary: {s:?}");
     }
     assert!(s["max_stress_reached"].as_f64().is_some_and(|v| v > 0.0));
     assert!(s["max_force_reached"].as_f64().is_some_and(|v| v > 0.0));
+    assert!(s["max_nominal_stress_reached"]
+        .as_f64()
+        .is_some_and(|v| v > 0.0));
     assert!(
         line.contains("strength not reached") && !line.contains("tensile strength"),
         "{line}"
