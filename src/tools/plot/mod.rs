@@ -244,7 +244,10 @@ fn read_info(out_dir: &Path) -> Result<RunInfo> {
         strain_at_peak: num("strain_at_peak"),
         peak_force: num("peak_force"),
         tensile_strength: num("tensile_strength"),
-        peak_nominal_stress: num("peak_nominal_stress"),
+        // A damage run that stopped before its strength (`strength_reached:
+        // false`) names its nominal stress so; it is still a disc.
+        peak_nominal_stress: num("peak_nominal_stress")
+            .or_else(|| num("max_nominal_stress_reached")),
         peak_tensile_stress: num("peak_tensile_stress"),
         spacing: num("spacing").filter(|h| *h > 0.0),
         materials: match v.get("materials") {
