@@ -284,9 +284,11 @@ fn damaged_band_is_visible() {
 
 /// Brazilian discs, coarsened (dx = 1.5 mm, 15 µs): the embedded default (the
 /// UTSS damage disc) and the elastic disc (cases/brazilian-2d-elastic.json).
-/// Both summaries have `peak_nominal_stress`, and both get the force against
-/// the approach of the arcs; the elastic disc's title gives its 2P/(πDt) as a
-/// nominal stress, "not a strength", and no σt.
+/// The elastic disc's summary has `peak_nominal_stress`; the damage disc, cut
+/// off at 15 µs before its peak, has `strength_reached: false` and
+/// `max_nominal_stress_reached` instead. Both get the force against the
+/// approach of the arcs, and both titles give 2P/(πDt) as a nominal stress,
+/// "not a strength", and no σt.
 #[test]
 fn brazilian_run_gets_force_displacement() {
     let elastic = concat!(
@@ -316,10 +318,19 @@ fn brazilian_run_gets_force_displacement() {
         let o = rocksph(&args);
         assert!(o.status.success(), "run failed: {}", stderr(&o));
         let summary = std::fs::read_to_string(dir.join("summary.json")).expect("summary");
-        assert!(
-            summary.contains("peak_nominal_stress"),
-            "a Brazilian summary"
-        );
+        let nominal = if case.is_some() {
+            "\"peak_nominal_stress\""
+        } else {
+            "\"max_nominal_stress_reached\""
+        };
+        assert!(summary.contains(nominal), "a Brazilian summary: {summary}");
+        if case.is_none() {
+            assert!(
+                summary.contains("\"strength_reached\": false")
+                    && !summary.contains("\"tensile_strength\""),
+                "the damage disc stopped before its peak: {summary}"
+            );
+        }
         let o = rocksph(&["plot", &d, "--format", "svg", "--snapshots", "last"]);
         assert!(o.status.success(), "plot failed: {}", stderr(&o));
         let svg = std::fs::read_to_string(dir.join("plots/curves.svg")).expect("curves.svg");
@@ -328,16 +339,14 @@ fn brazilian_run_gets_force_displacement() {
             svg.contains("approach of the loading arcs (µm)"),
             "displacement axis"
         );
-        if case.is_some() {
-            assert!(
-                svg.contains("nominal 2P/(πDt) = ") && svg.contains("not a strength"),
-                "the elastic disc's title names a nominal stress"
-            );
-            assert!(
-                !svg.contains("σt"),
-                "no tensile strength for an elastic disc"
-            );
-        }
+        assert!(
+            svg.contains("nominal 2P/(πDt) = ") && svg.contains("not a strength"),
+            "the title names a nominal stress"
+        );
+        assert!(
+            !svg.contains("σt"),
+            "no tensile strength for an elastic disc or one cut off before its peak"
+        );
         assert!(
             !dir.join("plots/curves.png").exists(),
             "--format svg writes no PNG"
