@@ -15,7 +15,7 @@
 
 mod common;
 
-use common::{case, run_cpu};
+use common::{case, run_cpu, scratch_dir};
 use rocksph::case::{CapSource, Case};
 use rocksph::driver::eta::{predict, PeakState, Phase, StopCriteria};
 use std::path::PathBuf;
@@ -134,15 +134,6 @@ fn rocksph(args: &[&str]) -> Output {
         .expect("start the rocksph binary")
 }
 
-fn scratch(name: &str) -> PathBuf {
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
-        .join("run_limits")
-        .join(name);
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).expect("create scratch folder");
-    dir
-}
-
 fn text(o: &Output) -> String {
     format!(
         "{}{}",
@@ -165,7 +156,7 @@ fn a_damage_run_cut_off_before_its_peak_reports_no_strength() {
     let case_path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("cases/brazilian-2d.json");
     let case_arg = case_path.to_string_lossy().into_owned();
     let run = |name: &str, end_time: &str| {
-        let dir = scratch(name);
+        let dir = scratch_dir("run_limits", name);
         let d = dir.to_string_lossy().into_owned();
         let end = format!("run.end_time={end_time}");
         let o = rocksph(&[
