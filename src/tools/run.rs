@@ -83,6 +83,29 @@ pub fn backend_line(info: &BackendInfo) -> String {
     )
 }
 
+/// The summary line's end for a damage run that stopped before its post-peak
+/// criterion: that it did, and the largest stress it reached, named as no
+/// strength.
+fn strength_not_reached(case: &Case, s: &Summary) -> String {
+    let criterion = match case.run.stop_after_peak_fraction {
+        Some(f) => format!("its stress fell below {f} of the peak"),
+        None => format!(
+            "its stress fell below {} of the peak",
+            driver::strength_reached::PEAK_FALL
+        ),
+    };
+    let raise = match s.stop_reason.as_str() {
+        "end strain" => "raise run.end_strain",
+        "max steps" => "raise run.max_steps",
+        _ if case.run.end_time.is_some() => "raise run.end_time",
+        _ => "give a longer run.end_time",
+    };
+    format!(
+        "; strength not reached: the run stopped ({}) before {criterion}; the largest stress reached {:.4e} Pa at strain {:.4e} is no strength ({raise})",
+        s.stop_reason, s.peak_stress, s.strain_at_peak
+    )
+}
+
 /// Run (or resume) the case, print the summary line.
 pub fn execute(args: Args) -> Result<()> {
     let Args {
@@ -132,6 +155,9 @@ pub fn execute(args: Args) -> Result<()> {
         }
     };
     eprintln!("{}", backend_line(&stepper.info()));
+    for w in case.run_limit_warnings() {
+        eprintln!("warning: {w}");
+    }
     let opts = RunOptions {
         out_dir: Some(out.clone()),
         progress: true,
@@ -198,6 +224,9 @@ pub fn summary_line(case: &Case, s: &Summary, end: Option<&HistoryRow>) -> Strin
     } else {
         "; elastic: the material cannot fail".to_string()
     };
+    if s.strength_reached == Some(false) {
+        return format!("{head}{}{outcome}", strength_not_reached(case, s));
+    }
     format!("{head}{peak}{stress}{outcome}")
 }
 
