@@ -178,7 +178,14 @@ fn the_reproduction_index_names_existing_commands_cases_statuses_and_sections() 
             ));
         }
 
-        for cmd in &commands {
+        // Every rocksph command of the row is checked, in whichever cell it stands.
+        let all: Vec<String> = row
+            .cells
+            .iter()
+            .flat_map(|c| code_spans(c))
+            .filter(|c| c.starts_with("rocksph"))
+            .collect();
+        for cmd in &all {
             let words: Vec<String> = cmd.split_whitespace().map(str::to_string).collect();
             let depth = if words.get(1).is_some_and(|w| NESTED.contains(&w.as_str())) {
                 3
