@@ -28,9 +28,8 @@
 
 mod gpu_common;
 
-use gpu_common::{gpu, Lcg};
+use gpu_common::{assert_host_layouts, gpu, Lcg};
 use rocksph::case::{Dimension, MaterialPreset, MaterialProperties};
-use rocksph::cpu::constitutive::RETURN_ITERATIONS;
 use rocksph::gpu::shaders::{pass, reflect, validate, Variant};
 use rocksph::gpu::strength_points::{
     host_layouts, points_source, rounded, run_paths, run_return_map, StrainPath, StressPoint,
@@ -38,6 +37,7 @@ use rocksph::gpu::strength_points::{
 };
 use rocksph::physics::elastic::Elastic;
 use rocksph::physics::strength::{j2, lode_angle, particle_strength, Returned, Strength};
+use rocksph::physics::stress_update::RETURN_ITERATIONS;
 use rocksph::physics::tensor::Mat3;
 use rocksph::state::Sym6;
 
@@ -142,7 +142,7 @@ fn magnitude(mean: f64, dev: &Sym6) -> f64 {
 /// the meridians, random 3-D states in rotated axes, plane (xy-only) states, tiny
 /// deviators; D ∈ {0, 0.25, 0.6, 0.999, 1}; b ∈ {0, 0.6, 1}; strength factors.
 fn test_points() -> Vec<StressPoint> {
-    let g = elastic().shear;
+    let (k, g) = (elastic().bulk, elastic().shear);
     let mut pts = Vec::new();
     let mut rng = Lcg(7);
     let pi3 = std::f64::consts::FRAC_PI_3;
@@ -155,6 +155,7 @@ fn test_points() -> Vec<StressPoint> {
                     mean,
                     dev,
                     damage,
+                    bulk: k,
                     shear: g,
                     strength: st,
                 })
@@ -298,28 +299,7 @@ fn utss_sketch(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workg
 #[test]
 fn host_structs_match_wgsl_layout() {
     let (module, _) = validate(&points_source()).expect("valid WGSL");
-    let mut layouter = naga::proc::Layouter::default();
-    layouter.update(module.to_ctx()).expect("layout");
-    for (name, size, fields) in host_layouts() {
-        let (handle, ty) = module
-            .types
-            .iter()
-            .find(|(_, t)| t.name.as_deref() == Some(name))
-            .unwrap_or_else(|| panic!("WGSL struct {name} not found"));
-        let naga::TypeInner::Struct { members, span } = &ty.inner else {
-            panic!("{name} is not a struct");
-        };
-        assert_eq!(layouter[handle].size, *span);
-        assert_eq!(
-            *span as usize, size,
-            "{name}: WGSL size {span} vs Rust {size}"
-        );
-        assert_eq!(members.len(), fields.len(), "{name}: member count");
-        for (m, (fname, off)) in members.iter().zip(&fields) {
-            assert_eq!(m.name.as_deref(), Some(*fname), "{name}: member order");
-            assert_eq!(m.offset as usize, *off, "{name}.{fname}: offset");
-        }
-    }
+    assert_host_layouts(&module, &host_layouts());
 }
 
 /// (b) Cutoff + return of every test point: the GPU (f32) against
@@ -344,7 +324,7 @@ fn return_map_matches_cpu() {
         q.dev = deviatoric(&q.dev);
         let c = q
             .strength
-            .return_map(q.shear, q.mean, &q.dev, q.damage, RETURN_ITERATIONS);
+            .return_map(q.bulk, q.shear, q.mean, &q.dev, q.damage, RETURN_ITERATIONS);
         let g = &o.returned;
         // Floor 1 Pa: the tiny-deviator points (1e-30 Pa) are there for robustness.
         let scale = magnitude(q.mean, &q.dev).max(1.0);
