@@ -23,8 +23,14 @@ impl Benchable for GpuStepper {
             _ => None,
         }
     }
+    /// The GPU's Verlet lists (`gpu::buffers::LIST_SKIN` of the support), which
+    /// every reordering rebuilds (`reorder_every` steps); the skin criterion can
+    /// rebuild them sooner, which the model does not count.
     fn work_search(&self) -> Option<super::model::Search> {
-        Some(super::model::Search::CellWalk)
+        Some(super::model::Search::Verlet {
+            skin: self.scene().kernel.support() * crate::gpu::buffers::LIST_SKIN,
+            rebuild_every: u32::try_from(self.reorder_every.max(1)).unwrap_or(u32::MAX),
+        })
     }
     fn pass_timer(&self) -> &'static str {
         if self.has_timestamps() {

@@ -39,7 +39,7 @@
 //! runs a skin check over the particles).
 
 use crate::gpu::buffers::{self, hash_strides, Sizes, COUNTS, MATERIALS, PARAMS};
-use crate::gpu::dispatch::{entry_points, Over};
+use crate::gpu::dispatch::{entry_points, Over, BINNING};
 use crate::gpu::shaders::{self, Variant, PASSES, SCAN_BLOCK};
 use crate::passes::{Pass, PassList};
 use crate::state::{Group, ParticleState, Scene};
@@ -49,7 +49,7 @@ use std::collections::HashMap;
 /// The neighbour search the model describes.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub enum Search {
-    /// Today's GPU search: every gather walks the 27 (9) cells of size 2h.
+    /// The GPU's search before its neighbour lists: every gather walks the 27 (9) cells of size 2h.
     CellWalk,
     /// Verlet lists: the particles within 2h + `skin` (m) at the build,
     /// slot-major, rebuilt every `rebuild_every` steps.
@@ -536,6 +536,17 @@ pub fn work_model(
             _ => None,
         };
         for d in entry_points(*p) {
+            // The neighbour pass: the cell walk (the GPU before its lists) ran
+            // only the binning; with lists the build is counted below, once per
+            // rebuild.
+            if *p == Pass::Neighbours
+                && match search {
+                    Search::CellWalk => !BINNING.iter().any(|b| b.entry == d.entry),
+                    Search::Verlet { .. } => d.entry == "build",
+                }
+            {
+                continue;
+            }
             match d.over {
                 Over::Scan => {
                     let (k, t, r, wr) = traffic.scan();
@@ -547,6 +558,7 @@ pub fn work_model(
                 }
                 Over::Counts => w.threads += sizes.counts_len as u64,
                 Over::Particles | Over::Direct => w.threads += n as u64,
+                Over::One => w.threads += 1,
             }
             w.dispatches += 1;
             // A gather's own loop is the first dispatch of Smoothing/Shepard
