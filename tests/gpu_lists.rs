@@ -153,8 +153,9 @@ fn lists_are_rebuilt_only_when_the_skin_criterion_says_so() {
     assert_fields_within(&r, "jump run, ", 1e-4);
 }
 
-/// A reordering (every 100 steps by default) marks the lists stale: 300
-/// quasi-static steps build three times (steps 1, 101 and 201).
+/// A reordering (every 100 steps by default) marks the lists stale: 202
+/// quasi-static steps build three times (steps 1, 101 and 201; a fourth would
+/// come at step 301).
 #[test]
 fn a_reordering_rebuilds_the_lists() {
     let Some(ctx) = gpu() else { return };
@@ -162,7 +163,7 @@ fn a_reordering_rebuilds_the_lists() {
     let mut g = GpuStepper::new(&ctx, &scene).expect("stepper");
     assert_eq!(g.reorder_every, 100);
     g.upload(&s).expect("upload");
-    g.advance(&controls(&scene, 300)).expect("advance");
+    g.advance(&controls(&scene, 202)).expect("advance");
     assert_eq!(g.list_stats().expect("list stats").builds, 3);
 }
 
