@@ -270,8 +270,10 @@ fn gpu_limits_are_named() {
         e.contains("max_storage_buffer_binding_size = 1048576"),
         "{e}"
     );
+    // The largest buffer over the limit is named: in 3-D the neighbour lists
+    // (40 slots of 4 B per particle) are larger than lgrad (36 B).
     assert!(
-        e.contains("'lgrad'") && e.contains("particles.spacing"),
+        e.contains("'neighbour_list'") && e.contains("particles.spacing"),
         "{e}"
     );
 

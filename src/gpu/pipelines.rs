@@ -57,7 +57,8 @@ impl Pipelines {
                 source: wgpu::ShaderSource::Wgsl(src.into()),
             });
             for &entry in p.entry_points {
-                let uses = shaders::reflect(&module, &info, entry).map_err(SolverError::Gpu)?;
+                let uses = shaders::reflect(&module, &info, entry)
+                    .map_err(|e| SolverError::Gpu(format!("shader {}: {e}", p.name)))?;
                 max_storage = max_storage.max(
                     uses.iter()
                         .filter(|u| matches!(u.kind, BindingKind::Storage { .. }))

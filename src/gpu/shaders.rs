@@ -437,15 +437,30 @@ pub enum BindingKind {
     Storage { read_only: bool },
 }
 
+/// Why a composed shader was refused on the host (naga), before any GPU sees it.
+#[derive(Debug, thiserror::Error)]
+pub enum ShaderError {
+    /// The WGSL does not parse; naga's report, with the source lines it points at.
+    #[error("WGSL parse error:\n{0}")]
+    Parse(String),
+    /// The module parses but naga's validator refuses it (types, uniformity, ...).
+    #[error("WGSL validation error:\n{0}")]
+    Invalid(String),
+    /// An entry point the pass list names is not in the module.
+    #[error("no entry point '{0}'")]
+    NoEntryPoint(String),
+}
+
 /// Parse and validate a composed WGSL source with naga.
-pub fn validate(source: &str) -> Result<(naga::Module, naga::valid::ModuleInfo), String> {
-    let module = naga::front::wgsl::parse_str(source).map_err(|e| e.emit_to_string(source))?;
+pub fn validate(source: &str) -> Result<(naga::Module, naga::valid::ModuleInfo), ShaderError> {
+    let module = naga::front::wgsl::parse_str(source)
+        .map_err(|e| ShaderError::Parse(e.emit_to_string(source)))?;
     let info = naga::valid::Validator::new(
         naga::valid::ValidationFlags::all(),
         naga::valid::Capabilities::all(),
     )
     .validate(&module)
-    .map_err(|e| e.emit_to_string(source))?;
+    .map_err(|e| ShaderError::Invalid(e.emit_to_string(source)))?;
     Ok((module, info))
 }
 
@@ -454,12 +469,12 @@ pub fn reflect(
     module: &naga::Module,
     info: &naga::valid::ModuleInfo,
     entry: &str,
-) -> Result<Vec<BindingUse>, String> {
+) -> Result<Vec<BindingUse>, ShaderError> {
     let idx = module
         .entry_points
         .iter()
         .position(|e| e.name == entry)
-        .ok_or_else(|| format!("no entry point '{entry}'"))?;
+        .ok_or_else(|| ShaderError::NoEntryPoint(entry.to_string()))?;
     let fi = info.get_entry_point(idx);
     let mut out = Vec::new();
     for (h, g) in module.global_variables.iter() {

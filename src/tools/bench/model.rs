@@ -536,15 +536,11 @@ pub fn work_model(
             _ => None,
         };
         for d in entry_points(*p) {
-            // The neighbour pass: the cell walk (the GPU before its lists) ran
-            // only the binning; with lists the build is counted below, once per
-            // rebuild.
-            if *p == Pass::Neighbours
-                && match search {
-                    Search::CellWalk => !BINNING.iter().any(|b| b.entry == d.entry),
-                    Search::Verlet { .. } => d.entry == "build",
-                }
-            {
+            // The neighbour pass counts its binning only: the cell walk (the GPU
+            // before its lists) ran nothing else, and with lists the skin test
+            // and the build are their own rows below (`skin_check`,
+            // `build_lists`); the one-thread `plan` is left out.
+            if *p == Pass::Neighbours && !BINNING.iter().any(|b| b.entry == d.entry) {
                 continue;
             }
             match d.over {
