@@ -230,8 +230,11 @@ pub enum StrengthKind {
 }
 
 impl StrengthKind {
+    /// A Brazilian run carries `peak_nominal_stress` whether or not it has a
+    /// strength (elastic, or cut off before its peak), so it is never taken for
+    /// a compression test.
     pub fn of(s: &Summary) -> StrengthKind {
-        if s.tensile_strength.is_some() {
+        if s.tensile_strength.is_some() || s.peak_nominal_stress.is_some() {
             StrengthKind::Tensile
         } else if s.peak_tensile_stress.is_some() {
             StrengthKind::DirectTension
@@ -248,11 +251,14 @@ impl StrengthKind {
         }
     }
 
-    /// Pa: the strength of this kind in a run's summary (positive).
+    /// Pa: the strength of this kind in a run's summary (positive); NaN where
+    /// the run has none (an elastic material, or `strength_reached: false`), so
+    /// that a peak reached at the end time is never shown as a strength.
     pub fn strength(self, s: &Summary) -> f64 {
         match self {
             StrengthKind::Tensile => s.tensile_strength.unwrap_or(f64::NAN),
             StrengthKind::DirectTension => s.peak_tensile_stress.unwrap_or(f64::NAN),
+            StrengthKind::Compressive if s.strength_reached == Some(false) => f64::NAN,
             StrengthKind::Compressive => s.peak_stress,
         }
     }
@@ -554,6 +560,30 @@ fn write_sweep(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A Brazilian run without a strength (elastic, or cut off before its peak:
+    /// `peak_nominal_stress` only) is still a Brazilian run, with no strength;
+    /// a block cut off before its peak has none either, and one that failed
+    /// keeps its peak stress.
+    #[test]
+    fn runs_without_a_strength_report_none() {
+        let disc = Summary {
+            peak_nominal_stress: Some(9.8e6),
+            peak_stress: 3.0e7,
+            ..Summary::default()
+        };
+        assert_eq!(StrengthKind::of(&disc), StrengthKind::Tensile);
+        assert!(StrengthKind::of(&disc).strength(&disc).is_nan());
+        let mut block = Summary {
+            peak_stress: 1.4e8,
+            strength_reached: Some(false),
+            ..Summary::default()
+        };
+        assert_eq!(StrengthKind::of(&block), StrengthKind::Compressive);
+        assert!(StrengthKind::Compressive.strength(&block).is_nan());
+        block.strength_reached = Some(true);
+        assert_eq!(StrengthKind::Compressive.strength(&block), 1.4e8);
+    }
 
     /// The embedded data parse: Table 8-4 has the five rates 0.1-120 /s, and the
     /// experiments' quasi-static strengths are the thesis' (≈ 10 MPa tensile from
