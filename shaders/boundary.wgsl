@@ -18,11 +18,6 @@
 
 const NEGLIGIBLE_WEIGHT: f32 = 1e-9;
 
-/// The displacement this pass measures pairs with (the list walk of shared/neighbour_list.wgsl).
-fn pair_disp(j: u32) -> vec3<f32> {
-    return disp[j].xyz;
-}
-
 @compute @workgroup_size(WG)
 fn boundary_velocity(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
     let i = linear_id(gid, nwg);
@@ -36,19 +31,17 @@ fn boundary_velocity(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num
     var wsum = 0.0;
     var wmax = 0.0;
     var vs = vec3<f32>(0.0);
-    let ui = pair_disp(i);
-    for (var k = 0u; k < list_len[i]; k++) {
-        let nb = pair_at(i, k, ui);
-        if nb.ok {
-            let j = nb.j;
-            let w = nb.w;
-            wmax = max(wmax, w);
-            if group_of(j) != GROUP_SPECIMEN {
-                continue;
-            }
-            wsum += w;
-            vs += w * vel[j].xyz;
+    var walk = walk_of(i);
+    while next_pair(&walk) {
+        let nb = walk.pair;
+        let j = nb.j;
+        let w = nb.w;
+        wmax = max(wmax, w);
+        if group_of(j) != GROUP_SPECIMEN {
+            continue;
         }
+        wsum += w;
+        vs += w * vel[j].xyz;
     }
     var wall = vec3<f32>(0.0);
     wall[LOAD_AXIS] = select(S.boundary_speed, -S.boundary_speed, g == GROUP_TOP);
@@ -79,20 +72,18 @@ fn boundary_stress(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_w
     var wmax = 0.0;
     var sa = vec4<f32>(0.0);
     var sb = vec4<f32>(0.0);
-    let ui = pair_disp(i);
-    for (var k = 0u; k < list_len[i]; k++) {
-        let nb = pair_at(i, k, ui);
-        if nb.ok {
-            let j = nb.j;
-            let w = nb.w;
-            wmax = max(wmax, w);
-            if group_of(j) != GROUP_SPECIMEN {
-                continue;
-            }
-            wsum += w;
-            sa += w * stress_a[j];
-            sb += w * stress_b[j];
+    var walk = walk_of(i);
+    while next_pair(&walk) {
+        let nb = walk.pair;
+        let j = nb.j;
+        let w = nb.w;
+        wmax = max(wmax, w);
+        if group_of(j) != GROUP_SPECIMEN {
+            continue;
         }
+        wsum += w;
+        sa += w * stress_a[j];
+        sb += w * stress_b[j];
     }
     if wsum > 0.0 && wsum > NEGLIGIBLE_WEIGHT * wmax {
         sa = sa / wsum;

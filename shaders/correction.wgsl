@@ -62,11 +62,6 @@ fn guarded_inverse(m: Rows) -> Rows {
     );
 }
 
-/// The displacement this pass measures pairs with (the list walk of shared/neighbour_list.wgsl).
-fn pair_disp(j: u32) -> vec3<f32> {
-    return disp[j].xyz;
-}
-
 @compute @workgroup_size(WG)
 fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
     let i = linear_id(gid, nwg);
@@ -74,18 +69,16 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) 
         return;
     }
     var m = Rows(vec3<f32>(0.0), vec3<f32>(0.0), vec3<f32>(0.0));
-    let ui = pair_disp(i);
-    for (var k = 0u; k < list_len[i]; k++) {
-        let nb = pair_at(i, k, ui);
-        if nb.ok {
-            let j = nb.j;
-            let vj = x0m[j].w / rho_of(j);
-            // (x_j - x_i) = -x_ij.
-            let w = -vj * nb.xij;
-            m.r0 += w.x * nb.grad;
-            m.r1 += w.y * nb.grad;
-            m.r2 += w.z * nb.grad;
-        }
+    var walk = walk_of(i);
+    while next_pair(&walk) {
+        let nb = walk.pair;
+        let j = nb.j;
+        let vj = x0m[j].w / rho_of(j);
+        // (x_j - x_i) = -x_ij.
+        let w = -vj * nb.xij;
+        m.r0 += w.x * nb.grad;
+        m.r1 += w.y * nb.grad;
+        m.r2 += w.z * nb.grad;
     }
     let b = guarded_inverse(m);
     bmat[3u * i] = vec4<f32>(b.r0, 0.0);

@@ -12,11 +12,6 @@ fn old_vel(k: u32) -> vec3<f32> {
     return v - S.dt * acc[k].xyz;
 }
 
-/// The displacement this pass measures pairs with (the list walk of shared/neighbour_list.wgsl).
-fn pair_disp(j: u32) -> vec3<f32> {
-    return disp[j].xyz;
-}
-
 @compute @workgroup_size(WG)
 fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
     let i = linear_id(gid, nwg);
@@ -27,16 +22,14 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) 
     let vi_old = old_vel(i);
     let si = side_of(i);
     var e = 0.0;
-    let ui = pair_disp(i);
-    for (var k = 0u; k < list_len[i]; k++) {
-        let nb = pair_at(i, k, ui);
-        if nb.ok {
-            let j = nb.j;
-            let vj_old = old_vel(j);
-            let f = pair_force(si, side_of(j), nb.xij, nb.r2, nb.grad, vi_old - vj_old);
-            let vbar = 0.5 * (vi_old + vi - vj_old - vel[j].xyz);
-            e -= 0.5 * x0m[j].w * dot(f, vbar);
-        }
+    var walk = walk_of(i);
+    while next_pair(&walk) {
+        let nb = walk.pair;
+        let j = nb.j;
+        let vj_old = old_vel(j);
+        let f = pair_force(si, side_of(j), nb.xij, nb.r2, nb.grad, vi_old - vj_old);
+        let vbar = 0.5 * (vi_old + vi - vj_old - vel[j].xyz);
+        e -= 0.5 * x0m[j].w * dot(f, vbar);
     }
     let a = acc[i];
     acc[i] = vec4<f32>(a.xyz, e);

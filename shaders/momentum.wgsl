@@ -3,11 +3,6 @@
 // src/cpu/momentum.rs:
 //   dv_i/dt = Σ_j m_j F_ij  (F_ij of shared/force.wgsl)  − σ_conf A_i / m_i.
 
-/// The displacement this pass measures pairs with (the list walk of shared/neighbour_list.wgsl).
-fn pair_disp(j: u32) -> vec3<f32> {
-    return disp[j].xyz;
-}
-
 @compute @workgroup_size(WG)
 fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
     let i = linear_id(gid, nwg);
@@ -17,13 +12,11 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) 
     let vi = vel[i].xyz;
     let si = side_of(i);
     var a = vec3<f32>(0.0);
-    let ui = pair_disp(i);
-    for (var k = 0u; k < list_len[i]; k++) {
-        let nb = pair_at(i, k, ui);
-        if nb.ok {
-            let j = nb.j;
-            a += x0m[j].w * pair_force(si, side_of(j), nb.xij, nb.r2, nb.grad, vi - vel[j].xyz);
-        }
+    var walk = walk_of(i);
+    while next_pair(&walk) {
+        let nb = walk.pair;
+        let j = nb.j;
+        a += x0m[j].w * pair_force(si, side_of(j), nb.xij, nb.r2, nb.grad, vi - vel[j].xyz);
     }
     if CONFINED {
         a -= S.confinement * surface[i].xyz / x0m[i].w;

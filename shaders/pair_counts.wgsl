@@ -5,23 +5,16 @@
 
 @group(0) @binding(27) var<storage, read_write> counters: array<atomic<u32>>;
 
-/// The displacement pairs are measured with (shared/neighbour_list.wgsl).
-fn pair_disp(j: u32) -> vec3<f32> {
-    return disp[j].xyz;
-}
-
 @compute @workgroup_size(WG)
 fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
     let i = linear_id(gid, nwg);
     if i >= P.n {
         return;
     }
-    let ui = pair_disp(i);
     var kept = 0u;
-    for (var k = 0u; k < list_len[i]; k++) {
-        if pair_at(i, k, ui).ok {
-            kept += 1u;
-        }
+    var walk = walk_of(i);
+    while next_pair(&walk) {
+        kept += 1u;
     }
     atomicAdd(&counters[0], list_len[i]);
     atomicAdd(&counters[1], kept);

@@ -4,11 +4,6 @@
 // kept relative to ρ_ref,i: δρ_i = [V_i δρ_i W_0 + Σ_{j≠i} V_j W_ij ((ρ_ref,j − ρ_ref,i) + δρ_j)]
 // / [V_i W_0 + Σ_{j≠i} V_j W_ij] (the same quotient minus ρ_ref,i).
 
-/// The displacement this pass measures pairs with (the list walk of shared/neighbour_list.wgsl).
-fn pair_disp(j: u32) -> vec3<f32> {
-    return disp_old[j].xyz;
-}
-
 @compute @workgroup_size(WG)
 fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
     let i = linear_id(gid, nwg);
@@ -19,16 +14,14 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) 
     let vol_i = x0m[i].w / (di.x + di.y);
     var num = vol_i * di.y * P.w0;
     var den = vol_i * P.w0;
-    let ui = pair_disp(i);
-    for (var k = 0u; k < list_len[i]; k++) {
-        let nb = pair_at(i, k, ui);
-        if nb.ok {
-            let j = nb.j;
-            let dj = dens[j];
-            let vw = x0m[j].w / (dj.x + dj.y) * nb.w;
-            num += vw * ((dj.x - di.x) + dj.y);
-            den += vw;
-        }
+    var walk = walk_of(i);
+    while next_pair(&walk) {
+        let nb = walk.pair;
+        let j = nb.j;
+        let dj = dens[j];
+        let vw = x0m[j].w / (dj.x + dj.y) * nb.w;
+        num += vw * ((dj.x - di.x) + dj.y);
+        den += vw;
     }
     tmp_dens[i] = num / den;
 }

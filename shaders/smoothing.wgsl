@@ -7,11 +7,6 @@
 // `main` writes tmp_*; `apply` copies them back (no particle reads a neighbour's
 // updated value).
 
-/// The displacement this pass measures pairs with (the list walk of shared/neighbour_list.wgsl).
-fn pair_disp(j: u32) -> vec3<f32> {
-    return disp_old[j].xyz;
-}
-
 @compute @workgroup_size(WG)
 fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
     let i = linear_id(gid, nwg);
@@ -28,19 +23,17 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) 
     var drho = 0.0;
     var dv = vec3<f32>(0.0);
     var de = 0.0;
-    let ui = pair_disp(i);
-    for (var k = 0u; k < list_len[i]; k++) {
-        let nb = pair_at(i, k, ui);
-        if nb.ok {
-            let j = nb.j;
-            let dj = dens[j];
-            let vw = x0m[j].w / (dj.x + dj.y) * nb.w;
-            wsum += vw;
-            drho += vw * ((dj.x - di.x) + (dj.y - di.y));
-            dv += vw * (vel[j].xyz - vi);
-            if ENERGY {
-                de += vw * (energy[j] - ei);
-            }
+    var walk = walk_of(i);
+    while next_pair(&walk) {
+        let nb = walk.pair;
+        let j = nb.j;
+        let dj = dens[j];
+        let vw = x0m[j].w / (dj.x + dj.y) * nb.w;
+        wsum += vw;
+        drho += vw * ((dj.x - di.x) + (dj.y - di.y));
+        dv += vw * (vel[j].xyz - vi);
+        if ENERGY {
+            de += vw * (energy[j] - ei);
         }
     }
     var v_new = vi;

@@ -3,11 +3,6 @@
 //   L_i = (Σ_j V_j (v_j − v_i) ⊗ ∇_i W_ij) · B_i     (3.22 with the correction)
 //   dρ_i/dt = −ρ_i tr L_i                            (Gray form 3.37 for B = I)
 
-/// The displacement this pass measures pairs with (the list walk of shared/neighbour_list.wgsl).
-fn pair_disp(j: u32) -> vec3<f32> {
-    return disp[j].xyz;
-}
-
 @compute @workgroup_size(WG)
 fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
     let i = linear_id(gid, nwg);
@@ -16,16 +11,14 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) 
     }
     let vi = vel[i].xyz;
     var m = Rows(vec3<f32>(0.0), vec3<f32>(0.0), vec3<f32>(0.0));
-    let ui = pair_disp(i);
-    for (var k = 0u; k < list_len[i]; k++) {
-        let nb = pair_at(i, k, ui);
-        if nb.ok {
-            let j = nb.j;
-            let dv = (x0m[j].w / rho_of(j)) * (vel[j].xyz - vi);
-            m.r0 += dv.x * nb.grad;
-            m.r1 += dv.y * nb.grad;
-            m.r2 += dv.z * nb.grad;
-        }
+    var walk = walk_of(i);
+    while next_pair(&walk) {
+        let nb = walk.pair;
+        let j = nb.j;
+        let dv = (x0m[j].w / rho_of(j)) * (vel[j].xyz - vi);
+        m.r0 += dv.x * nb.grad;
+        m.r1 += dv.y * nb.grad;
+        m.r2 += dv.z * nb.grad;
     }
     var l = m;
     if CORRECTION {

@@ -56,11 +56,37 @@ pub struct PassSource {
     pub source: &'static str,
     /// Prepend the particle bindings, kernel, tensor and cell helpers.
     pub particles: bool,
-    /// Prepend the read-only neighbour lists and their walk (gather passes).
-    pub list: bool,
+    /// Prepend the read-only neighbour lists and their walk (gather passes),
+    /// with the displacement the pass measures its pairs with.
+    pub list: Option<PairsAt>,
     /// Prepend the pair force of momentum and energy.
     pub force: bool,
     pub entry_points: &'static [&'static str],
+}
+
+/// Which displacement a gather pass measures its pairs with: `pair_disp(j)` of
+/// `shaders/shared/neighbour_list.wgsl`'s walk.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PairsAt {
+    /// The current displacement `disp` (the passes of the step itself).
+    Now,
+    /// The step's start `disp_old` (smoothing and Shepard, which the CPU runs on
+    /// the positions the step began with).
+    StepStart,
+}
+
+impl PairsAt {
+    /// The WGSL of `pair_disp(j)`, the displacement of particle j for this choice.
+    fn wgsl(self) -> String {
+        let buffer = match self {
+            PairsAt::Now => "disp",
+            PairsAt::StepStart => "disp_old",
+        };
+        format!(
+            "// The displacement the pairs are measured with (src/gpu/shaders.rs PairsAt).\n\
+             fn pair_disp(j: u32) -> vec3<f32> {{\n    return {buffer}[j].xyz;\n}}\n"
+        )
+    }
 }
 
 /// Every pass of the solver.
@@ -69,7 +95,7 @@ pub const PASSES: &[PassSource] = &[
         name: "neighbours",
         source: include_str!("../../shaders/neighbours.wgsl"),
         particles: true,
-        list: false,
+        list: None,
         force: false,
         entry_points: &["skin", "plan", "clear_counts", "bin", "scatter", "build"],
     },
@@ -77,7 +103,7 @@ pub const PASSES: &[PassSource] = &[
         name: "scan",
         source: include_str!("../../shaders/scan.wgsl"),
         particles: false,
-        list: false,
+        list: None,
         force: false,
         entry_points: &["scan_blocks", "add_offsets"],
     },
@@ -85,7 +111,7 @@ pub const PASSES: &[PassSource] = &[
         name: "correction",
         source: include_str!("../../shaders/correction.wgsl"),
         particles: true,
-        list: true,
+        list: Some(PairsAt::Now),
         force: false,
         entry_points: &["main"],
     },
@@ -93,7 +119,7 @@ pub const PASSES: &[PassSource] = &[
         name: "momentum",
         source: include_str!("../../shaders/momentum.wgsl"),
         particles: true,
-        list: true,
+        list: Some(PairsAt::Now),
         force: true,
         entry_points: &["main"],
     },
@@ -101,7 +127,7 @@ pub const PASSES: &[PassSource] = &[
         name: "integrate_velocity",
         source: include_str!("../../shaders/integrate_velocity.wgsl"),
         particles: true,
-        list: false,
+        list: None,
         force: false,
         entry_points: &["main"],
     },
@@ -109,7 +135,7 @@ pub const PASSES: &[PassSource] = &[
         name: "energy",
         source: include_str!("../../shaders/energy.wgsl"),
         particles: true,
-        list: true,
+        list: Some(PairsAt::Now),
         force: true,
         entry_points: &["main"],
     },
@@ -117,7 +143,7 @@ pub const PASSES: &[PassSource] = &[
         name: "boundary",
         source: include_str!("../../shaders/boundary.wgsl"),
         particles: true,
-        list: true,
+        list: Some(PairsAt::Now),
         force: false,
         entry_points: &["boundary_stress", "boundary_velocity"],
     },
@@ -125,7 +151,7 @@ pub const PASSES: &[PassSource] = &[
         name: "velocity_gradient",
         source: include_str!("../../shaders/velocity_gradient.wgsl"),
         particles: true,
-        list: true,
+        list: Some(PairsAt::Now),
         force: false,
         entry_points: &["main"],
     },
@@ -133,7 +159,7 @@ pub const PASSES: &[PassSource] = &[
         name: "constitutive",
         source: include_str!("../../shaders/constitutive.wgsl"),
         particles: true,
-        list: false,
+        list: None,
         force: false,
         entry_points: &["main"],
     },
@@ -141,7 +167,7 @@ pub const PASSES: &[PassSource] = &[
         name: "integrate_state",
         source: include_str!("../../shaders/integrate_state.wgsl"),
         particles: true,
-        list: false,
+        list: None,
         force: false,
         entry_points: &["main"],
     },
@@ -149,7 +175,7 @@ pub const PASSES: &[PassSource] = &[
         name: "smoothing",
         source: include_str!("../../shaders/smoothing.wgsl"),
         particles: true,
-        list: true,
+        list: Some(PairsAt::StepStart),
         force: false,
         entry_points: &["main", "apply"],
     },
@@ -157,7 +183,7 @@ pub const PASSES: &[PassSource] = &[
         name: "shepard",
         source: include_str!("../../shaders/shepard.wgsl"),
         particles: true,
-        list: true,
+        list: Some(PairsAt::StepStart),
         force: false,
         entry_points: &["main", "apply"],
     },
@@ -165,7 +191,7 @@ pub const PASSES: &[PassSource] = &[
         name: "pair_counts",
         source: include_str!("../../shaders/pair_counts.wgsl"),
         particles: true,
-        list: true,
+        list: Some(PairsAt::Now),
         force: false,
         entry_points: &["main"],
     },
@@ -173,7 +199,7 @@ pub const PASSES: &[PassSource] = &[
         name: "reorder",
         source: include_str!("../../shaders/reorder.wgsl"),
         particles: true,
-        list: false,
+        list: None,
         force: false,
         entry_points: &["permute1", "permute2", "permute4"],
     },
@@ -181,7 +207,7 @@ pub const PASSES: &[PassSource] = &[
         name: "diagnostics",
         source: include_str!("../../shaders/diagnostics.wgsl"),
         particles: true,
-        list: false,
+        list: None,
         force: false,
         entry_points: &["main"],
     },
@@ -189,7 +215,7 @@ pub const PASSES: &[PassSource] = &[
         name: "guard",
         source: include_str!("../../shaders/guard.wgsl"),
         particles: true,
-        list: false,
+        list: None,
         force: false,
         entry_points: &["main"],
     },
@@ -348,8 +374,10 @@ impl Variant {
             s.push_str(if self.moduli { MODULI } else { MODULI_STUB });
             s.push('\n');
         }
-        if p.list {
+        if let Some(at) = p.list {
             s.push_str(LIST);
+            s.push('\n');
+            s.push_str(&at.wgsl());
             s.push('\n');
         }
         if p.force {
