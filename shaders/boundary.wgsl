@@ -31,17 +31,19 @@ fn boundary_velocity(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num
     var wsum = 0.0;
     var wmax = 0.0;
     var vs = vec3<f32>(0.0);
-    var walk = walk_of(i);
-    while next_pair(&walk) {
-        let nb = walk.pair;
-        let j = nb.j;
-        let w = nb.w;
-        wmax = max(wmax, w);
-        if group_of(j) != GROUP_SPECIMEN {
-            continue;
+    let ui = pair_disp(i);
+    for (var k = 0u; k < list_len[i]; k++) {
+        let nb = pair_at(i, k, ui);
+        if nb.ok {
+            let j = nb.j;
+            let w = nb.w;
+            wmax = max(wmax, w);
+            if group_of(j) != GROUP_SPECIMEN {
+                continue;
+            }
+            wsum += w;
+            vs += w * vel[j].xyz;
         }
-        wsum += w;
-        vs += w * vel[j].xyz;
     }
     var wall = vec3<f32>(0.0);
     wall[LOAD_AXIS] = select(S.boundary_speed, -S.boundary_speed, g == GROUP_TOP);
@@ -72,18 +74,20 @@ fn boundary_stress(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_w
     var wmax = 0.0;
     var sa = vec4<f32>(0.0);
     var sb = vec4<f32>(0.0);
-    var walk = walk_of(i);
-    while next_pair(&walk) {
-        let nb = walk.pair;
-        let j = nb.j;
-        let w = nb.w;
-        wmax = max(wmax, w);
-        if group_of(j) != GROUP_SPECIMEN {
-            continue;
+    let ui = pair_disp(i);
+    for (var k = 0u; k < list_len[i]; k++) {
+        let nb = pair_at(i, k, ui);
+        if nb.ok {
+            let j = nb.j;
+            let w = nb.w;
+            wmax = max(wmax, w);
+            if group_of(j) != GROUP_SPECIMEN {
+                continue;
+            }
+            wsum += w;
+            sa += w * stress_a[j];
+            sb += w * stress_b[j];
         }
-        wsum += w;
-        sa += w * stress_a[j];
-        sb += w * stress_b[j];
     }
     if wsum > 0.0 && wsum > NEGLIGIBLE_WEIGHT * wmax {
         sa = sa / wsum;

@@ -69,16 +69,18 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) 
         return;
     }
     var m = Rows(vec3<f32>(0.0), vec3<f32>(0.0), vec3<f32>(0.0));
-    var walk = walk_of(i);
-    while next_pair(&walk) {
-        let nb = walk.pair;
-        let j = nb.j;
-        let vj = x0m[j].w / rho_of(j);
-        // (x_j - x_i) = -x_ij.
-        let w = -vj * nb.xij;
-        m.r0 += w.x * nb.grad;
-        m.r1 += w.y * nb.grad;
-        m.r2 += w.z * nb.grad;
+    let ui = pair_disp(i);
+    for (var k = 0u; k < list_len[i]; k++) {
+        let nb = pair_at(i, k, ui);
+        if nb.ok {
+            let j = nb.j;
+            let vj = x0m[j].w / rho_of(j);
+            // (x_j - x_i) = -x_ij.
+            let w = -vj * nb.xij;
+            m.r0 += w.x * nb.grad;
+            m.r1 += w.y * nb.grad;
+            m.r2 += w.z * nb.grad;
+        }
     }
     let b = guarded_inverse(m);
     bmat[3u * i] = vec4<f32>(b.r0, 0.0);

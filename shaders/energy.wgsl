@@ -22,14 +22,16 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) 
     let vi_old = old_vel(i);
     let si = side_of(i);
     var e = 0.0;
-    var walk = walk_of(i);
-    while next_pair(&walk) {
-        let nb = walk.pair;
-        let j = nb.j;
-        let vj_old = old_vel(j);
-        let f = pair_force(si, side_of(j), nb.xij, nb.r2, nb.grad, vi_old - vj_old);
-        let vbar = 0.5 * (vi_old + vi - vj_old - vel[j].xyz);
-        e -= 0.5 * x0m[j].w * dot(f, vbar);
+    let ui = pair_disp(i);
+    for (var k = 0u; k < list_len[i]; k++) {
+        let nb = pair_at(i, k, ui);
+        if nb.ok {
+            let j = nb.j;
+            let vj_old = old_vel(j);
+            let f = pair_force(si, side_of(j), nb.xij, nb.r2, nb.grad, vi_old - vj_old);
+            let vbar = 0.5 * (vi_old + vi - vj_old - vel[j].xyz);
+            e -= 0.5 * x0m[j].w * dot(f, vbar);
+        }
     }
     let a = acc[i];
     acc[i] = vec4<f32>(a.xyz, e);

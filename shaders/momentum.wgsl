@@ -12,11 +12,13 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) 
     let vi = vel[i].xyz;
     let si = side_of(i);
     var a = vec3<f32>(0.0);
-    var walk = walk_of(i);
-    while next_pair(&walk) {
-        let nb = walk.pair;
-        let j = nb.j;
-        a += x0m[j].w * pair_force(si, side_of(j), nb.xij, nb.r2, nb.grad, vi - vel[j].xyz);
+    let ui = pair_disp(i);
+    for (var k = 0u; k < list_len[i]; k++) {
+        let nb = pair_at(i, k, ui);
+        if nb.ok {
+            let j = nb.j;
+            a += x0m[j].w * pair_force(si, side_of(j), nb.xij, nb.r2, nb.grad, vi - vel[j].xyz);
+        }
     }
     if CONFINED {
         a -= S.confinement * surface[i].xyz / x0m[i].w;

@@ -11,10 +11,12 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) 
     if i >= P.n {
         return;
     }
+    let ui = pair_disp(i);
     var kept = 0u;
-    var walk = walk_of(i);
-    while next_pair(&walk) {
-        kept += 1u;
+    for (var k = 0u; k < list_len[i]; k++) {
+        if pair_at(i, k, ui).ok {
+            kept += 1u;
+        }
     }
     atomicAdd(&counters[0], list_len[i]);
     atomicAdd(&counters[1], kept);

@@ -14,14 +14,16 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) 
     let vol_i = x0m[i].w / (di.x + di.y);
     var num = vol_i * di.y * P.w0;
     var den = vol_i * P.w0;
-    var walk = walk_of(i);
-    while next_pair(&walk) {
-        let nb = walk.pair;
-        let j = nb.j;
-        let dj = dens[j];
-        let vw = x0m[j].w / (dj.x + dj.y) * nb.w;
-        num += vw * ((dj.x - di.x) + dj.y);
-        den += vw;
+    let ui = pair_disp(i);
+    for (var k = 0u; k < list_len[i]; k++) {
+        let nb = pair_at(i, k, ui);
+        if nb.ok {
+            let j = nb.j;
+            let dj = dens[j];
+            let vw = x0m[j].w / (dj.x + dj.y) * nb.w;
+            num += vw * ((dj.x - di.x) + dj.y);
+            den += vw;
+        }
     }
     tmp_dens[i] = num / den;
 }

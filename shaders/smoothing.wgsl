@@ -23,17 +23,19 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) 
     var drho = 0.0;
     var dv = vec3<f32>(0.0);
     var de = 0.0;
-    var walk = walk_of(i);
-    while next_pair(&walk) {
-        let nb = walk.pair;
-        let j = nb.j;
-        let dj = dens[j];
-        let vw = x0m[j].w / (dj.x + dj.y) * nb.w;
-        wsum += vw;
-        drho += vw * ((dj.x - di.x) + (dj.y - di.y));
-        dv += vw * (vel[j].xyz - vi);
-        if ENERGY {
-            de += vw * (energy[j] - ei);
+    let ui = pair_disp(i);
+    for (var k = 0u; k < list_len[i]; k++) {
+        let nb = pair_at(i, k, ui);
+        if nb.ok {
+            let j = nb.j;
+            let dj = dens[j];
+            let vw = x0m[j].w / (dj.x + dj.y) * nb.w;
+            wsum += vw;
+            drho += vw * ((dj.x - di.x) + (dj.y - di.y));
+            dv += vw * (vel[j].xyz - vi);
+            if ENERGY {
+                de += vw * (energy[j] - ei);
+            }
         }
     }
     var v_new = vi;

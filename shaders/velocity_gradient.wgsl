@@ -11,14 +11,16 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) 
     }
     let vi = vel[i].xyz;
     var m = Rows(vec3<f32>(0.0), vec3<f32>(0.0), vec3<f32>(0.0));
-    var walk = walk_of(i);
-    while next_pair(&walk) {
-        let nb = walk.pair;
-        let j = nb.j;
-        let dv = (x0m[j].w / rho_of(j)) * (vel[j].xyz - vi);
-        m.r0 += dv.x * nb.grad;
-        m.r1 += dv.y * nb.grad;
-        m.r2 += dv.z * nb.grad;
+    let ui = pair_disp(i);
+    for (var k = 0u; k < list_len[i]; k++) {
+        let nb = pair_at(i, k, ui);
+        if nb.ok {
+            let j = nb.j;
+            let dv = (x0m[j].w / rho_of(j)) * (vel[j].xyz - vi);
+            m.r0 += dv.x * nb.grad;
+            m.r1 += dv.y * nb.grad;
+            m.r2 += dv.z * nb.grad;
+        }
     }
     var l = m;
     if CORRECTION {

@@ -31,7 +31,12 @@ struct Pair {
 /// Entry k of particle i's list as a pair (i's displacement ui). The pairs are
 /// measured with `pair_disp(j)`, which src/gpu/shaders.rs defines after this file
 /// from the pass's `PairsAt` (`disp`, or `disp_old` for the passes on the step's
-/// start).
+/// start). The loop of every gather:
+///   let ui = pair_disp(i);
+///   for (var k = 0u; k < list_len[i]; k++) {
+///       let nb = pair_at(i, k, ui);
+///       if nb.ok {
+///           ...
 fn pair_at(i: u32, k: u32, ui: vec3<f32>) -> Pair {
     let j = nlist[k * P.n + i];
     let xij = pair_vec(i, j, ui, pair_disp(j));
@@ -43,39 +48,4 @@ fn pair_at(i: u32, k: u32, ui: vec3<f32>) -> Pair {
         p.grad = kernel_grad(xij, r);
     }
     return p;
-}
-
-/// A walk over particle i's neighbours now (the entries of its list with
-/// |x_ij| < 2h), in list order: the one loop of every gather,
-///   var walk = walk_of(i);
-///   while next_pair(&walk) {
-///       let nb = walk.pair;
-///       ...
-struct Walk {
-    i: u32,
-    /// The next list entry to test.
-    k: u32,
-    ui: vec3<f32>,
-    /// The neighbour `next_pair` stopped at.
-    pair: Pair,
-}
-
-fn walk_of(i: u32) -> Walk {
-    let none = Pair(false, i, vec3<f32>(0.0), 0.0, 0.0, vec3<f32>(0.0));
-    return Walk(i, 0u, pair_disp(i), none);
-}
-
-/// Move `w` to the next neighbour in the list; false when the list is done.
-fn next_pair(w: ptr<function, Walk>) -> bool {
-    let i = (*w).i;
-    let n = list_len[i];
-    while (*w).k < n {
-        let p = pair_at(i, (*w).k, (*w).ui);
-        (*w).k += 1u;
-        if p.ok {
-            (*w).pair = p;
-            return true;
-        }
-    }
-    return false;
 }
