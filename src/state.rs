@@ -299,6 +299,28 @@ pub struct BackendInfo {
     pub api: String,
 }
 
+/// How often a device stepper talked to its device (`summary.json` and the
+/// bench rows: `gpu_submissions`, `gpu_blocking_readbacks`). The CPU path has
+/// no device and reports none ([`Stepper::device_counts`] is `None`).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize)]
+pub struct DeviceCounts {
+    /// Command buffers submitted to the queue.
+    pub submissions: u64,
+    /// Waits of the host on the device for a read-back (each one a stall of
+    /// the host until the work before it has finished).
+    pub blocking_readbacks: u64,
+}
+
+impl DeviceCounts {
+    /// The counts from `earlier` to `self`.
+    pub fn since(self, earlier: DeviceCounts) -> DeviceCounts {
+        DeviceCounts {
+            submissions: self.submissions - earlier.submissions,
+            blocking_readbacks: self.blocking_readbacks - earlier.blocking_readbacks,
+        }
+    }
+}
+
 /// Errors from a stepper.
 #[derive(Debug, Error)]
 pub enum SolverError {
@@ -335,4 +357,9 @@ pub trait Stepper {
     /// Tell the stepper how many steps the run has taken before the state it was
     /// given (after a restart), so step-counted schedules (Shepard) continue.
     fn set_steps_done(&mut self, _steps: u64) {}
+    /// Submissions and blocking read-backs since the stepper was made (a
+    /// device stepper; `None` on the CPU, which has no device).
+    fn device_counts(&self) -> Option<DeviceCounts> {
+        None
+    }
 }

@@ -136,3 +136,49 @@ fn fields_after_200_steps_platens_2d_and_3d() {
         }
     }
 }
+
+/// The device counts of a GPU run (`summary.json`'s `gpu_submissions` and
+/// `gpu_blocking_readbacks`): present on the GPU, absent on the CPU, and
+/// within what the stepper promises per history row. Each history row needs
+/// one read-back of its diagnostics at least (so fewer than the rows is a
+/// counting error); the upper bound is the stepper's budget per row
+/// (`READBACKS_PER_ROW`) plus the first row's diagnostics and the final
+/// download.
+#[test]
+fn device_counts_in_the_summary() {
+    /// Blocking read-backs per history row of 20 steps at Δt updates every 10:
+    /// one guard and one diagnostics read-back per 10-step chunk.
+    const READBACKS_PER_ROW: u64 = 4;
+    let Some(ctx) = gpu() else { return };
+    let c = case(
+        BLOCK_2D,
+        &[
+            "run.max_steps=200",
+            "output.history_every=20",
+            "numerics.dt_every=10",
+        ],
+    );
+    let (rc, rg) = run_both(&ctx, &c);
+    assert_eq!(
+        rc.summary.gpu_submissions, None,
+        "the CPU path has no device"
+    );
+    assert_eq!(rc.summary.gpu_blocking_readbacks, None);
+    let json = String::from_utf8(rg.summary.to_json().expect("json")).expect("utf-8");
+    assert!(json.contains("\"gpu_submissions\""), "{json}");
+    assert!(json.contains("\"gpu_blocking_readbacks\""), "{json}");
+    let subs = rg.summary.gpu_submissions.expect("GPU submissions");
+    let waits = rg.summary.gpu_blocking_readbacks.expect("GPU read-backs");
+    let rows = rg.history.len() as u64;
+    eprintln!(
+        "{} steps, {rows} history rows: {subs} submissions, {waits} blocking read-backs",
+        rg.summary.steps
+    );
+    assert_eq!(rg.summary.steps, 200);
+    assert!(waits >= rows, "{waits} read-backs for {rows} rows");
+    assert!(
+        waits <= READBACKS_PER_ROW * (rows - 1) + 2,
+        "{waits} read-backs for {rows} rows"
+    );
+    assert!(subs >= waits, "every read-back here follows a submission");
+}

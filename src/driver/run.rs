@@ -12,7 +12,9 @@ use super::{
 };
 use crate::case::LoadDirection;
 use crate::output::{HistoryRow, HistoryWriter, Summary, VtkSeries};
-use crate::state::{BackendInfo, Diagnostics, Group, Scene, SolverError, StepControl, Stepper};
+use crate::state::{
+    BackendInfo, DeviceCounts, Diagnostics, Group, Scene, SolverError, StepControl, Stepper,
+};
 use std::time::Instant;
 
 /// A run in progress: the stepper, the driver's state (time, step, Δt, boundary
@@ -27,6 +29,8 @@ pub struct Run<'a, S: Stepper + ?Sized> {
     specimen_particles: usize,
     /// Wall clock of this session of the run (from before the upload).
     wall: Instant,
+    /// The stepper's device counts before the upload (a device stepper).
+    counts0: Option<DeviceCounts>,
     tr: Tracker,
     /// The Δt in force, s.
     dt: f64,
@@ -71,6 +75,7 @@ impl<'a, S: Stepper + ?Sized> Run<'a, S> {
             .filter(|g| **g == Group::Specimen)
             .count();
         let wall = Instant::now();
+        let counts0 = stepper.device_counts();
         stepper.upload(state).map_err(DriverError::Upload)?;
         let info = stepper.info();
         let diag = stepper.diagnostics()?;
@@ -82,6 +87,7 @@ impl<'a, S: Stepper + ?Sized> Run<'a, S> {
             particles,
             specimen_particles,
             wall,
+            counts0,
             tr: Tracker::default(),
             dt: 0.0,
             diag,
@@ -494,6 +500,7 @@ impl<'a, S: Stepper + ?Sized> Run<'a, S> {
         };
         summary.extras(&self.opts.extras);
         summary.backend_info(&self.info);
+        summary.device_counts(self.device_counts());
         summary.strength_reached = strength_reached::strength_reached(scene, &self.history);
         summary.withhold_unreached_strength();
         summary
@@ -603,6 +610,13 @@ impl<'a, S: Stepper + ?Sized> Run<'a, S> {
                 self.checkpoint_hint()
             ),
         })
+    }
+
+    /// The stepper's submissions and blocking read-backs in this session of the
+    /// run (from before the upload; `None` on the CPU).
+    pub fn device_counts(&self) -> Option<DeviceCounts> {
+        let now = self.stepper.device_counts()?;
+        Some(self.counts0.map_or(now, |c0| now.since(c0)))
     }
 
     /// The stepper (for a benchmark that samples it between chunks).

@@ -3,7 +3,6 @@
 //! on purpose (tests/gpu_*.rs hold them against the CPU twins).
 
 use super::buffers::{self, Size, CELLC, COUNTS, SORTED};
-use super::context::read_buffers;
 use super::dispatch::{Dispatch, Over};
 use super::stepper::GpuStepper;
 use crate::passes::Pass;
@@ -27,16 +26,13 @@ impl GpuStepper {
             let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor::default());
             self.encode_binning(&mut pass, b)?;
         }
-        self.ctx.queue.submit([enc.finish()]);
+        self.submit(enc);
         let n = b.n() as u64;
-        let out = read_buffers(
-            &self.ctx,
-            &[
-                (b.get(&COUNTS)?, 4 * b.sizes.counts_len as u64),
-                (b.get(&SORTED)?, SORTED.bytes_per_particle() * n),
-                (b.get(&CELLC)?, CELLC.bytes_per_particle() * n),
-            ],
-        )?;
+        let out = self.read_many(&[
+            (b.get(&COUNTS)?, 4 * b.sizes.counts_len as u64),
+            (b.get(&SORTED)?, SORTED.bytes_per_particle() * n),
+            (b.get(&CELLC)?, CELLC.bytes_per_particle() * n),
+        ])?;
         Ok((
             bytemuck::cast_slice(&out[0]).to_vec(),
             bytemuck::cast_slice(&out[1]).to_vec(),
@@ -73,7 +69,7 @@ impl GpuStepper {
                 self.encode_dispatch(&mut pass, b, &d, 0, &b.step_group)?;
             }
         }
-        self.ctx.queue.submit([enc.finish()]);
+        self.submit(enc);
         Ok(())
     }
 

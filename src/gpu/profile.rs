@@ -22,6 +22,32 @@ pub struct GpuStats {
     pub list_grows: u32,
 }
 
+/// The stepper's traffic with its device: queue submissions and blocking
+/// read-backs (waits of the host on the device), counted as they happen (in
+/// `Cell`s: the read-backs of `&self` methods count too); reported by
+/// `Stepper::device_counts`.
+#[derive(Debug, Clone, Default)]
+pub struct IoCounts {
+    pub submissions: std::cell::Cell<u64>,
+    pub blocking_readbacks: std::cell::Cell<u64>,
+}
+
+impl IoCounts {
+    pub fn submitted(&self) {
+        self.submissions.set(self.submissions.get() + 1);
+    }
+    pub fn waited(&self) {
+        self.blocking_readbacks
+            .set(self.blocking_readbacks.get() + 1);
+    }
+    pub fn get(&self) -> crate::state::DeviceCounts {
+        crate::state::DeviceCounts {
+            submissions: self.submissions.get(),
+            blocking_readbacks: self.blocking_readbacks.get(),
+        }
+    }
+}
+
 /// The neighbour lists' counters, read back from the GPU ([`GpuStepper::list_stats`]).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct ListStats {
@@ -71,7 +97,7 @@ impl GpuStepper {
             };
             self.encode_dispatch(&mut pass, b, &d, 0, &b.step_group)?;
         }
-        self.ctx.queue.submit([enc.finish()]);
+        self.submit(enc);
         let raw = self.read_back(counters, 8)?;
         let c: &[u32] = bytemuck::cast_slice(&raw);
         Ok((c[0] as u64, c[1] as u64))
@@ -136,7 +162,7 @@ impl GpuStepper {
                 self.encode_dispatch(&mut pass, b, d, 0, &b.step_group)?;
             }
             enc.resolve_query_set(&qs, 0..q, &resolve, 0);
-            self.ctx.queue.submit([enc.finish()]);
+            self.submit(enc);
             let raw = self.read_back(&resolve, 8 * q as u64)?;
             let t: &[u64] = bytemuck::cast_slice(&raw);
             for k in 0..list.len() {

@@ -15,7 +15,7 @@ use super::pipelines::Pipelines;
 use super::shaders::Variant;
 use crate::passes::PassList;
 use crate::state::{
-    BackendInfo, Diagnostics, ParticleState, Scene, SolverError, StepControl, Stepper,
+    BackendInfo, DeviceCounts, Diagnostics, ParticleState, Scene, SolverError, StepControl, Stepper,
 };
 use std::collections::HashMap;
 use std::time::Instant;
@@ -23,7 +23,7 @@ use std::time::Instant;
 pub use super::buffers::check_limits;
 #[cfg(any(test, feature = "testing"))]
 pub use super::debug::BinDump;
-pub use super::profile::{GpuStats, ListStats};
+pub use super::profile::{GpuStats, IoCounts, ListStats};
 
 /// The guard's record before any trip (`GUARD`).
 const GUARD_CLEAR: [u32; 4] = [u32::MAX, u32::MAX, 0, 0];
@@ -46,6 +46,8 @@ pub struct GpuStepper {
     /// (the scene's `buffers::list_slots`); they grow when a list overflows.
     pub list_slots: usize,
     pub stats: GpuStats,
+    /// Submissions and blocking read-backs (`Stepper::device_counts`).
+    pub io: IoCounts,
 }
 
 /// Guard kind bit of a neighbour-list overflow (`shaders/neighbours.wgsl::build`).
@@ -70,6 +72,7 @@ impl GpuStepper {
             reorder_every: 100,
             list_slots: buffers::list_slots(scene),
             stats: GpuStats::default(),
+            io: IoCounts::default(),
         })
     }
 
@@ -109,7 +112,23 @@ impl GpuStepper {
 
     /// Copy `size` bytes of `src` to the host (one submission and a wait).
     pub(super) fn read_back(&self, src: &wgpu::Buffer, size: u64) -> Result<Vec<u8>, SolverError> {
-        read_buffers(&self.ctx, &[(src, size)]).map(|mut v| v.remove(0))
+        self.read_many(&[(src, size)]).map(|mut v| v.remove(0))
+    }
+
+    /// Copy several buffers to the host (one submission and a wait).
+    pub(super) fn read_many(
+        &self,
+        srcs: &[(&wgpu::Buffer, u64)],
+    ) -> Result<Vec<Vec<u8>>, SolverError> {
+        self.io.submitted();
+        self.io.waited();
+        read_buffers(&self.ctx, srcs)
+    }
+
+    /// Submit the commands of `enc` (counted).
+    pub(super) fn submit(&self, enc: wgpu::CommandEncoder) {
+        self.io.submitted();
+        self.ctx.queue.submit([enc.finish()]);
     }
 
     /// The buffers of `s`: the table's for this variant, the constants and the
@@ -279,7 +298,7 @@ impl Stepper for GpuStepper {
                     per_step = self.encode_step(&mut pass, b, offset, done)?;
                 }
             }
-            self.ctx.queue.submit([enc.finish()]);
+            self.submit(enc);
             let raw = self.read_back(b.get(&GUARD)?, 16)?;
             let g: &[u32] = bytemuck::cast_slice(&raw);
             if g[0] != GUARD_CLEAR[0] && g[2] == LIST_OVERFLOW {
@@ -356,13 +375,17 @@ impl Stepper for GpuStepper {
             let g = Grid::Direct(b.n());
             self.dispatch_with(&mut pass, b, "diagnostics", "main", g, 0, &b.diag_group)?;
         }
-        self.ctx.queue.submit([enc.finish()]);
+        self.submit(enc);
         let raw = self.read_back(b.get(&PARTIALS)?, b.sizes.bytes(&PARTIALS))?;
         Ok(pack::diagnostics(bytemuck::cast_slice(&raw)))
     }
 
     fn set_steps_done(&mut self, steps: u64) {
         self.steps_done = steps;
+    }
+
+    fn device_counts(&self) -> Option<DeviceCounts> {
+        Some(self.io.get())
     }
 
     fn download(&mut self) -> Result<ParticleState, SolverError> {
@@ -382,7 +405,7 @@ impl Stepper for GpuStepper {
         let raw: HashMap<u32, Vec<u8>> = rows
             .iter()
             .map(|r| r.binding)
-            .zip(read_buffers(&self.ctx, &srcs)?)
+            .zip(self.read_many(&srcs)?)
             .collect();
         pack::unpack_state(&raw, host, n, self.variant.damage)
     }

@@ -1,7 +1,7 @@
 //! `summary.json`: the run's headline numbers.
 
 use crate::case::{Case, Heterogeneity};
-use crate::state::BackendInfo;
+use crate::state::{BackendInfo, DeviceCounts};
 use serde::{Deserialize, Serialize};
 
 /// What a run reports at its end (DESIGN.md). Units: SI.
@@ -91,6 +91,15 @@ pub struct Summary {
     /// factors, for `rocksph plot`'s mineral map and histograms
     #[serde(skip_serializing_if = "Option::is_none")]
     pub materials: Option<Vec<MaterialEntry>>,
+    /// GPU runs only: command buffers the run submitted to the device (from the
+    /// upload of this session of the run: a resumed run counts its own). The
+    /// CPU path has no device and writes neither count.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub gpu_submissions: Option<u64>,
+    /// GPU runs only: the times the host waited on the device for a read-back
+    /// (the same span as `gpu_submissions`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub gpu_blocking_readbacks: Option<u64>,
     /// Specimens cut from a parent block only (`heterogeneity.parent`): realised
     /// fraction of each mineral in the whole parent, by parent particle count
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -235,6 +244,12 @@ impl Summary {
         self.mineral_fractions = e.mineral_fractions.clone();
         self.materials = e.materials.clone();
         self.parent_mineral_fractions = e.parent_mineral_fractions.clone();
+    }
+
+    /// Fill in a device stepper's counts (none: a CPU run).
+    pub fn device_counts(&mut self, c: Option<DeviceCounts>) {
+        self.gpu_submissions = c.map(|c| c.submissions);
+        self.gpu_blocking_readbacks = c.map(|c| c.blocking_readbacks);
     }
 
     pub fn backend_info(&mut self, info: &BackendInfo) {

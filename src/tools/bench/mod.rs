@@ -259,8 +259,16 @@ pub struct BenchRow {
     /// (`bench::model`), where the backend has a model.
     pub work_model: Option<model::WorkModel>,
     /// Throughput predicted from `work_model` for hardware GPUs, with the
-    /// blocking read-backs of this bench (one per submission).
+    /// blocking read-backs of this bench (`gpu_blocking_readbacks` per step).
     pub predictions: Vec<predict::Prediction>,
+    /// Device steppers only (absent on the CPU path, which has no device):
+    /// command buffers submitted over the timed steps (their `advance` and
+    /// the `diagnostics` read-back after them).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub gpu_submissions: Option<u64>,
+    /// Device steppers only: waits of the host on the device over the timed steps.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub gpu_blocking_readbacks: Option<u64>,
 }
 
 /// Throughput of consecutive sizes of one backend and dimension.
@@ -352,11 +360,16 @@ pub fn bench_stepper(
         run.stepper().diagnostics().map_err(err)?;
     }
     let before = run.stepper().pass_seconds();
+    let counts0 = run.stepper().device_counts();
     let cpu0 = process_cpu_seconds();
     let t0 = Instant::now();
     run.advance(steps.into()).map_err(run_err)?;
     run.stepper().diagnostics().map_err(err)?;
     let wall = t0.elapsed().as_secs_f64().max(1e-12);
+    let counts = match (counts0, run.stepper().device_counts()) {
+        (Some(a), Some(b)) => Some(b.since(a)),
+        _ => None,
+    };
     let cpu = match (cpu0, process_cpu_seconds()) {
         (Some(a), Some(b)) if b >= a => Some(b - a),
         _ => None,
@@ -403,12 +416,14 @@ pub fn bench_stepper(
             0.0
         };
     }
-    let counts = stepper.pair_counts();
+    let pairs = stepper.pair_counts();
     let info = stepper.info();
     let per_step = wall / steps_f;
-    // This bench reads the guard back once per submission (at most
-    // `reorder_every` = 100 steps) and the diagnostics once.
-    let readbacks = (steps_f / 100.0).ceil().max(1.0) / steps_f;
+    // The blocking read-backs per step of the timed steps as counted; without
+    // a count, one per 100 steps (a submission ending at each reordering).
+    let readbacks = counts.map_or((steps_f / 100.0).ceil().max(1.0), |c| {
+        c.blocking_readbacks as f64
+    }) / steps_f;
     let predictions = work_model
         .iter()
         .flat_map(|m| {
@@ -431,14 +446,16 @@ pub fn bench_stepper(
         particle_steps_per_second: n as f64 / per_step,
         ns_per_particle_step: per_step / n.max(1) as f64 * 1e9,
         cpu_seconds_per_step: cpu.map(|c| c / steps_f),
-        mean_neighbours: counts.map(|(_, kept)| kept as f64 / n.max(1) as f64),
-        candidates_per_particle: counts.map(|(cand, _)| cand as f64 / n.max(1) as f64),
+        mean_neighbours: pairs.map(|(_, kept)| kept as f64 / n.max(1) as f64),
+        candidates_per_particle: pairs.map(|(cand, _)| cand as f64 / n.max(1) as f64),
         passes,
         pass_timer: stepper.pass_timer().to_string(),
         passes_per_step: stepper.passes_per_step(),
         bytes_per_particle_step: stepper.bytes_per_particle_step(),
         work_model,
         predictions,
+        gpu_submissions: counts.map(|c| c.submissions),
+        gpu_blocking_readbacks: counts.map(|c| c.blocking_readbacks),
     })
 }
 
@@ -583,6 +600,8 @@ pub(crate) fn test_row(scene: &str, n: usize, t: f64) -> BenchRow {
         bytes_per_particle_step: None,
         work_model: None,
         predictions: Vec::new(),
+        gpu_submissions: None,
+        gpu_blocking_readbacks: None,
     }
 }
 
