@@ -51,7 +51,7 @@ strip_summary() {
   python3 - "$1" <<'EOF'
 import json, sys
 d = json.load(open(sys.argv[1]))
-for k in ("wall_seconds", "particle_steps_per_second", "adapter", "adapter_driver", "adapter_api"):
+for k in ("wall_seconds", "particle_steps_per_second", "adapter", "adapter_driver", "adapter_api", "gpu_submissions", "gpu_blocking_readbacks"):
     d.pop(k, None)
 print(json.dumps(d, sort_keys=True, indent=1))
 EOF

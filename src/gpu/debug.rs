@@ -49,6 +49,7 @@ impl GpuStepper {
         ctl: &StepControl,
     ) -> Result<(), SolverError> {
         self.write_steps(std::slice::from_ref(ctl))?;
+        self.diag_cache = None;
         let b = self.bufs()?;
         let mut enc = self
             .ctx

@@ -29,6 +29,7 @@ pub mod layout;
 pub mod pack;
 pub mod pipelines;
 pub mod profile;
+pub mod readback;
 pub mod shaders;
 pub mod stepper;
 pub mod strength_points;

@@ -170,6 +170,7 @@ impl GpuStepper {
             }
         }
         self.steps_done += steps as u64;
+        self.diag_cache = None;
         self.last_confinement = ctl.confinement;
         self.last_speed = ctl.boundary_speed;
         Ok(Some(

@@ -12,6 +12,7 @@ use super::dispatch::{mark_lists_stale, Grid};
 use super::layout::{StepParams, STEP_STRIDE};
 use super::pack::{self, HostCopy};
 use super::pipelines::Pipelines;
+use super::readback::{Pending, StagingRing};
 use super::shaders::Variant;
 use crate::passes::PassList;
 use crate::state::{
@@ -48,6 +49,11 @@ pub struct GpuStepper {
     pub stats: GpuStats,
     /// Submissions and blocking read-backs (`Stepper::device_counts`).
     pub io: IoCounts,
+    /// The staging buffers of the stepping's read-backs.
+    ring: StagingRing,
+    /// The diagnostics of the current state, where known (the last `advance`
+    /// reduced them, or `diagnostics` did, and nothing has stepped since).
+    pub(super) diag_cache: Option<Diagnostics>,
 }
 
 /// Guard kind bit of a neighbour-list overflow (`shaders/neighbours.wgsl::build`).
@@ -73,6 +79,8 @@ impl GpuStepper {
             list_slots: buffers::list_slots(scene),
             stats: GpuStats::default(),
             io: IoCounts::default(),
+            ring: StagingRing::default(),
+            diag_cache: None,
         })
     }
 
@@ -225,6 +233,121 @@ impl GpuStepper {
         self.ctx.queue.write_buffer(&b.step_uniform, 0, &bytes);
         Ok(())
     }
+
+    /// The lengths of the submissions of `steps` steps from the current step:
+    /// at most [`MAX_BATCH`] each, each ending at a reordering.
+    fn chunk_lengths(&self, steps: usize) -> Vec<usize> {
+        let mut out = Vec::new();
+        let (mut done, mut left) = (self.steps_done, steps);
+        while left > 0 {
+            let mut len = left.min(MAX_BATCH);
+            if self.reorder_every > 0 {
+                let to_reorder = self.reorder_every - done % self.reorder_every;
+                len = len.min(to_reorder as usize);
+            }
+            out.push(len);
+            done += len as u64;
+            left -= len;
+        }
+        out
+    }
+
+    /// Encode and submit one submission of `len` steps from step `done` (the
+    /// step slots written): the reordering when `done` is a multiple of
+    /// `reorder_every`, the guard on the starting state, the steps, and (the
+    /// last submission of a call) the diagnostics; then the copy of the
+    /// guard's record (and the partials) into read-back slot `slot`, mapped.
+    fn submit_chunk(
+        &mut self,
+        slot: usize,
+        done: u64,
+        len: usize,
+        last: bool,
+        pending: &mut Pending,
+    ) -> Result<(), SolverError> {
+        let b = self.bufs.as_ref().ok_or_else(no_state)?;
+        let partials = b.sizes.bytes(&PARTIALS);
+        let bytes = if last { 16 + partials } else { 16 };
+        let staging = self.ring.slot(&self.ctx, slot, 16 + partials);
+        let mut enc = self
+            .ctx
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("advance"),
+            });
+        if self.reorder_every > 0 && done % self.reorder_every == 0 {
+            self.encode_reorder(&mut enc, b)?;
+        }
+        let mut per_step = 0;
+        {
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("steps"),
+                timestamp_writes: None,
+            });
+            // The guard on the state the submission starts from (step index 0:
+            // the diagnostics slot; the steps are 1..=len).
+            let g = Grid::Direct(b.n());
+            self.dispatch_with(&mut pass, b, "guard", "main", g, 0, &b.diag_group)?;
+            for k in 0..len {
+                let offset = (k as u64 * STEP_STRIDE) as u32;
+                per_step = self.encode_step(&mut pass, b, offset, done + k as u64 + 1)?;
+            }
+            if last {
+                self.dispatch_with(&mut pass, b, "diagnostics", "main", g, 0, &b.diag_group)?;
+            }
+        }
+        enc.copy_buffer_to_buffer(b.get(&GUARD)?, 0, &staging, 0, 16);
+        if last {
+            enc.copy_buffer_to_buffer(b.get(&PARTIALS)?, 0, &staging, 16, partials);
+        }
+        self.stats.dispatches_per_step = per_step;
+        self.submit(enc);
+        self.ring.map(pending, slot, bytes)
+    }
+
+    /// The driver's state after `taken` steps ran.
+    fn follow(&mut self, taken: &[StepControl]) {
+        self.steps_done += taken.len() as u64;
+        self.stats.steps += taken.len() as u64;
+        if let Some(c) = taken.last() {
+            self.last_confinement = c.confinement;
+            self.last_speed = c.boundary_speed;
+        }
+    }
+
+    /// The diagnostics slot (step index 0): the boundary speed and confinement
+    /// of `last` (the last step taken), for the diagnostics' boundary power.
+    fn write_diag_params(&self, last: Option<&StepControl>) -> Result<(), SolverError> {
+        let b = self.bufs()?;
+        let p = StepParams {
+            dt: 0.0,
+            boundary_speed: last.map_or(self.last_speed, |c| c.boundary_speed) as f32,
+            confinement: last.map_or(self.last_confinement, |c| c.confinement) as f32,
+            step: 0,
+        };
+        self.ctx
+            .queue
+            .write_buffer(&b.diag_uniform, 0, bytemuck::bytes_of(&p));
+        Ok(())
+    }
+}
+
+fn no_state() -> SolverError {
+    SolverError::Gpu("no state uploaded".into())
+}
+
+/// The guard's kinds (`shaders/guard.wgsl`) in words.
+fn guard_reasons(kinds: u32) -> String {
+    let found: Vec<&str> = [
+        (1, "a non-finite field"),
+        (2, "speed over run.limits.max_speed"),
+        (4, "density ratio outside run.limits.density_ratio"),
+    ]
+    .into_iter()
+    .filter(|(bit, _)| kinds & bit != 0)
+    .map(|(_, what)| what)
+    .collect();
+    found.join(", ")
 }
 
 impl Stepper for GpuStepper {
@@ -249,6 +372,7 @@ impl Stepper for GpuStepper {
         // acc, lgrad, tmp_* start at zero (wgpu zero-initialises buffers).
         self.host = Some(HostCopy::of(s));
         self.bufs = Some(b);
+        self.diag_cache = None;
         self.steps_done = 0;
         self.last_confinement = 0.0;
         self.last_speed = 0.0;
@@ -256,114 +380,88 @@ impl Stepper for GpuStepper {
         self.ctx.check()
     }
 
-    /// Submissions of up to [`MAX_BATCH`] steps, each ending at a reordering (so
-    /// a reordering, whose copies the guard cannot stop, never follows a guard
-    /// trip in the same submission); the guard's record is read after each.
+    /// Submissions of up to [`MAX_BATCH`] steps, each ending at a reordering
+    /// (a reordering starts the next), all queued before the host waits: each
+    /// ends with a copy of the guard's record into its slot of the read-back
+    /// ring, the last also with the diagnostics of the state it reaches (kept
+    /// for [`Stepper::diagnostics`]), and the host waits once for all of them.
+    /// A guard trip zeroes the dispatch arguments, so the submissions after
+    /// the one that tripped step nothing (a reordering at the start of one
+    /// permutes the stopped state with its permutation, which `download`
+    /// undoes: the state and the guard's record stand).
     fn advance(&mut self, steps: &[StepControl]) -> Result<(), SolverError> {
         self.ctx.check()?;
+        self.diag_cache = None;
         let t0 = Instant::now();
         let mut start = 0;
         while start < steps.len() {
-            let mut len = (steps.len() - start).min(MAX_BATCH);
-            if self.reorder_every > 0 {
-                let left = self.reorder_every - self.steps_done % self.reorder_every;
-                len = len.min(left as usize);
-            }
-            let chunk = &steps[start..start + len];
-            self.write_steps(chunk)?;
-            let b = self.bufs()?;
-            let mut enc = self
-                .ctx
-                .device
-                .create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                    label: Some("advance"),
-                });
-            if self.reorder_every > 0 && self.steps_done % self.reorder_every == 0 {
-                self.encode_reorder(&mut enc, b)?;
-            }
-            let mut done = self.steps_done;
-            let mut per_step = 0;
-            {
-                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                    label: Some("steps"),
-                    timestamp_writes: None,
-                });
-                // The guard on the state the chunk starts from (step index 0: the
-                // diagnostics slot; the steps are 1..=len).
-                let g = Grid::Direct(b.n());
-                self.dispatch_with(&mut pass, b, "guard", "main", g, 0, &b.diag_group)?;
-                for k in 0..chunk.len() {
-                    done += 1;
-                    let offset = (k as u64 * STEP_STRIDE) as u32;
-                    per_step = self.encode_step(&mut pass, b, offset, done)?;
+            let lens = self.chunk_lengths(steps.len() - start);
+            let mut pending = Pending::new();
+            let mut first = start;
+            for (j, &len) in lens.iter().enumerate() {
+                let chunk = &steps[first..first + len];
+                let last = j + 1 == lens.len();
+                self.write_steps(chunk)?;
+                if last {
+                    self.write_diag_params(chunk.last())?;
                 }
+                let done = self.steps_done + (first - start) as u64;
+                self.submit_chunk(j, done, len, last, &mut pending)?;
+                first += len;
             }
-            self.submit(enc);
-            let raw = self.read_back(b.get(&GUARD)?, 16)?;
-            let g: &[u32] = bytemuck::cast_slice(&raw);
-            if g[0] != GUARD_CLEAR[0] && g[2] == LIST_OVERFLOW {
-                // A list overflowed in the build of step g[0] (from 1), before
-                // any pass of that step changed the state: grow the lists and
-                // go on from that step.
-                let taken = g[0] as usize - 1;
-                self.steps_done += taken as u64;
-                self.stats.steps += taken as u64;
-                if taken > 0 {
-                    self.last_confinement = chunk[taken - 1].confinement;
-                    self.last_speed = chunk[taken - 1].boundary_speed;
+            let raws = self.ring.wait(&self.ctx, pending)?;
+            self.io.waited();
+            let mut first = start;
+            for (j, raw) in raws.iter().enumerate() {
+                let chunk = &steps[first..first + lens[j]];
+                let g: Vec<u32> = bytemuck::pod_collect_to_vec(&raw[..16]);
+                if g[0] == GUARD_CLEAR[0] {
+                    self.follow(chunk);
+                    first += chunk.len();
+                    continue;
                 }
-                self.grow_lists()?;
-                start += taken;
-                continue;
-            }
-            if g[0] != GUARD_CLEAR[0] {
+                if g[2] == LIST_OVERFLOW {
+                    // A list overflowed in the build of step g[0] (from 1), before
+                    // any pass of that step changed the state: grow the lists and
+                    // go on from that step.
+                    let taken = g[0] as usize - 1;
+                    self.follow(&chunk[..taken]);
+                    self.grow_lists()?;
+                    first += taken;
+                    break;
+                }
                 let taken = g[0] as usize;
-                self.steps_done += taken as u64;
-                if taken > 0 {
-                    self.last_confinement = chunk[taken - 1].confinement;
-                    self.last_speed = chunk[taken - 1].boundary_speed;
-                }
-                self.stats.steps += taken as u64;
+                self.follow(&chunk[..taken]);
                 self.stats.advance_time += t0.elapsed();
-                let kinds: Vec<&str> = [
-                    (1, "a non-finite field"),
-                    (2, "speed over run.limits.max_speed"),
-                    (4, "density ratio outside run.limits.density_ratio"),
-                ]
-                .into_iter()
-                .filter(|(bit, _)| g[2] & bit != 0)
-                .map(|(_, what)| what)
-                .collect();
                 return Err(SolverError::Guard {
-                    taken: start + taken,
+                    taken: first - start + taken,
                     particle: g[1] as usize,
-                    reason: kinds.join(", "),
+                    reason: guard_reasons(g[2]),
                 });
             }
-            self.steps_done = done;
-            self.stats.steps += len as u64;
-            self.stats.dispatches_per_step = per_step;
-            if let Some(c) = chunk.last() {
-                self.last_confinement = c.confinement;
-                self.last_speed = c.boundary_speed;
+            if first == start + lens.iter().sum::<usize>() {
+                if let Some(raw) = raws.last() {
+                    self.diag_cache = Some(pack::diagnostics(bytemuck::cast_slice(&raw[16..])));
+                }
             }
-            start += len;
+            start = first;
         }
         self.stats.advance_time += t0.elapsed();
         self.ctx.poll_check()
     }
 
     fn diagnostics(&mut self) -> Result<Diagnostics, SolverError> {
-        let b = self.bufs()?;
-        let p = StepParams {
+        if let Some(d) = &self.diag_cache {
+            return Ok(d.clone());
+        }
+        let ctl = StepControl {
             dt: 0.0,
-            boundary_speed: self.last_speed as f32,
-            confinement: self.last_confinement as f32,
-            step: 0,
+            time: 0.0,
+            boundary_speed: self.last_speed,
+            confinement: self.last_confinement,
         };
-        self.ctx
-            .queue
-            .write_buffer(&b.diag_uniform, 0, bytemuck::bytes_of(&p));
+        self.write_diag_params(Some(&ctl))?;
+        let b = self.bufs()?;
         let mut enc = self
             .ctx
             .device
@@ -377,7 +475,9 @@ impl Stepper for GpuStepper {
         }
         self.submit(enc);
         let raw = self.read_back(b.get(&PARTIALS)?, b.sizes.bytes(&PARTIALS))?;
-        Ok(pack::diagnostics(bytemuck::cast_slice(&raw)))
+        let d = pack::diagnostics(bytemuck::cast_slice(&raw));
+        self.diag_cache = Some(d.clone());
+        Ok(d)
     }
 
     fn set_steps_done(&mut self, steps: u64) {

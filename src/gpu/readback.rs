@@ -1,0 +1,113 @@
+//! The read-backs of the stepping (the guard's record and the diagnostics
+//! partials of each submission, and the device clock's record) through a ring
+//! of staging buffers made once and reused: a submission ends with a copy into
+//! its own slot of the ring, each slot is mapped with `map_async` as soon as
+//! its submission is queued, and the host waits once, after the last
+//! submission of a call, for all of them (`GpuStepper::advance`). So the
+//! read-back of one submission completes while the next runs, and a call of
+//! many submissions blocks the host once.
+
+use super::context::GpuContext;
+use crate::state::SolverError;
+use std::sync::mpsc;
+
+fn err(what: &str, e: impl std::fmt::Display) -> SolverError {
+    SolverError::Gpu(format!("{what}: {e}"))
+}
+
+/// Staging buffers (MAP_READ | COPY_DST) of one size, made as the ring needs
+/// more of them and kept; all of them are remade when a larger size is asked
+/// for (a new upload with more particles).
+#[derive(Debug, Default)]
+pub struct StagingRing {
+    slots: Vec<wgpu::Buffer>,
+    size: u64,
+    /// Staging buffers made so far (the test of their reuse).
+    pub made: u64,
+}
+
+/// The mappings asked for after a call's submissions: slot index and the
+/// receiver of its `map_async` callback.
+pub struct Pending {
+    maps: Vec<(
+        usize,
+        u64,
+        mpsc::Receiver<Result<(), wgpu::BufferAsyncError>>,
+    )>,
+}
+
+impl StagingRing {
+    /// Slot `k`, at least `size` bytes (a multiple of 4).
+    pub fn slot(&mut self, ctx: &GpuContext, k: usize, size: u64) -> wgpu::Buffer {
+        let size = size.next_multiple_of(4);
+        if size > self.size {
+            self.slots.clear();
+            self.size = size.next_multiple_of(256);
+        }
+        while self.slots.len() <= k {
+            self.made += 1;
+            self.slots
+                .push(ctx.device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some("read-back ring"),
+                    size: self.size,
+                    usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                    mapped_at_creation: false,
+                }));
+        }
+        self.slots[k].clone()
+    }
+
+    /// Ask for the first `len` bytes of slot `k` to be mapped (after the
+    /// submission that copies into it has been queued); nothing waits yet.
+    pub fn map(&self, pending: &mut Pending, k: usize, len: u64) -> Result<(), SolverError> {
+        let st = self
+            .slots
+            .get(k)
+            .ok_or_else(|| SolverError::Gpu(format!("no read-back slot {k}")))?;
+        let len = len.next_multiple_of(4);
+        let (tx, rx) = mpsc::channel();
+        st.slice(..len).map_async(wgpu::MapMode::Read, move |r| {
+            let _ = tx.send(r);
+        });
+        pending.maps.push((k, len, rx));
+        Ok(())
+    }
+
+    /// Wait (once) for every mapping of `pending`, copy the bytes out and unmap:
+    /// the slots' contents in the order they were asked for.
+    pub fn wait(&self, ctx: &GpuContext, pending: Pending) -> Result<Vec<Vec<u8>>, SolverError> {
+        let polled = ctx.device.poll(wgpu::PollType::wait_indefinitely());
+        // A lost device or an error in the work just waited for: say so, rather
+        // than what it did to the mapping.
+        ctx.check()?;
+        polled.map_err(|e| err("waiting for the device", e))?;
+        let mut out = Vec::with_capacity(pending.maps.len());
+        for (k, len, rx) in pending.maps {
+            rx.recv()
+                .map_err(|e| err("mapping a read-back buffer", e))?
+                .map_err(|e| err("mapping a read-back buffer", e))?;
+            let st = &self.slots[k];
+            let view = st
+                .slice(..len)
+                .get_mapped_range()
+                .map_err(|e| err("reading a mapped buffer", e))?;
+            out.push(view.to_vec());
+            drop(view);
+            st.unmap();
+        }
+        ctx.check()?;
+        Ok(out)
+    }
+}
+
+impl Pending {
+    pub fn new() -> Pending {
+        Pending { maps: Vec::new() }
+    }
+}
+
+impl Default for Pending {
+    fn default() -> Pending {
+        Pending::new()
+    }
+}
