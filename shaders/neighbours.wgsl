@@ -4,7 +4,8 @@
 // runs them:
 //   skin:         a particle that has moved more than s/2 since the last build
 //                 (or whose displacement is not finite) marks the lists stale;
-//   plan:         one thread: the indirect arguments of the binning below, the
+//   plan:         one thread: a step the device clock marked beyond the end
+//                 time stops the submission (kind 32); the indirect arguments of the binning below, the
 //                 particle and slot grids when the lists are stale, zero
 //                 workgroups when they are not (no host read-back); whether
 //                 `build` builds; counts the builds;
@@ -83,6 +84,18 @@ fn skin(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) 
 @compute @workgroup_size(WG)
 fn plan(@builtin(local_invocation_index) lid: u32) {
     if lid != 0u {
+        return;
+    }
+    // A step beyond the end time, which the device clock marks with a negative
+    // Δt (shaders/clock.wgsl): stop the submission before it like the guard
+    // (kind 32, the step number, every dispatch argument zeroed), unless a trip
+    // stopped it already.
+    if S.dt < 0.0 && atomicLoad(&guard[0]) == 0xffffffffu {
+        atomicMin(&guard[0], S.step);
+        atomicOr(&guard[2], 32u);
+        for (var k = 0u; k < arrayLength(&args); k += 4u) {
+            atomicStore(&args[k], 0u);
+        }
         return;
     }
     let per_set = arrayLength(&args) / 2u;

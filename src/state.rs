@@ -321,6 +321,55 @@ impl DeviceCounts {
     }
 }
 
+/// What a device clock starts from (`Stepper::advance_clocked`): where the
+/// driver stands (time, Δt in force, steps taken) and the schedule's rules
+/// (`driver::schedule::ClockStart::of`: the Δt rule and its update interval,
+/// the end time, the loading's ramps).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ClockStart {
+    /// Simulated time, s.
+    pub time: f64,
+    /// The Δt in force, s (kept until the next update).
+    pub dt: f64,
+    /// Steps taken (the Δt updates at the multiples of `dt_every`).
+    pub step: u64,
+    /// The end time in force, s (`Case::end_time`).
+    pub end_time: f64,
+    pub dt_every: u64,
+    /// The adaptive rule `Δt = cfl / max_signal` at each update (else `dt` stays).
+    pub adaptive: bool,
+    pub cfl: f64,
+    /// Δt where the diagnostics report no signal speed, s.
+    pub at_rest_dt: f64,
+    /// A Δt below this stops the run (time step collapse), s.
+    pub min_dt: f64,
+    /// The boundary speed and confinement ramps (`Loading::speed_at`,
+    /// `confinement_at`).
+    pub loading: crate::case::Loading,
+}
+
+/// Why a device clock stopped before the steps it was asked for.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ClockStop {
+    /// The end time is reached.
+    EndTime,
+    /// A Δt update gave this Δt, s, below `ClockStart::min_dt`.
+    DtCollapse(f64),
+    /// The per-step guard tripped in the last step taken (as
+    /// [`SolverError::Guard`]).
+    Guard { particle: usize, reason: String },
+}
+
+/// What `Stepper::advance_clocked` did: the Δt in force at each step taken
+/// (before the clip to the end time), as the device took it, and why it
+/// stopped early, if it did. `driver::schedule::follow` makes the steps'
+/// controls of it.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Clocked {
+    pub dts: Vec<f64>,
+    pub stop: Option<ClockStop>,
+}
+
 /// Errors from a stepper.
 #[derive(Debug, Error)]
 pub enum SolverError {
@@ -361,5 +410,15 @@ pub trait Stepper {
     /// device stepper; `None` on the CPU, which has no device).
     fn device_counts(&self) -> Option<DeviceCounts> {
         None
+    }
+    /// Whether the stepper controls its steps itself ([`Stepper::advance_clocked`]).
+    fn has_clock(&self) -> bool {
+        false
+    }
+    /// Up to `n` steps under the stepper's own clock from `start` (Δt, time,
+    /// ramps and end time as `driver::schedule` makes them), without the host
+    /// between steps. Only where [`Stepper::has_clock`].
+    fn advance_clocked(&mut self, _start: &ClockStart, _n: u64) -> Result<Clocked, SolverError> {
+        Err(SolverError::Gpu("this stepper has no clock".into()))
     }
 }

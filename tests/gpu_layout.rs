@@ -7,7 +7,7 @@ mod gpu_common;
 
 use gpu_common::assert_host_layouts;
 use rocksph::case::Dimension;
-use rocksph::gpu::layout::host_layouts;
+use rocksph::gpu::layout::{clock_layout, host_layouts};
 use rocksph::gpu::shaders::{pass, validate, Variant};
 
 #[test]
@@ -29,4 +29,7 @@ fn host_structs_match_wgsl_layout() {
     let src = v.compose(pass("momentum").expect("momentum pass"));
     let (module, _) = validate(&src).expect("valid WGSL");
     assert_host_layouts(&module, &host_layouts());
+    let src = v.compose(pass("clock").expect("clock pass"));
+    let (module, _) = validate(&src).expect("valid WGSL");
+    assert_host_layouts(&module, &[clock_layout()]);
 }

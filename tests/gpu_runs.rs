@@ -147,9 +147,9 @@ fn fields_after_200_steps_platens_2d_and_3d() {
 #[test]
 fn device_counts_in_the_summary() {
     /// Blocking read-backs per history row of 20 steps at Δt updates every 10:
-    /// one per 10-step chunk (the guard's record and the diagnostics in one
-    /// read-back).
-    const READBACKS_PER_ROW: u64 = 2;
+    /// one (the device clock takes the Δt updates between rows; the guard's
+    /// record, the clock's and the diagnostics come back in one read-back).
+    const READBACKS_PER_ROW: u64 = 1;
     let Some(ctx) = gpu() else { return };
     let c = case(
         BLOCK_2D,

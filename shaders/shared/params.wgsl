@@ -48,6 +48,8 @@ struct Params {
 /// Per-step values of the driver's `StepControl` (Rust: `StepParams`), one per
 /// 256-byte slot of a uniform buffer bound with a dynamic offset.
 struct StepParams {
+    /// Δt, s; negative: a step beyond the end time (the device clock's mark,
+    /// clock.wgsl), which neighbours.wgsl `plan` stops the submission before.
     dt: f32,
     boundary_speed: f32,
     confinement: f32,

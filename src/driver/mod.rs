@@ -39,6 +39,10 @@ pub struct RunOptions {
     pub dt: DtRule,
     /// The summary's entries only the set-up knows (none by default).
     pub extras: SummaryExtras,
+    /// Step a stepper with its own clock (the GPU: `Stepper::has_clock`) from
+    /// the host's controls all the same, a chunk per Δt update, as the CPU
+    /// path (for comparing the two; off by default).
+    pub host_controls: bool,
 }
 
 /// Everything a run produced.

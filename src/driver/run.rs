@@ -13,7 +13,8 @@ use super::{
 use crate::case::LoadDirection;
 use crate::output::{HistoryRow, HistoryWriter, Summary, VtkSeries};
 use crate::state::{
-    BackendInfo, DeviceCounts, Diagnostics, Group, Scene, SolverError, StepControl, Stepper,
+    BackendInfo, ClockStart, ClockStop, DeviceCounts, Diagnostics, Group, Scene, SolverError,
+    StepControl, Stepper,
 };
 use std::time::Instant;
 
@@ -49,6 +50,10 @@ pub struct Run<'a, S: Stepper + ?Sized> {
     stop_reason: String,
     /// The case's stop criteria as the progress estimate takes them.
     criteria: StopCriteria,
+    /// The stepper's clock reached the end time (a clocked run).
+    clock_end: bool,
+    /// The stepper's clock stopped at a Δt update below the floor: that Δt.
+    clock_collapse: Option<f64>,
     /// The peak so far and the last row's stress, in the loading sense (from
     /// the history on a resumed run).
     peak: PeakState,
@@ -100,6 +105,8 @@ impl<'a, S: Stepper + ?Sized> Run<'a, S> {
             chunk_time: 0.0,
             stop_reason: String::from("end time"),
             criteria: StopCriteria::of(&scene.case),
+            clock_end: false,
+            clock_collapse: None,
             peak: PeakState::default(),
             progress: Progress::new(false, particles, 0),
         };
@@ -163,8 +170,15 @@ impl<'a, S: Stepper + ?Sized> Run<'a, S> {
         Ok(())
     }
 
-    /// Steps until the next event: a history row, a Δt update, a snapshot, or
-    /// `run.max_steps`.
+    /// Whether the stepper's own clock steps the run (`Stepper::has_clock`,
+    /// unless `RunOptions::host_controls`): then the Δt updates happen on it,
+    /// between the driver's events.
+    pub fn clocked(&self) -> bool {
+        !self.opts.host_controls && self.stepper.has_clock()
+    }
+
+    /// Steps until the next event: a history row, a Δt update (unless
+    /// [`Run::clocked`]), a snapshot, or `run.max_steps`.
     fn steps_to_next_event(&self) -> u64 {
         let o = &self.scene.case.output;
         let (h_every, dt_every) = (
@@ -172,7 +186,10 @@ impl<'a, S: Stepper + ?Sized> Run<'a, S> {
             self.scene.case.numerics.dt_every as u64,
         );
         let step = self.tr.step;
-        let mut n = (h_every - step % h_every).min(dt_every - step % dt_every);
+        let mut n = h_every - step % h_every;
+        if !self.clocked() {
+            n = n.min(dt_every - step % dt_every);
+        }
         let vtk_every = o.vtk_every as u64;
         if vtk_every > 0 {
             n = n.min(vtk_every - step % vtk_every);
@@ -194,9 +211,57 @@ impl<'a, S: Stepper + ?Sized> Run<'a, S> {
     /// and boundary displacements follow. Returns the steps taken (0 at the end
     /// time). A guard trip stops the run at the failing step with its failure
     /// report (the error); any other stepper error names the last checkpoint.
+    /// A [`Run::clocked`] run takes the steps' controls from the stepper's
+    /// clock (`Stepper::advance_clocked`; their Δt in force made into the
+    /// schedule's controls by [`schedule::follow`]), the Δt updates included.
     pub fn advance(&mut self, n: u64) -> Result<u64, DriverError> {
+        if self.clocked() {
+            return self.advance_clocked(n);
+        }
         let controls = self.controls(n);
         self.step(controls)
+    }
+
+    /// Up to `n` steps on the stepper's clock (see [`Run::advance`]).
+    fn advance_clocked(&mut self, n: u64) -> Result<u64, DriverError> {
+        if n == 0 {
+            return Ok(0);
+        }
+        let start = ClockStart::of(
+            self.scene,
+            self.opts.dt,
+            self.tr.time,
+            self.dt,
+            self.tr.step,
+        );
+        let clocked = self
+            .stepper
+            .advance_clocked(&start, n)
+            .map_err(|error| self.step_error(error))?;
+        let (controls, dt) = schedule::follow(&start, &clocked.dts);
+        self.dt = dt;
+        let fault = match clocked.stop {
+            Some(ClockStop::Guard { particle, reason }) => Some((particle, reason)),
+            Some(ClockStop::EndTime) => {
+                self.clock_end = true;
+                None
+            }
+            Some(ClockStop::DtCollapse(dt)) => {
+                self.clock_collapse = Some(dt);
+                None
+            }
+            None => None,
+        };
+        self.follow_steps(controls, fault)
+    }
+
+    /// A stepper error other than a guard trip, naming the last checkpoint.
+    fn step_error(&self, error: SolverError) -> DriverError {
+        DriverError::Step {
+            step: self.tr.step,
+            hint: self.checkpoint_hint(),
+            error,
+        }
     }
 
     /// Step `controls` (none: nothing to do) and follow them in the driver's state.
@@ -214,14 +279,19 @@ impl<'a, S: Stepper + ?Sized> Run<'a, S> {
                 controls.truncate(taken);
                 Some((particle, reason))
             }
-            Err(error) => {
-                return Err(DriverError::Step {
-                    step: self.tr.step,
-                    hint: self.checkpoint_hint(),
-                    error,
-                })
-            }
+            Err(error) => return Err(self.step_error(error)),
         };
+        self.follow_steps(controls, fault)
+    }
+
+    /// Follow the steps taken (`controls`) in the driver's state: time, step,
+    /// boundary displacements; a guard trip (`fault`) stops the run at the
+    /// failing step with its failure report (the error).
+    fn follow_steps(
+        &mut self,
+        controls: Vec<StepControl>,
+        fault: Option<(usize, String)>,
+    ) -> Result<u64, DriverError> {
         for c in &controls {
             self.tr.disp_top -= c.boundary_speed * c.dt;
             self.tr.disp_bottom += c.boundary_speed * c.dt;
@@ -334,6 +404,11 @@ impl<'a, S: Stepper + ?Sized> Run<'a, S> {
         if self.opts.dt == DtRule::Adaptive {
             self.dt = schedule::time_step(self.scene, &self.diag);
         }
+        self.check_dt()
+    }
+
+    /// A Δt below the guard's floor stops the run as a time step collapse.
+    fn check_dt(&mut self) -> Result<(), DriverError> {
         if self.dt < self.scene.guard.min_dt {
             let reason = format!(
                 "time step collapse: Δt = {:.6e} s, below run.limits.min_dt_fraction of the at-rest Δt ({:.6e} s)",
@@ -393,8 +468,10 @@ impl<'a, S: Stepper + ?Sized> Run<'a, S> {
             }
             let step = self.tr.step;
             let need_history = step % h_every == 0;
-            let need_dt = step % dt_every == 0;
-            let at_end = self.tr.time >= end_time * (1.0 - 1e-12) || step >= max_steps;
+            // On the stepper's clock the Δt updates happened on it.
+            let need_dt = !self.clocked() && step % dt_every == 0;
+            let at_end =
+                self.tr.time >= end_time * (1.0 - 1e-12) || step >= max_steps || self.clock_end;
             if need_history || need_dt || at_end {
                 self.sample()?;
             }
@@ -415,6 +492,11 @@ impl<'a, S: Stepper + ?Sized> Run<'a, S> {
             }
             if need_dt {
                 self.update_dt()?;
+            }
+            if let Some(dt) = self.clock_collapse.take() {
+                // The clock's Δt update at this step, below the floor.
+                self.dt = dt;
+                self.check_dt()?;
             }
             if checkpoint_due && !stop {
                 self.checkpoint()?;

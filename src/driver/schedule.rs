@@ -4,8 +4,8 @@
 //! driver's [`super::Run`], so the boundary ramps, the confinement and the end of a
 //! run are written once.
 
-use crate::case::Case;
-use crate::state::{Diagnostics, Scene, StepControl};
+use crate::case::{Case, Loading};
+use crate::state::{ClockStart, Diagnostics, Scene, StepControl};
 
 /// How the driver picks Δt.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -27,9 +27,13 @@ pub enum DtRule {
 /// force (`run.end_time`, or the cap derived from the loading: [`Case::time_cap`]);
 /// none is made from there on (so fewer than `n` near the end, none at it).
 pub fn controls(case: &Case, t: f64, dt: f64, n: u64) -> Vec<StepControl> {
+    controls_of(&case.loading, case.end_time(), t, dt, n)
+}
+
+/// [`controls`] of a loading and an end time.
+fn controls_of(loading: &Loading, end_time: f64, t: f64, dt: f64, n: u64) -> Vec<StepControl> {
     let mut out = Vec::with_capacity(n.min(1 << 16) as usize);
     let mut t = t;
-    let end_time = case.end_time();
     for _ in 0..n {
         let step_dt = dt.min(end_time - t);
         if step_dt <= 0.0 {
@@ -38,12 +42,64 @@ pub fn controls(case: &Case, t: f64, dt: f64, n: u64) -> Vec<StepControl> {
         out.push(StepControl {
             dt: step_dt,
             time: t,
-            boundary_speed: case.loading.speed_at(t + 0.5 * step_dt),
-            confinement: case.loading.confinement_at(t),
+            boundary_speed: loading.speed_at(t + 0.5 * step_dt),
+            confinement: loading.confinement_at(t),
         });
         t += step_dt;
     }
     out
+}
+
+impl ClockStart {
+    /// Where a run of `scene` stands (time, Δt in force, steps taken) with the
+    /// Δt rule `rule`, for a stepper's own clock (`Stepper::advance_clocked`).
+    pub fn of(scene: &Scene, rule: DtRule, time: f64, dt: f64, step: u64) -> ClockStart {
+        let case = &scene.case;
+        ClockStart {
+            time,
+            dt,
+            step,
+            end_time: case.end_time(),
+            dt_every: case.numerics.dt_every as u64,
+            adaptive: rule == DtRule::Adaptive,
+            cfl: scene.numerics.cfl,
+            at_rest_dt: scene.at_rest_dt(),
+            min_dt: scene.guard.min_dt,
+            loading: case.loading.clone(),
+        }
+    }
+}
+
+/// The controls of the steps a clock took from `start` with the Δt in force
+/// `dts` (one per step, [`crate::state::Clocked`]), and the Δt in force after
+/// them: [`controls`] of each run of steps between Δt updates (the multiples
+/// of `dt_every`) at its Δt, so that the steps' times, ramps and the clip to
+/// the end time are the schedule's own. A run that continues the Δt in force,
+/// and every run of a fixed Δt, is at `start.dt` itself; a run from an
+/// adaptive update at the clock's Δt. At most one control per Δt (fewer at
+/// the end time).
+pub fn follow(start: &ClockStart, dts: &[f64]) -> (Vec<StepControl>, f64) {
+    let mut out = Vec::with_capacity(dts.len());
+    let (mut t, mut dt) = (start.time, start.dt);
+    let mut k = 0;
+    while k < dts.len() {
+        let step = start.step + k as u64;
+        let len = ((start.dt_every - step % start.dt_every) as usize).min(dts.len() - k);
+        if start.adaptive && step % start.dt_every == 0 {
+            dt = dts[k];
+        }
+        let run = controls_of(&start.loading, start.end_time, t, dt, len as u64);
+        if let Some(c) = run.last() {
+            t = c.time + c.dt;
+        }
+        let short = run.len() < len;
+        out.extend(run);
+        if short {
+            break;
+        }
+        k += len;
+    }
+    (out, dt)
 }
 
 /// The adaptive Δt: `Δt = ξ / max_i ((c_i + |v_i|)/h)` (MODEL.md 7) from the

@@ -10,7 +10,7 @@
 //! buffer table").
 
 use super::context::GpuContext;
-use super::layout::{MaterialGpu, Params, StepParams, PARTIAL_VEC4S, STEP_STRIDE};
+use super::layout::{ClockHeader, MaterialGpu, Params, StepParams, PARTIAL_VEC4S, STEP_STRIDE};
 use super::pipelines::Pipelines;
 use super::shaders::{Variant, SCAN_BLOCK, WORKGROUP};
 use super::strength_points::StrengthGpu;
@@ -69,6 +69,9 @@ pub enum Kind {
     Uniform,
     /// Storage and the source of indirect dispatches.
     Indirect,
+    /// The step parameters: a uniform (bound with a dynamic offset per step)
+    /// that the device clock writes as storage, and copied out by the tests.
+    Steps,
 }
 
 /// One row of the buffer table.
@@ -185,6 +188,21 @@ pub const COUNTERS: BufferSpec = spec("counters", 27, Size::Fixed(16));
 pub const GUARD: BufferSpec = spec("guard", 28, Size::Fixed(16));
 /// Indirect dispatch arguments of the step passes.
 pub const ARGS: BufferSpec = spec("dispatch args", 29, Size::Args).kind(Kind::Indirect);
+/// The device clock's state and the Δt of each step of a submission
+/// (`shaders/clock.wgsl`).
+pub const CLOCK: BufferSpec = spec(
+    "clock",
+    45,
+    Size::Fixed(size_of::<ClockHeader>() as u64 + 4 * MAX_BATCH as u64),
+);
+/// The step parameters, one 256-byte slot per step of a submission (the
+/// passes' uniform at a dynamic offset; the host or the device clock fills it).
+pub const STEPS: BufferSpec = spec(
+    "step params",
+    46,
+    Size::Fixed(STEP_STRIDE * MAX_BATCH as u64),
+)
+.kind(Kind::Steps);
 /// The reordering's destination (then copied back over the array).
 pub const REORDER_DST: BufferSpec = particles("tmp_words", 32, 16);
 pub const DAMAGE: BufferSpec = particles("damage", 40, 4)
@@ -298,6 +316,8 @@ pub const TABLE: &[BufferSpec] = &[
     LIST_LEN,
     DISP_BUILT,
     LIST_STATE,
+    CLOCK,
+    STEPS,
 ];
 
 /// The buffers of `variant`, in table order.
@@ -443,7 +463,6 @@ impl Sizes {
             .map(|len| ("scan level", 4 * *len as u64, true))
             .collect();
         v.push(("scan total", 16, true));
-        v.push(("step params", STEP_STRIDE * MAX_BATCH as u64, false));
         v.push(("diagnostics step params", STEP_STRIDE, false));
         v
     }
@@ -612,6 +631,7 @@ impl Buffers {
                 Kind::Storage => storage,
                 Kind::Uniform => wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
                 Kind::Indirect => storage | wgpu::BufferUsages::INDIRECT,
+                Kind::Steps => storage | wgpu::BufferUsages::UNIFORM,
             };
             by_slot.insert(b.binding, mk(b.name, sizes.bytes(b), usage));
         }
@@ -622,7 +642,7 @@ impl Buffers {
             .collect();
         let scan_total = mk("scan total", 16, storage);
         let uniform = wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST;
-        let step_uniform = mk("step params", STEP_STRIDE * MAX_BATCH as u64, uniform);
+        let step_uniform = by_slot[&STEPS.binding].clone();
         let diag_uniform = mk("diagnostics step params", STEP_STRIDE, uniform);
         let step_binding = |b: &wgpu::Buffer| {
             device.create_bind_group(&wgpu::BindGroupDescriptor {

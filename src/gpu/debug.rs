@@ -4,6 +4,7 @@
 
 use super::buffers::{self, Size, CELLC, COUNTS, SORTED};
 use super::dispatch::{Dispatch, Over};
+use super::layout::{ClockHeader, StepParams, STEP_STRIDE};
 use super::stepper::GpuStepper;
 use crate::passes::Pass;
 use crate::state::{SolverError, StepControl};
@@ -84,6 +85,25 @@ impl GpuStepper {
         let len = spec.bytes_per_particle() * b.n() as u64;
         let bytes = self.read_back(b.get(spec)?, len)?;
         Ok(bytemuck::cast_slice(&bytes).to_vec())
+    }
+
+    /// The step slots 0..len of the last submission (tests: what the passes
+    /// read, from the host or the device clock).
+    pub fn debug_step_slots(&self, len: usize) -> Result<Vec<StepParams>, SolverError> {
+        let b = self.bufs()?;
+        let bytes = self.read_back(b.get(&buffers::STEPS)?, len as u64 * STEP_STRIDE)?;
+        Ok(bytes
+            .chunks_exact(STEP_STRIDE as usize)
+            .map(|c| bytemuck::pod_read_unaligned(&c[..std::mem::size_of::<StepParams>()]))
+            .collect())
+    }
+
+    /// The device clock's state (tests).
+    pub fn debug_clock(&self) -> Result<ClockHeader, SolverError> {
+        let b = self.bufs()?;
+        let n = std::mem::size_of::<ClockHeader>();
+        let bytes = self.read_back(b.get(&buffers::CLOCK)?, n as u64)?;
+        Ok(bytemuck::pod_read_unaligned(&bytes[..n]))
     }
 
     /// The cell hash of the uploaded state: (slot mask, ky, kz) of

@@ -61,6 +61,8 @@ pub struct Params {
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Pod, Zeroable, PartialEq)]
 pub struct StepParams {
+    /// Δt, s; negative: a step beyond the end time, which stops the
+    /// submission before it (the device clock's mark, `shaders/clock.wgsl`).
     pub dt: f32,
     pub boundary_speed: f32,
     pub confinement: f32,
@@ -68,6 +70,47 @@ pub struct StepParams {
     /// the diagnostics slot, with which the guard checks the starting state).
     pub step: u32,
 }
+
+/// The device clock's state (WGSL `ClockHeader`, `shaders/clock.wgsl`): the
+/// host writes all of it at the start of each `advance_clocked` call (and
+/// `cursor`, `len` before each submission), the clock advances it. Times are
+/// double-single pairs (hi + lo) of the host's f64 values.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable, PartialEq)]
+pub struct ClockHeader {
+    pub t_hi: f32,
+    pub t_lo: f32,
+    /// Time left to the end time, s.
+    pub left_hi: f32,
+    pub left_lo: f32,
+    /// Δt in force, s.
+    pub dt: f32,
+    /// Steps since the last Δt update, mod `dt_every`.
+    pub phase: u32,
+    pub dt_every: u32,
+    /// 1: the adaptive Δt rule; 0: a fixed Δt.
+    pub adaptive: u32,
+    pub cfl: f32,
+    pub at_rest_dt: f32,
+    pub min_dt: f32,
+    /// Signed boundary speed at the end of the ramp, m/s.
+    pub v0: f32,
+    pub ramp_time: f32,
+    /// Confining traction at the end of the ramp, Pa.
+    pub confinement: f32,
+    /// Next step slot of the submission; steps of the submission.
+    pub cursor: u32,
+    pub len: u32,
+    /// 1.0 (keeps the compensated additions from being folded by the compiler).
+    pub one: f32,
+    pub _pad0: u32,
+    pub _pad1: u32,
+    pub _pad2: u32,
+}
+
+/// Byte offset of `ClockHeader::cursor` (then `len`), which the host rewrites
+/// before each submission.
+pub const CLOCK_CURSOR: u64 = std::mem::offset_of!(ClockHeader, cursor) as u64;
 
 /// Material constants (WGSL `Material`), derived on the host in f64.
 #[repr(C)]
@@ -95,6 +138,37 @@ pub const PARTIAL_VEC4S: usize = 5;
 
 /// (struct name in WGSL, size of the Rust twin, (field, Rust offset) list).
 pub type HostLayout = (&'static str, usize, Vec<(&'static str, usize)>);
+
+/// The device clock's header layout (`shaders/clock.wgsl`), for the layout test.
+pub fn clock_layout() -> HostLayout {
+    use std::mem::{offset_of, size_of};
+    (
+        "ClockHeader",
+        size_of::<ClockHeader>(),
+        vec![
+            ("t_hi", offset_of!(ClockHeader, t_hi)),
+            ("t_lo", offset_of!(ClockHeader, t_lo)),
+            ("left_hi", offset_of!(ClockHeader, left_hi)),
+            ("left_lo", offset_of!(ClockHeader, left_lo)),
+            ("dt", offset_of!(ClockHeader, dt)),
+            ("phase", offset_of!(ClockHeader, phase)),
+            ("dt_every", offset_of!(ClockHeader, dt_every)),
+            ("adaptive", offset_of!(ClockHeader, adaptive)),
+            ("cfl", offset_of!(ClockHeader, cfl)),
+            ("at_rest_dt", offset_of!(ClockHeader, at_rest_dt)),
+            ("min_dt", offset_of!(ClockHeader, min_dt)),
+            ("v0", offset_of!(ClockHeader, v0)),
+            ("ramp_time", offset_of!(ClockHeader, ramp_time)),
+            ("confinement", offset_of!(ClockHeader, confinement)),
+            ("cursor", offset_of!(ClockHeader, cursor)),
+            ("len", offset_of!(ClockHeader, len)),
+            ("one", offset_of!(ClockHeader, one)),
+            ("_pad0", offset_of!(ClockHeader, _pad0)),
+            ("_pad1", offset_of!(ClockHeader, _pad1)),
+            ("_pad2", offset_of!(ClockHeader, _pad2)),
+        ],
+    )
+}
 
 /// The host structs' layouts, for the layout test.
 pub fn host_layouts() -> Vec<HostLayout> {

@@ -7,11 +7,14 @@
 //! (`shaders/neighbours.wgsl` + `scan.wgsl`: per-slot atomic counts of a hashed
 //! cell grid, an exclusive prefix sum, a scatter into slot order), each pass a
 //! gather loop over the 9 (2-D) or 27 (3-D) neighbour cells with no
-//! atomics in the physics. `advance` encodes up to 256 steps into one compute
-//! pass and one submission; per-step values (Δt, boundary speed, confinement)
-//! sit in 256-byte slots of a uniform buffer bound with a dynamic offset. Every
-//! 100 steps the state arrays are permuted into cell order (`reorder.wgsl`), with
-//! the permutation kept so that `download` returns the original order.
+//! atomics in the physics. `advance` encodes up to 256 steps per submission,
+//! queues all the submissions of a call and waits once (`readback`); per-step
+//! values (Δt, boundary speed, confinement) sit in 256-byte slots of a uniform
+//! buffer bound with a dynamic offset, written by the host or by the device
+//! clock (`shaders/clock.wgsl`, `advance_clocked`: the driver's schedule on the
+//! GPU, so that a run needs the host once per history row). Every 100 steps the
+//! state arrays are permuted into cell order (`reorder.wgsl`), with the
+//! permutation kept so that `download` returns the original order.
 //!
 //! Precision (MODEL.md 13): positions are x0 + u (pair vectors
 //! (x0_i − x0_j) + (u_i − u_j)), density is ρ_ref + δρ, and the accumulated

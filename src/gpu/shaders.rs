@@ -212,6 +212,14 @@ pub const PASSES: &[PassSource] = &[
         entry_points: &["main"],
     },
     PassSource {
+        name: "clock",
+        source: include_str!("../../shaders/clock.wgsl"),
+        particles: false,
+        list: None,
+        force: false,
+        entry_points: &["main"],
+    },
+    PassSource {
         name: "guard",
         source: include_str!("../../shaders/guard.wgsl"),
         particles: true,

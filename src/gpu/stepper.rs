@@ -6,17 +6,21 @@
 //! the buffer table (`gpu::buffers`), the pipelines those of the scene's shader
 //! variant (`gpu::pipelines`), the host ↔ GPU conversions in `gpu::pack`.
 
-use super::buffers::{self, check_sizes, hash_strides, Buffers, Sizes, GUARD, MAX_BATCH, PARTIALS};
+use super::buffers::{
+    self, check_sizes, hash_strides, Buffers, Sizes, CLOCK, GUARD, MAX_BATCH, PARTIALS,
+};
 use super::context::{read_buffers, GpuContext};
 use super::dispatch::{mark_lists_stale, Grid};
-use super::layout::{StepParams, STEP_STRIDE};
+use super::layout::{ClockHeader, StepParams, CLOCK_CURSOR, STEP_STRIDE};
 use super::pack::{self, HostCopy};
 use super::pipelines::Pipelines;
 use super::readback::{Pending, StagingRing};
 use super::shaders::Variant;
+use crate::driver::schedule::follow;
 use crate::passes::PassList;
 use crate::state::{
-    BackendInfo, DeviceCounts, Diagnostics, ParticleState, Scene, SolverError, StepControl, Stepper,
+    BackendInfo, ClockStart, ClockStop, Clocked, DeviceCounts, Diagnostics, ParticleState, Scene,
+    SolverError, StepControl, Stepper,
 };
 use std::collections::HashMap;
 use std::time::Instant;
@@ -257,18 +261,27 @@ impl GpuStepper {
     /// `reorder_every`, the guard on the starting state, the steps, and (the
     /// last submission of a call) the diagnostics; then the copy of the
     /// guard's record (and the partials) into read-back slot `slot`, mapped.
+    #[allow(clippy::too_many_arguments)]
     fn submit_chunk(
         &mut self,
         slot: usize,
         done: u64,
         len: usize,
         last: bool,
+        clock: Option<u64>,
         pending: &mut Pending,
     ) -> Result<(), SolverError> {
         let b = self.bufs.as_ref().ok_or_else(no_state)?;
         let partials = b.sizes.bytes(&PARTIALS);
-        let bytes = if last { 16 + partials } else { 16 };
-        let staging = self.ring.slot(&self.ctx, slot, 16 + partials);
+        let clock_bytes = b.sizes.bytes(&CLOCK);
+        let bytes = if last {
+            RECORD + clock_bytes + partials
+        } else {
+            RECORD + clock_bytes
+        };
+        let staging = self
+            .ring
+            .slot(&self.ctx, slot, RECORD + clock_bytes + partials);
         let mut enc = self
             .ctx
             .device
@@ -279,26 +292,74 @@ impl GpuStepper {
             self.encode_reorder(&mut enc, b)?;
         }
         let mut per_step = 0;
+        let g = Grid::Direct(b.n());
         {
             let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                label: Some("steps"),
+                label: Some("guard"),
                 timestamp_writes: None,
             });
             // The guard on the state the submission starts from (step index 0:
             // the diagnostics slot; the steps are 1..=len).
-            let g = Grid::Direct(b.n());
             self.dispatch_with(&mut pass, b, "guard", "main", g, 0, &b.diag_group)?;
-            for k in 0..len {
-                let offset = (k as u64 * STEP_STRIDE) as u32;
-                per_step = self.encode_step(&mut pass, b, offset, done + k as u64 + 1)?;
+        }
+        let mut k = 0;
+        while k < len {
+            // The steps up to the next Δt update (clock), or all of them.
+            let mut run = len - k;
+            if let Some(every) = clock {
+                let step = done + k as u64;
+                run = run.min((every - step % every) as usize);
+                // The clock in a compute pass of its own (it writes the step
+                // slots the steps' passes read as their uniform), after the
+                // diagnostics of the state reached at a Δt update.
+                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                    label: Some("clock"),
+                    timestamp_writes: None,
+                });
+                if step % every == 0 {
+                    self.dispatch_with(&mut pass, b, "diagnostics", "main", g, 0, &b.diag_group)?;
+                }
+                self.dispatch_with(
+                    &mut pass,
+                    b,
+                    "clock",
+                    "main",
+                    Grid::Direct(1),
+                    0,
+                    &b.diag_group,
+                )?;
             }
-            if last {
-                self.dispatch_with(&mut pass, b, "diagnostics", "main", g, 0, &b.diag_group)?;
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("steps"),
+                timestamp_writes: None,
+            });
+            for j in k..k + run {
+                let offset = (j as u64 * STEP_STRIDE) as u32;
+                per_step = self.encode_step(&mut pass, b, offset, done + j as u64 + 1)?;
             }
+            if last && k + run == len {
+                // The diagnostics of the state reached, with the last step's
+                // boundary speed and confinement (its slot).
+                let offset = ((len - 1) as u64 * STEP_STRIDE) as u32;
+                self.dispatch_with(
+                    &mut pass,
+                    b,
+                    "diagnostics",
+                    "main",
+                    g,
+                    offset,
+                    &b.step_group,
+                )?;
+            }
+            k += run;
         }
         enc.copy_buffer_to_buffer(b.get(&GUARD)?, 0, &staging, 0, 16);
+        if clock.is_some() {
+            enc.copy_buffer_to_buffer(b.get(&CLOCK)?, 0, &staging, RECORD, clock_bytes);
+        }
         if last {
-            enc.copy_buffer_to_buffer(b.get(&PARTIALS)?, 0, &staging, 16, partials);
+            let at = RECORD + clock_bytes;
+            enc.copy_buffer_to_buffer(b.get(&PARTIALS)?, 0, &staging, at, partials);
         }
         self.stats.dispatches_per_step = per_step;
         self.submit(enc);
@@ -331,6 +392,87 @@ impl GpuStepper {
         Ok(())
     }
 }
+
+impl GpuStepper {
+    /// The device clock's state at `from` (time, time left, Δt in force, the
+    /// phase of the Δt updates, the rules), in f32 (times as hi + lo pairs).
+    fn write_clock(&self, from: &ClockStart) -> Result<(), SolverError> {
+        let b = self.bufs()?;
+        let pair = |x: f64| {
+            let hi = x as f32;
+            (hi, (x - hi as f64) as f32)
+        };
+        // No end time (or one beyond any run): a time left the clock never
+        // reaches (finite: the shaders may assume finite floats).
+        let left = (from.end_time - from.time).min(1e30);
+        let (t_hi, t_lo) = pair(from.time);
+        let (left_hi, left_lo) = pair(left);
+        let every = from.dt_every.max(1);
+        let l = &from.loading;
+        let h = ClockHeader {
+            t_hi,
+            t_lo,
+            left_hi,
+            left_lo,
+            dt: from.dt as f32,
+            phase: (from.step % every) as u32,
+            dt_every: every as u32,
+            adaptive: from.adaptive as u32,
+            cfl: from.cfl as f32,
+            at_rest_dt: from.at_rest_dt as f32,
+            min_dt: from.min_dt as f32,
+            // The ramps at their end (t ≥ t0): the final values.
+            v0: l.speed_at(l.ramp_time()) as f32,
+            ramp_time: l.ramp_time() as f32,
+            confinement: l.confinement_at(l.ramp_time()) as f32,
+            cursor: 0,
+            len: 0,
+            one: 1.0,
+            _pad0: 0,
+            _pad1: 0,
+            _pad2: 0,
+        };
+        self.ctx
+            .queue
+            .write_buffer(b.get(&CLOCK)?, 0, bytemuck::bytes_of(&h));
+        Ok(())
+    }
+
+    /// Clear the guard's record and restore the dispatch arguments after a
+    /// stop of the clock (not a fault: the state stands and may go on).
+    fn clear_guard(&self) -> Result<(), SolverError> {
+        let b = self.bufs()?;
+        let q = &self.ctx.queue;
+        q.write_buffer(b.get(&GUARD)?, 0, bytemuck::cast_slice(&GUARD_CLEAR));
+        q.write_buffer(
+            b.get(&buffers::ARGS)?,
+            0,
+            bytemuck::cast_slice(&b.args_init),
+        );
+        Ok(())
+    }
+
+    /// Keep the diagnostics partials at the end of a call's last read-back.
+    fn keep_diagnostics(&mut self, raw: Option<&Vec<u8>>) -> Result<(), SolverError> {
+        let at = (RECORD + self.bufs()?.sizes.bytes(&CLOCK)) as usize;
+        if let Some(raw) = raw {
+            let partials: Vec<f32> = bytemuck::pod_collect_to_vec(&raw[at..]);
+            self.diag_cache = Some(pack::diagnostics(&partials));
+        }
+        Ok(())
+    }
+}
+
+/// Bytes of the guard's record at the start of each read-back slot (then
+/// the clock's state, then the diagnostics partials).
+const RECORD: u64 = 16;
+/// Bytes of the clock's header in its buffer (then the Δt of each step).
+const CLOCK_HEADER: usize = std::mem::size_of::<ClockHeader>();
+/// Guard kinds of the device clock's stops: a Δt below the floor
+/// (`shaders/clock.wgsl`), the end time reached (at the step the clock marked,
+/// `shaders/neighbours.wgsl` `plan`).
+const STOP_DT: u32 = 16;
+const STOP_END: u32 = 32;
 
 fn no_state() -> SolverError {
     SolverError::Gpu("no state uploaded".into())
@@ -402,11 +544,8 @@ impl Stepper for GpuStepper {
                 let chunk = &steps[first..first + len];
                 let last = j + 1 == lens.len();
                 self.write_steps(chunk)?;
-                if last {
-                    self.write_diag_params(chunk.last())?;
-                }
                 let done = self.steps_done + (first - start) as u64;
-                self.submit_chunk(j, done, len, last, &mut pending)?;
+                self.submit_chunk(j, done, len, last, None, &mut pending)?;
                 first += len;
             }
             let raws = self.ring.wait(&self.ctx, pending)?;
@@ -440,9 +579,7 @@ impl Stepper for GpuStepper {
                 });
             }
             if first == start + lens.iter().sum::<usize>() {
-                if let Some(raw) = raws.last() {
-                    self.diag_cache = Some(pack::diagnostics(bytemuck::cast_slice(&raw[16..])));
-                }
+                self.keep_diagnostics(raws.last())?;
             }
             start = first;
         }
@@ -478,6 +615,97 @@ impl Stepper for GpuStepper {
         let d = pack::diagnostics(bytemuck::cast_slice(&raw));
         self.diag_cache = Some(d.clone());
         Ok(d)
+    }
+
+    fn has_clock(&self) -> bool {
+        true
+    }
+
+    /// [`Stepper::advance`] with the step controls made on the GPU by the
+    /// device clock (`shaders/clock.wgsl`): the host writes the clock's state
+    /// once per call (and each submission's step count), the clock fills the
+    /// step slots at each submission's start and each Δt update, and the
+    /// host, after its one wait, has each submission's guard record and the
+    /// Δt of its steps. A list overflow grows the lists and restarts the clock
+    /// from the host's schedule of the steps taken (`driver::schedule::follow`).
+    fn advance_clocked(&mut self, start: &ClockStart, n: u64) -> Result<Clocked, SolverError> {
+        self.ctx.check()?;
+        self.diag_cache = None;
+        let t0 = Instant::now();
+        let mut out = Clocked::default();
+        let mut from = start.clone();
+        let n = n as usize;
+        let every = start.dt_every.max(1);
+        while out.dts.len() < n {
+            self.write_clock(&from)?;
+            let lens = self.chunk_lengths(n - out.dts.len());
+            let mut pending = Pending::new();
+            let mut done = self.steps_done;
+            for (j, &len) in lens.iter().enumerate() {
+                let b = self.bufs()?;
+                let words = [0u32, len as u32];
+                let q = &self.ctx.queue;
+                q.write_buffer(b.get(&CLOCK)?, CLOCK_CURSOR, bytemuck::cast_slice(&words));
+                let last = j + 1 == lens.len();
+                self.submit_chunk(j, done, len, last, Some(every), &mut pending)?;
+                done += len as u64;
+            }
+            let raws = self.ring.wait(&self.ctx, pending)?;
+            self.io.waited();
+            let clock_bytes = self.bufs()?.sizes.bytes(&CLOCK) as usize;
+            let mut taken_all = true;
+            for (j, raw) in raws.iter().enumerate() {
+                let g: Vec<u32> = bytemuck::pod_collect_to_vec(&raw[..16]);
+                let rec = &raw[RECORD as usize..RECORD as usize + clock_bytes];
+                let header: ClockHeader = bytemuck::pod_read_unaligned(&rec[..CLOCK_HEADER]);
+                let dts: Vec<f32> = bytemuck::pod_collect_to_vec(&rec[CLOCK_HEADER..]);
+                let taken = match g[2] {
+                    _ if g[0] == GUARD_CLEAR[0] => lens[j],
+                    LIST_OVERFLOW | STOP_DT | STOP_END => g[0] as usize - 1,
+                    _ => g[0] as usize,
+                };
+                let begin = out.dts.len();
+                out.dts.extend(dts[..taken].iter().map(|&d| d as f64));
+                let (controls, dt) = follow(&from, &out.dts[begin..]);
+                self.follow(&controls);
+                from = ClockStart {
+                    time: controls.last().map_or(from.time, |c| c.time + c.dt),
+                    dt,
+                    step: self.steps_done,
+                    ..from
+                };
+                if g[0] == GUARD_CLEAR[0] {
+                    continue;
+                }
+                self.stats.advance_time += t0.elapsed();
+                out.stop = match g[2] {
+                    LIST_OVERFLOW => {
+                        self.grow_lists()?;
+                        taken_all = false;
+                        break;
+                    }
+                    STOP_END => {
+                        self.clear_guard()?;
+                        Some(ClockStop::EndTime)
+                    }
+                    STOP_DT => {
+                        self.clear_guard()?;
+                        Some(ClockStop::DtCollapse(header.dt as f64))
+                    }
+                    kinds => Some(ClockStop::Guard {
+                        particle: g[1] as usize,
+                        reason: guard_reasons(kinds),
+                    }),
+                };
+                return Ok(out);
+            }
+            if taken_all {
+                self.keep_diagnostics(raws.last())?;
+            }
+        }
+        self.stats.advance_time += t0.elapsed();
+        self.ctx.poll_check()?;
+        Ok(out)
     }
 
     fn set_steps_done(&mut self, steps: u64) {
