@@ -95,6 +95,9 @@ fn device_clock_follows_the_schedule() {
         assert!(e <= 1e-11, "call {call}: clock time vs host {t:e}: {e:e}");
     }
     assert_eq!(step, 104);
+    // Eight calls of one submission each: one staging buffer, made once and
+    // reused (the ring makes a slot per submission of a call, and keeps it).
+    assert_eq!(g.staging_buffers_made(), 1);
     assert_eq!(updates_checked, 2, "two calls start at a Δt update");
 }
 

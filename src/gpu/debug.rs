@@ -98,6 +98,12 @@ impl GpuStepper {
             .collect())
     }
 
+    /// Staging buffers the stepping's read-back ring has made so far (tests:
+    /// they are made once and reused).
+    pub fn staging_buffers_made(&self) -> u64 {
+        self.ring.made
+    }
+
     /// The device clock's state (tests).
     pub fn debug_clock(&self) -> Result<ClockHeader, SolverError> {
         let b = self.bufs()?;

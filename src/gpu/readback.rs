@@ -26,14 +26,13 @@ pub struct StagingRing {
     pub made: u64,
 }
 
-/// The mappings asked for after a call's submissions: slot index and the
-/// receiver of its `map_async` callback.
+/// Where a `map_async` callback reports.
+type MapResult = mpsc::Receiver<Result<(), wgpu::BufferAsyncError>>;
+
+/// The mappings asked for after a call's submissions: slot index, bytes and
+/// the receiver of its `map_async` callback.
 pub struct Pending {
-    maps: Vec<(
-        usize,
-        u64,
-        mpsc::Receiver<Result<(), wgpu::BufferAsyncError>>,
-    )>,
+    maps: Vec<(usize, u64, MapResult)>,
 }
 
 impl StagingRing {

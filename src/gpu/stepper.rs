@@ -54,7 +54,7 @@ pub struct GpuStepper {
     /// Submissions and blocking read-backs (`Stepper::device_counts`).
     pub io: IoCounts,
     /// The staging buffers of the stepping's read-backs.
-    ring: StagingRing,
+    pub(super) ring: StagingRing,
     /// The diagnostics of the current state, where known (the last `advance`
     /// reduced them, or `diagnostics` did, and nothing has stepped since).
     pub(super) diag_cache: Option<Diagnostics>,
@@ -589,7 +589,7 @@ impl Stepper for GpuStepper {
 
     fn diagnostics(&mut self) -> Result<Diagnostics, SolverError> {
         if let Some(d) = &self.diag_cache {
-            return Ok(d.clone());
+            return Ok(*d);
         }
         let ctl = StepControl {
             dt: 0.0,
@@ -610,10 +610,21 @@ impl Stepper for GpuStepper {
             let g = Grid::Direct(b.n());
             self.dispatch_with(&mut pass, b, "diagnostics", "main", g, 0, &b.diag_group)?;
         }
+        // Through slot 0 of the read-back ring (at its full size, so that it is
+        // not remade for the stepping's read-backs).
+        let partials = b.sizes.bytes(&PARTIALS);
+        let full = RECORD + b.sizes.bytes(&CLOCK) + partials;
+        let src = b.get(&PARTIALS)?.clone();
+        let staging = self.ring.slot(&self.ctx, 0, full);
+        enc.copy_buffer_to_buffer(&src, 0, &staging, 0, partials);
         self.submit(enc);
-        let raw = self.read_back(b.get(&PARTIALS)?, b.sizes.bytes(&PARTIALS))?;
-        let d = pack::diagnostics(bytemuck::cast_slice(&raw));
-        self.diag_cache = Some(d.clone());
+        let mut pending = Pending::new();
+        self.ring.map(&mut pending, 0, partials)?;
+        let raw = self.ring.wait(&self.ctx, pending)?.remove(0);
+        self.io.waited();
+        let partials: Vec<f32> = bytemuck::pod_collect_to_vec(&raw);
+        let d = pack::diagnostics(&partials);
+        self.diag_cache = Some(d);
         Ok(d)
     }
 
