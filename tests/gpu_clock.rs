@@ -25,15 +25,34 @@
 mod gpu_common;
 
 use gpu_common::{case, gpu, BLOCK_2D};
+use rocksph::case::Case;
 use rocksph::driver::schedule::{follow, time_step};
 use rocksph::driver::DtRule;
 use rocksph::gpu::GpuStepper;
-use rocksph::state::{ClockStart, ClockStop, Scene, Stepper};
+use rocksph::state::{ClockStart, ClockStop, ParticleState, Scene, Stepper};
 
 const U: f64 = 1.0 / (1u64 << 24) as f64;
 
 fn rel(a: f64, b: f64, scale: f64) -> f64 {
     (a - b).abs() / scale.abs().max(f64::MIN_POSITIVE)
+}
+
+/// BLOCK_2D with `sets` on a GPU stepper that reorders never (one submission
+/// per call, so that the step slots read back are the call's), its initial
+/// state uploaded; and the first Δt (`time_step` of its diagnostics).
+fn uploaded(
+    ctx: &rocksph::gpu::GpuContext,
+    sets: &[&str],
+) -> (Case, Scene, ParticleState, GpuStepper, f64) {
+    let c = case(BLOCK_2D, sets);
+    let scene = Scene::new(&c);
+    let state = rocksph::setup::try_build(&c).expect("build");
+    let mut g = GpuStepper::new(ctx, &scene).expect("GPU stepper");
+    g.reorder_every = 0;
+    g.upload(&state).expect("upload");
+    let d0 = g.diagnostics().expect("diagnostics");
+    let dt0 = time_step(&scene, &d0);
+    (c, scene, state, g, dt0)
 }
 
 #[test]
@@ -43,53 +62,41 @@ fn device_clock_follows_the_schedule() {
     // confinement ramps with it; Δt updates every 7 steps, calls of 13 steps
     // (so that updates fall inside calls and calls start mid-interval); the
     // first and the last call (from step 91) start at an update.
-    let c = case(
-        BLOCK_2D,
-        &[
-            "loading.ramp_time=1e-5",
-            "loading.confinement=2e6",
-            "numerics.dt_every=7",
-        ],
-    );
-    let scene = Scene::new(&c);
-    let state = rocksph::setup::try_build(&c).expect("build");
-    let mut g = GpuStepper::new(&ctx, &scene).expect("GPU stepper");
-    // One submission per call, so that the slots read back are the call's.
-    g.reorder_every = 0;
-    g.upload(&state).expect("upload");
-    let d0 = g.diagnostics().expect("diagnostics");
-    let (mut t, mut dt, mut step) = (0.0, time_step(&scene, &d0), 0u64);
+    let sets = [
+        "loading.ramp_time=1e-5",
+        "loading.confinement=2e6",
+        "numerics.dt_every=7",
+    ];
+    let (c, scene, _, mut g, dt0) = uploaded(&ctx, &sets);
+    let (mut t, mut dt, mut step) = (0.0, dt0, 0u64);
     let v0 = c.loading.v0();
     let conf = 2e6;
     let mut updates_checked = 0;
     for call in 0..8 {
         let start = ClockStart::of(&scene, DtRule::Adaptive, t, dt, step);
         let n = 13;
-        if step % 7 == 0 {
-            // The clock's update at this step, from the state's diagnostics.
+        // At a Δt update, the host's Δt from the diagnostics of the state.
+        let update = (step % 7 == 0).then(|| {
             let d = g.diagnostics().expect("diagnostics");
-            let host = time_step(&scene, &d) as f32 as f64;
-            let clocked = g.advance_clocked(&start, n).expect("clocked");
-            let e = rel(clocked.dts[0], host, host);
-            assert!(
-                e <= 4.0 * U,
-                "call {call}: Δt update {} vs {host}: {e:e}",
-                clocked.dts[0]
+            time_step(&scene, &d) as f32 as f64
+        });
+        let clocked = g.advance_clocked(&start, n).expect("clocked");
+        assert_eq!(clocked.stop, None);
+        assert_eq!(clocked.dts.len(), n as usize);
+        if let Some(host) = update {
+            within(
+                &format!("call {call}: Δt update"),
+                clocked.dts[0],
+                host,
+                host,
+                4.0,
             );
             updates_checked += 1;
-            check_call(&g, &start, &clocked.dts, v0, conf, call);
-            let (controls, next_dt) = follow(&start, &clocked.dts);
-            let last = controls.last().expect("steps");
-            (t, dt, step) = (last.time + last.dt, next_dt, step + controls.len() as u64);
-        } else {
-            let clocked = g.advance_clocked(&start, n).expect("clocked");
-            assert_eq!(clocked.stop, None);
-            assert_eq!(clocked.dts.len(), n as usize);
-            check_call(&g, &start, &clocked.dts, v0, conf, call);
-            let (controls, next_dt) = follow(&start, &clocked.dts);
-            let last = controls.last().expect("steps");
-            (t, dt, step) = (last.time + last.dt, next_dt, step + controls.len() as u64);
         }
+        check_call(&g, &start, &clocked.dts, v0, conf, call);
+        let (controls, next_dt) = follow(&start, &clocked.dts);
+        let last = controls.last().expect("steps");
+        (t, dt, step) = (last.time + last.dt, next_dt, step + controls.len() as u64);
         let h = g.debug_clock().expect("clock");
         let e = rel(h.t_hi as f64 + h.t_lo as f64, t, t);
         assert!(e <= 1e-11, "call {call}: clock time vs host {t:e}: {e:e}");
@@ -101,6 +108,15 @@ fn device_clock_follows_the_schedule() {
     assert_eq!(updates_checked, 2, "two calls start at a Δt update");
 }
 
+/// |got − want| ≤ `units` u of `scale`.
+fn within(what: &str, got: f64, want: f64, scale: f64, units: f64) {
+    let e = rel(got, want, scale);
+    assert!(
+        e <= units * U,
+        "{what}: {got:e} vs {want:e}: {e:e} of {scale:e}"
+    );
+}
+
 /// The call's step slots against the schedule's controls of its steps.
 fn check_call(g: &GpuStepper, start: &ClockStart, dts: &[f64], v0: f64, conf: f64, call: usize) {
     let (controls, _) = follow(start, dts);
@@ -109,19 +125,20 @@ fn check_call(g: &GpuStepper, start: &ClockStart, dts: &[f64], v0: f64, conf: f6
     for (k, (s, c)) in slots.iter().zip(&controls).enumerate() {
         assert_eq!(s.step, k as u32 + 1);
         assert_eq!(s.dt as f64, c.dt, "call {call} step {k}: Δt");
-        let e = rel(s.boundary_speed as f64, c.boundary_speed, v0);
-        assert!(
-            e <= 8.0 * U,
-            "call {call} step {k}: speed {} vs {}: {e:e}",
-            s.boundary_speed,
-            c.boundary_speed
+        let at = format!("call {call} step {k}");
+        within(
+            &format!("{at}: speed"),
+            s.boundary_speed as f64,
+            c.boundary_speed,
+            v0,
+            8.0,
         );
-        let e = rel(s.confinement as f64, c.confinement, conf);
-        assert!(
-            e <= 8.0 * U,
-            "call {call} step {k}: confinement {} vs {}: {e:e}",
-            s.confinement,
-            c.confinement
+        within(
+            &format!("{at}: confinement"),
+            s.confinement as f64,
+            c.confinement,
+            conf,
+            8.0,
         );
         assert!(
             c.boundary_speed > 0.0 && c.boundary_speed < v0,
@@ -136,14 +153,8 @@ fn check_call(g: &GpuStepper, start: &ClockStart, dts: &[f64], v0: f64, conf: f6
 #[test]
 fn device_clock_stops_at_the_end_time() {
     let Some(ctx) = gpu() else { return };
-    let c = case(BLOCK_2D, &["run.end_time=5.5e-7"]);
-    let scene = Scene::new(&c);
-    let state = rocksph::setup::try_build(&c).expect("build");
-    let mut g = GpuStepper::new(&ctx, &scene).expect("GPU stepper");
-    g.reorder_every = 0;
-    g.upload(&state).expect("upload");
-    let d0 = g.diagnostics().expect("diagnostics");
-    let start = ClockStart::of(&scene, DtRule::Adaptive, 0.0, time_step(&scene, &d0), 0);
+    let (_, scene, state, mut g, dt0) = uploaded(&ctx, &["run.end_time=5.5e-7"]);
+    let start = ClockStart::of(&scene, DtRule::Adaptive, 0.0, dt0, 0);
     let clocked = g.advance_clocked(&start, 200).expect("clocked");
     assert_eq!(clocked.stop, Some(ClockStop::EndTime));
     let (controls, _) = follow(&start, &clocked.dts);
@@ -163,8 +174,7 @@ fn device_clock_stops_at_the_end_time() {
     );
     let slots = g.debug_step_slots(controls.len()).expect("slots");
     let s = slots.last().expect("slot");
-    let e = rel(s.dt as f64, last.dt, last.dt);
-    assert!(e <= 4.0 * U, "last Δt {} vs {}: {e:e}", s.dt, last.dt);
+    within("last Δt", s.dt as f64, last.dt, last.dt, 4.0);
     // The steps the clock reported are the steps the state took: the same
     // controls stepped from the host (their Δt the clock's f32 values, the
     // ramps within 8 u) reach the same state. Missing or extra steps (~2.4e-8

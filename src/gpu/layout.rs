@@ -139,34 +139,21 @@ pub const PARTIAL_VEC4S: usize = 5;
 /// (struct name in WGSL, size of the Rust twin, (field, Rust offset) list).
 pub type HostLayout = (&'static str, usize, Vec<(&'static str, usize)>);
 
+/// (field name, byte offset) of each named field of a `#[repr(C)]` struct.
+macro_rules! offsets {
+    ($t:ty; $($f:ident),* $(,)?) => {
+        vec![$((stringify!($f), std::mem::offset_of!($t, $f))),*]
+    };
+}
+
 /// The device clock's header layout (`shaders/clock.wgsl`), for the layout test.
 pub fn clock_layout() -> HostLayout {
-    use std::mem::{offset_of, size_of};
     (
         "ClockHeader",
-        size_of::<ClockHeader>(),
-        vec![
-            ("t_hi", offset_of!(ClockHeader, t_hi)),
-            ("t_lo", offset_of!(ClockHeader, t_lo)),
-            ("left_hi", offset_of!(ClockHeader, left_hi)),
-            ("left_lo", offset_of!(ClockHeader, left_lo)),
-            ("dt", offset_of!(ClockHeader, dt)),
-            ("phase", offset_of!(ClockHeader, phase)),
-            ("dt_every", offset_of!(ClockHeader, dt_every)),
-            ("adaptive", offset_of!(ClockHeader, adaptive)),
-            ("cfl", offset_of!(ClockHeader, cfl)),
-            ("at_rest_dt", offset_of!(ClockHeader, at_rest_dt)),
-            ("min_dt", offset_of!(ClockHeader, min_dt)),
-            ("v0", offset_of!(ClockHeader, v0)),
-            ("ramp_time", offset_of!(ClockHeader, ramp_time)),
-            ("confinement", offset_of!(ClockHeader, confinement)),
-            ("cursor", offset_of!(ClockHeader, cursor)),
-            ("len", offset_of!(ClockHeader, len)),
-            ("one", offset_of!(ClockHeader, one)),
-            ("_pad0", offset_of!(ClockHeader, _pad0)),
-            ("_pad1", offset_of!(ClockHeader, _pad1)),
-            ("_pad2", offset_of!(ClockHeader, _pad2)),
-        ],
+        std::mem::size_of::<ClockHeader>(),
+        offsets!(ClockHeader; t_hi, t_lo, left_hi, left_lo, dt, phase, dt_every, adaptive,
+            cfl, at_rest_dt, min_dt, v0, ramp_time, confinement, cursor, len, one,
+            _pad0, _pad1, _pad2),
     )
 }
 
