@@ -257,10 +257,13 @@ impl GpuStepper {
     }
 
     /// Encode and submit one submission of `len` steps from step `done` (the
-    /// step slots written): the reordering when `done` is a multiple of
-    /// `reorder_every`, the guard on the starting state, the steps, and (the
-    /// last submission of a call) the diagnostics; then the copy of the
-    /// guard's record (and the partials) into read-back slot `slot`, mapped.
+    /// step slots written by the host, or `clock`: (dt_every, adaptive) of the
+    /// device clock, which writes them): the reordering when `done` is a
+    /// multiple of `reorder_every`, the guard on the starting state, the
+    /// steps (clocked: the clock at the start and at each Δt update, after the
+    /// diagnostics where adaptive), and (the last submission of a call) the
+    /// diagnostics; then the copy of the guard's record (the clock's state, the
+    /// partials) into read-back slot `slot`, mapped.
     #[allow(clippy::too_many_arguments)]
     fn submit_chunk(
         &mut self,
@@ -268,7 +271,7 @@ impl GpuStepper {
         done: u64,
         len: usize,
         last: bool,
-        clock: Option<u64>,
+        clock: Option<(u64, bool)>,
         pending: &mut Pending,
     ) -> Result<(), SolverError> {
         let b = self.bufs.as_ref().ok_or_else(no_state)?;
@@ -306,17 +309,17 @@ impl GpuStepper {
         while k < len {
             // The steps up to the next Δt update (clock), or all of them.
             let mut run = len - k;
-            if let Some(every) = clock {
+            if let Some((every, adaptive)) = clock {
                 let step = done + k as u64;
                 run = run.min((every - step % every) as usize);
                 // The clock in a compute pass of its own (it writes the step
                 // slots the steps' passes read as their uniform), after the
-                // diagnostics of the state reached at a Δt update.
+                // diagnostics of the state reached at an adaptive Δt update.
                 let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
                     label: Some("clock"),
                     timestamp_writes: None,
                 });
-                if step % every == 0 {
+                if adaptive && step % every == 0 {
                     self.dispatch_with(&mut pass, b, "diagnostics", "main", g, 0, &b.diag_group)?;
                 }
                 self.dispatch_with(
@@ -658,7 +661,14 @@ impl Stepper for GpuStepper {
                 let q = &self.ctx.queue;
                 q.write_buffer(b.get(&CLOCK)?, CLOCK_CURSOR, bytemuck::cast_slice(&words));
                 let last = j + 1 == lens.len();
-                self.submit_chunk(j, done, len, last, Some(every), &mut pending)?;
+                self.submit_chunk(
+                    j,
+                    done,
+                    len,
+                    last,
+                    Some((every, start.adaptive)),
+                    &mut pending,
+                )?;
                 done += len as u64;
             }
             let raws = self.ring.wait(&self.ctx, pending)?;
