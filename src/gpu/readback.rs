@@ -73,29 +73,39 @@ impl StagingRing {
     }
 
     /// Wait (once) for every mapping of `pending`, copy the bytes out and unmap:
-    /// the slots' contents in the order they were asked for.
+    /// the slots' contents in the order they were asked for. Every slot is
+    /// unmapped whatever happened (a slot left mapped could not be copied
+    /// into again), then a lost device or an error in the work waited for is
+    /// reported before what it did to the mappings.
     pub fn wait(&self, ctx: &GpuContext, pending: Pending) -> Result<Vec<Vec<u8>>, SolverError> {
         let polled = ctx.device.poll(wgpu::PollType::wait_indefinitely());
-        // A lost device or an error in the work just waited for: say so, rather
-        // than what it did to the mapping.
-        ctx.check()?;
-        polled.map_err(|e| err("waiting for the device", e))?;
         let mut out = Vec::with_capacity(pending.maps.len());
+        let mut failed = None;
         for (k, len, rx) in pending.maps {
-            rx.recv()
-                .map_err(|e| err("mapping a read-back buffer", e))?
-                .map_err(|e| err("mapping a read-back buffer", e))?;
             let st = &self.slots[k];
-            let view = st
-                .slice(..len)
-                .get_mapped_range()
-                .map_err(|e| err("reading a mapped buffer", e))?;
-            out.push(view.to_vec());
-            drop(view);
+            // The wait above ran the callbacks of every mapping that completed.
+            match rx.try_recv() {
+                Ok(Ok(())) => match st.slice(..len).get_mapped_range() {
+                    Ok(view) => out.push(view.to_vec()),
+                    Err(e) => {
+                        failed.get_or_insert(err("reading a mapped buffer", e));
+                    }
+                },
+                Ok(Err(e)) => {
+                    failed.get_or_insert(err("mapping a read-back buffer", e));
+                }
+                Err(e) => {
+                    failed.get_or_insert(err("mapping a read-back buffer", e));
+                }
+            }
             st.unmap();
         }
         ctx.check()?;
-        Ok(out)
+        polled.map_err(|e| err("waiting for the device", e))?;
+        match failed {
+            Some(e) => Err(e),
+            None => Ok(out),
+        }
     }
 }
 
