@@ -299,6 +299,77 @@ pub struct BackendInfo {
     pub api: String,
 }
 
+/// How often a device stepper talked to its device (`summary.json` and the
+/// bench rows: `gpu_submissions`, `gpu_blocking_readbacks`). The CPU path has
+/// no device and reports none ([`Stepper::device_counts`] is `None`).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize)]
+pub struct DeviceCounts {
+    /// Command buffers submitted to the queue.
+    pub submissions: u64,
+    /// Waits of the host on the device for a read-back (each one a stall of
+    /// the host until the work before it has finished).
+    pub blocking_readbacks: u64,
+}
+
+impl DeviceCounts {
+    /// The counts from `earlier` to `self`.
+    pub fn since(self, earlier: DeviceCounts) -> DeviceCounts {
+        DeviceCounts {
+            submissions: self.submissions - earlier.submissions,
+            blocking_readbacks: self.blocking_readbacks - earlier.blocking_readbacks,
+        }
+    }
+}
+
+/// What a device clock starts from (`Stepper::advance_clocked`): where the
+/// driver stands (time, Δt in force, steps taken) and the schedule's rules
+/// (`driver::schedule::ClockStart::of`: the Δt rule and its update interval,
+/// the end time, the loading's ramps).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ClockStart {
+    /// Simulated time, s.
+    pub time: f64,
+    /// The Δt in force, s (kept until the next update).
+    pub dt: f64,
+    /// Steps taken (the Δt updates at the multiples of `dt_every`).
+    pub step: u64,
+    /// The end time in force, s (`Case::end_time`).
+    pub end_time: f64,
+    pub dt_every: u64,
+    /// The adaptive rule `Δt = cfl / max_signal` at each update (else `dt` stays).
+    pub adaptive: bool,
+    pub cfl: f64,
+    /// Δt where the diagnostics report no signal speed, s.
+    pub at_rest_dt: f64,
+    /// A Δt below this stops the run (time step collapse), s.
+    pub min_dt: f64,
+    /// The boundary speed and confinement ramps (`Loading::speed_at`,
+    /// `confinement_at`).
+    pub loading: crate::case::Loading,
+}
+
+/// Why a device clock stopped before the steps it was asked for.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ClockStop {
+    /// The end time is reached.
+    EndTime,
+    /// A Δt update gave this Δt, s, below `ClockStart::min_dt`.
+    DtCollapse(f64),
+    /// The per-step guard tripped in the last step taken (as
+    /// [`SolverError::Guard`]).
+    Guard { particle: usize, reason: String },
+}
+
+/// What `Stepper::advance_clocked` did: the Δt in force at each step taken
+/// (before the clip to the end time), as the device took it, and why it
+/// stopped early, if it did. `driver::schedule::follow` makes the steps'
+/// controls of it.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Clocked {
+    pub dts: Vec<f64>,
+    pub stop: Option<ClockStop>,
+}
+
 /// Errors from a stepper.
 #[derive(Debug, Error)]
 pub enum SolverError {
@@ -335,4 +406,19 @@ pub trait Stepper {
     /// Tell the stepper how many steps the run has taken before the state it was
     /// given (after a restart), so step-counted schedules (Shepard) continue.
     fn set_steps_done(&mut self, _steps: u64) {}
+    /// Submissions and blocking read-backs since the stepper was made (a
+    /// device stepper; `None` on the CPU, which has no device).
+    fn device_counts(&self) -> Option<DeviceCounts> {
+        None
+    }
+    /// Whether the stepper controls its steps itself ([`Stepper::advance_clocked`]).
+    fn has_clock(&self) -> bool {
+        false
+    }
+    /// Up to `n` steps under the stepper's own clock from `start` (Δt, time,
+    /// ramps and end time as `driver::schedule` makes them), without the host
+    /// between steps. Only where [`Stepper::has_clock`].
+    fn advance_clocked(&mut self, _start: &ClockStart, _n: u64) -> Result<Clocked, SolverError> {
+        Err(SolverError::Gpu("this stepper has no clock".into()))
+    }
 }

@@ -3,8 +3,8 @@
 //! on purpose (tests/gpu_*.rs hold them against the CPU twins).
 
 use super::buffers::{self, Size, CELLC, COUNTS, SORTED};
-use super::context::read_buffers;
 use super::dispatch::{Dispatch, Over};
+use super::layout::{ClockHeader, StepParams, STEP_STRIDE};
 use super::stepper::GpuStepper;
 use crate::passes::Pass;
 use crate::state::{SolverError, StepControl};
@@ -27,16 +27,13 @@ impl GpuStepper {
             let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor::default());
             self.encode_binning(&mut pass, b)?;
         }
-        self.ctx.queue.submit([enc.finish()]);
+        self.submit(enc);
         let n = b.n() as u64;
-        let out = read_buffers(
-            &self.ctx,
-            &[
-                (b.get(&COUNTS)?, 4 * b.sizes.counts_len as u64),
-                (b.get(&SORTED)?, SORTED.bytes_per_particle() * n),
-                (b.get(&CELLC)?, CELLC.bytes_per_particle() * n),
-            ],
-        )?;
+        let out = self.read_many(&[
+            (b.get(&COUNTS)?, 4 * b.sizes.counts_len as u64),
+            (b.get(&SORTED)?, SORTED.bytes_per_particle() * n),
+            (b.get(&CELLC)?, CELLC.bytes_per_particle() * n),
+        ])?;
         Ok((
             bytemuck::cast_slice(&out[0]).to_vec(),
             bytemuck::cast_slice(&out[1]).to_vec(),
@@ -53,6 +50,7 @@ impl GpuStepper {
         ctl: &StepControl,
     ) -> Result<(), SolverError> {
         self.write_steps(std::slice::from_ref(ctl))?;
+        self.diag_cache = None;
         let b = self.bufs()?;
         let mut enc = self
             .ctx
@@ -73,7 +71,7 @@ impl GpuStepper {
                 self.encode_dispatch(&mut pass, b, &d, 0, &b.step_group)?;
             }
         }
-        self.ctx.queue.submit([enc.finish()]);
+        self.submit(enc);
         Ok(())
     }
 
@@ -87,6 +85,31 @@ impl GpuStepper {
         let len = spec.bytes_per_particle() * b.n() as u64;
         let bytes = self.read_back(b.get(spec)?, len)?;
         Ok(bytemuck::cast_slice(&bytes).to_vec())
+    }
+
+    /// The step slots 0..len of the last submission (tests: what the passes
+    /// read, from the host or the device clock).
+    pub fn debug_step_slots(&self, len: usize) -> Result<Vec<StepParams>, SolverError> {
+        let b = self.bufs()?;
+        let bytes = self.read_back(b.get(&buffers::STEPS)?, len as u64 * STEP_STRIDE)?;
+        Ok(bytes
+            .chunks_exact(STEP_STRIDE as usize)
+            .map(|c| bytemuck::pod_read_unaligned(&c[..std::mem::size_of::<StepParams>()]))
+            .collect())
+    }
+
+    /// Staging buffers the stepping's read-back ring has made so far (tests:
+    /// they are made once and reused).
+    pub fn staging_buffers_made(&self) -> u64 {
+        self.ring.made
+    }
+
+    /// The device clock's state (tests).
+    pub fn debug_clock(&self) -> Result<ClockHeader, SolverError> {
+        let b = self.bufs()?;
+        let n = std::mem::size_of::<ClockHeader>();
+        let bytes = self.read_back(b.get(&buffers::CLOCK)?, n as u64)?;
+        Ok(bytemuck::pod_read_unaligned(&bytes[..n]))
     }
 
     /// The cell hash of the uploaded state: (slot mask, ky, kz) of

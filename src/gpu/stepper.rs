@@ -6,16 +6,21 @@
 //! the buffer table (`gpu::buffers`), the pipelines those of the scene's shader
 //! variant (`gpu::pipelines`), the host ↔ GPU conversions in `gpu::pack`.
 
-use super::buffers::{self, check_sizes, hash_strides, Buffers, Sizes, GUARD, MAX_BATCH, PARTIALS};
+use super::buffers::{
+    self, check_sizes, hash_strides, Buffers, Sizes, CLOCK, GUARD, MAX_BATCH, PARTIALS,
+};
 use super::context::{read_buffers, GpuContext};
 use super::dispatch::{mark_lists_stale, Grid};
-use super::layout::{StepParams, STEP_STRIDE};
+use super::layout::{ClockHeader, StepParams, CLOCK_CURSOR, STEP_STRIDE};
 use super::pack::{self, HostCopy};
 use super::pipelines::Pipelines;
+use super::readback::{Pending, StagingRing};
 use super::shaders::Variant;
+use crate::driver::schedule::follow;
 use crate::passes::PassList;
 use crate::state::{
-    BackendInfo, Diagnostics, ParticleState, Scene, SolverError, StepControl, Stepper,
+    BackendInfo, ClockStart, ClockStop, Clocked, DeviceCounts, Diagnostics, ParticleState, Scene,
+    SolverError, StepControl, Stepper,
 };
 use std::collections::HashMap;
 use std::time::Instant;
@@ -23,7 +28,7 @@ use std::time::Instant;
 pub use super::buffers::check_limits;
 #[cfg(any(test, feature = "testing"))]
 pub use super::debug::BinDump;
-pub use super::profile::{GpuStats, ListStats};
+pub use super::profile::{GpuStats, IoCounts, ListStats};
 
 /// The guard's record before any trip (`GUARD`).
 const GUARD_CLEAR: [u32; 4] = [u32::MAX, u32::MAX, 0, 0];
@@ -46,6 +51,13 @@ pub struct GpuStepper {
     /// (the scene's `buffers::list_slots`); they grow when a list overflows.
     pub list_slots: usize,
     pub stats: GpuStats,
+    /// Submissions and blocking read-backs (`Stepper::device_counts`).
+    pub io: IoCounts,
+    /// The staging buffers of the stepping's read-backs.
+    pub(super) ring: StagingRing,
+    /// The diagnostics of the current state, where known (the last `advance`
+    /// reduced them, or `diagnostics` did, and nothing has stepped since).
+    pub(super) diag_cache: Option<Diagnostics>,
 }
 
 /// Guard kind bit of a neighbour-list overflow (`shaders/neighbours.wgsl::build`).
@@ -70,6 +82,9 @@ impl GpuStepper {
             reorder_every: 100,
             list_slots: buffers::list_slots(scene),
             stats: GpuStats::default(),
+            io: IoCounts::default(),
+            ring: StagingRing::default(),
+            diag_cache: None,
         })
     }
 
@@ -109,7 +124,23 @@ impl GpuStepper {
 
     /// Copy `size` bytes of `src` to the host (one submission and a wait).
     pub(super) fn read_back(&self, src: &wgpu::Buffer, size: u64) -> Result<Vec<u8>, SolverError> {
-        read_buffers(&self.ctx, &[(src, size)]).map(|mut v| v.remove(0))
+        self.read_many(&[(src, size)]).map(|mut v| v.remove(0))
+    }
+
+    /// Copy several buffers to the host (one submission and a wait).
+    pub(super) fn read_many(
+        &self,
+        srcs: &[(&wgpu::Buffer, u64)],
+    ) -> Result<Vec<Vec<u8>>, SolverError> {
+        self.io.submitted();
+        self.io.waited();
+        read_buffers(&self.ctx, srcs)
+    }
+
+    /// Submit the commands of `enc` (counted).
+    pub(super) fn submit(&self, enc: wgpu::CommandEncoder) {
+        self.io.submitted();
+        self.ctx.queue.submit([enc.finish()]);
     }
 
     /// The buffers of `s`: the table's for this variant, the constants and the
@@ -206,6 +237,262 @@ impl GpuStepper {
         self.ctx.queue.write_buffer(&b.step_uniform, 0, &bytes);
         Ok(())
     }
+
+    /// The lengths of the submissions of `steps` steps from the current step:
+    /// at most [`MAX_BATCH`] each, each ending at a reordering.
+    fn chunk_lengths(&self, steps: usize) -> Vec<usize> {
+        let mut out = Vec::new();
+        let (mut done, mut left) = (self.steps_done, steps);
+        while left > 0 {
+            let mut len = left.min(MAX_BATCH);
+            if self.reorder_every > 0 {
+                let to_reorder = self.reorder_every - done % self.reorder_every;
+                len = len.min(to_reorder as usize);
+            }
+            out.push(len);
+            done += len as u64;
+            left -= len;
+        }
+        out
+    }
+
+    /// Encode and submit one submission of `len` steps from step `done` (the
+    /// step slots written by the host, or `clock`: (dt_every, adaptive) of the
+    /// device clock, which writes them): the reordering when `done` is a
+    /// multiple of `reorder_every`, the guard on the starting state, the
+    /// steps (clocked: the clock at the start and at each Δt update, after the
+    /// diagnostics where adaptive), and (the last submission of a call) the
+    /// diagnostics; then the copy of the guard's record (the clock's state, the
+    /// partials) into read-back slot `slot`, mapped.
+    #[allow(clippy::too_many_arguments)]
+    fn submit_chunk(
+        &mut self,
+        slot: usize,
+        done: u64,
+        len: usize,
+        last: bool,
+        clock: Option<(u64, bool)>,
+        pending: &mut Pending,
+    ) -> Result<(), SolverError> {
+        let b = self.bufs.as_ref().ok_or_else(no_state)?;
+        let partials = b.sizes.bytes(&PARTIALS);
+        let clock_bytes = b.sizes.bytes(&CLOCK);
+        let bytes = if last {
+            RECORD + clock_bytes + partials
+        } else {
+            RECORD + clock_bytes
+        };
+        let staging = self
+            .ring
+            .slot(&self.ctx, slot, RECORD + clock_bytes + partials);
+        let mut enc = self
+            .ctx
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("advance"),
+            });
+        if self.reorder_every > 0 && done % self.reorder_every == 0 {
+            self.encode_reorder(&mut enc, b)?;
+        }
+        let mut per_step = 0;
+        let g = Grid::Direct(b.n());
+        {
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("guard"),
+                timestamp_writes: None,
+            });
+            // The guard on the state the submission starts from (step index 0:
+            // the diagnostics slot; the steps are 1..=len).
+            self.dispatch_with(&mut pass, b, "guard", "main", g, 0, &b.diag_group)?;
+        }
+        let mut k = 0;
+        while k < len {
+            // The steps up to the next Δt update (clock), or all of them.
+            let mut run = len - k;
+            if let Some((every, adaptive)) = clock {
+                let step = done + k as u64;
+                run = run.min((every - step % every) as usize);
+                // The clock in a compute pass of its own (it writes the step
+                // slots the steps' passes read as their uniform), after the
+                // diagnostics of the state reached at an adaptive Δt update.
+                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                    label: Some("clock"),
+                    timestamp_writes: None,
+                });
+                if adaptive && step % every == 0 {
+                    self.dispatch_with(&mut pass, b, "diagnostics", "main", g, 0, &b.diag_group)?;
+                }
+                self.dispatch_with(
+                    &mut pass,
+                    b,
+                    "clock",
+                    "main",
+                    Grid::Direct(1),
+                    0,
+                    &b.diag_group,
+                )?;
+            }
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("steps"),
+                timestamp_writes: None,
+            });
+            for j in k..k + run {
+                let offset = (j as u64 * STEP_STRIDE) as u32;
+                per_step = self.encode_step(&mut pass, b, offset, done + j as u64 + 1)?;
+            }
+            if last && k + run == len {
+                // The diagnostics of the state reached, with the last step's
+                // boundary speed and confinement (its slot).
+                let offset = ((len - 1) as u64 * STEP_STRIDE) as u32;
+                self.dispatch_with(
+                    &mut pass,
+                    b,
+                    "diagnostics",
+                    "main",
+                    g,
+                    offset,
+                    &b.step_group,
+                )?;
+            }
+            k += run;
+        }
+        enc.copy_buffer_to_buffer(b.get(&GUARD)?, 0, &staging, 0, 16);
+        if clock.is_some() {
+            enc.copy_buffer_to_buffer(b.get(&CLOCK)?, 0, &staging, RECORD, clock_bytes);
+        }
+        if last {
+            let at = RECORD + clock_bytes;
+            enc.copy_buffer_to_buffer(b.get(&PARTIALS)?, 0, &staging, at, partials);
+        }
+        self.stats.dispatches_per_step = per_step;
+        self.submit(enc);
+        self.ring.map(pending, slot, bytes)
+    }
+
+    /// The driver's state after `taken` steps ran.
+    fn follow(&mut self, taken: &[StepControl]) {
+        self.steps_done += taken.len() as u64;
+        self.stats.steps += taken.len() as u64;
+        if let Some(c) = taken.last() {
+            self.last_confinement = c.confinement;
+            self.last_speed = c.boundary_speed;
+        }
+    }
+
+    /// The diagnostics slot (step index 0): the boundary speed and confinement
+    /// of `last` (the last step taken), for the diagnostics' boundary power.
+    fn write_diag_params(&self, last: Option<&StepControl>) -> Result<(), SolverError> {
+        let b = self.bufs()?;
+        let p = StepParams {
+            dt: 0.0,
+            boundary_speed: last.map_or(self.last_speed, |c| c.boundary_speed) as f32,
+            confinement: last.map_or(self.last_confinement, |c| c.confinement) as f32,
+            step: 0,
+        };
+        self.ctx
+            .queue
+            .write_buffer(&b.diag_uniform, 0, bytemuck::bytes_of(&p));
+        Ok(())
+    }
+}
+
+impl GpuStepper {
+    /// The device clock's state at `from` (time, time left, Δt in force, the
+    /// phase of the Δt updates, the rules), in f32 (times as hi + lo pairs).
+    fn write_clock(&self, from: &ClockStart) -> Result<(), SolverError> {
+        let b = self.bufs()?;
+        let pair = |x: f64| {
+            let hi = x as f32;
+            (hi, (x - hi as f64) as f32)
+        };
+        // No end time (or one beyond any run): a time left the clock never
+        // reaches (finite: the shaders may assume finite floats).
+        let left = (from.end_time - from.time).min(1e30);
+        let (t_hi, t_lo) = pair(from.time);
+        let (left_hi, left_lo) = pair(left);
+        let every = from.dt_every.max(1);
+        let l = &from.loading;
+        let h = ClockHeader {
+            t_hi,
+            t_lo,
+            left_hi,
+            left_lo,
+            dt: from.dt as f32,
+            phase: (from.step % every) as u32,
+            dt_every: every as u32,
+            adaptive: from.adaptive as u32,
+            cfl: from.cfl as f32,
+            at_rest_dt: from.at_rest_dt as f32,
+            min_dt: from.min_dt as f32,
+            // The ramps at their end (t ≥ t0): the final values.
+            v0: l.speed_at(l.ramp_time()) as f32,
+            ramp_time: l.ramp_time() as f32,
+            confinement: l.confinement_at(l.ramp_time()) as f32,
+            cursor: 0,
+            len: 0,
+            one: 1.0,
+            _pad0: 0,
+            _pad1: 0,
+            _pad2: 0,
+        };
+        self.ctx
+            .queue
+            .write_buffer(b.get(&CLOCK)?, 0, bytemuck::bytes_of(&h));
+        Ok(())
+    }
+
+    /// Clear the guard's record and restore the dispatch arguments after a
+    /// stop of the clock (not a fault: the state stands and may go on).
+    fn clear_guard(&self) -> Result<(), SolverError> {
+        let b = self.bufs()?;
+        let q = &self.ctx.queue;
+        q.write_buffer(b.get(&GUARD)?, 0, bytemuck::cast_slice(&GUARD_CLEAR));
+        q.write_buffer(
+            b.get(&buffers::ARGS)?,
+            0,
+            bytemuck::cast_slice(&b.args_init),
+        );
+        Ok(())
+    }
+
+    /// Keep the diagnostics partials at the end of a call's last read-back.
+    fn keep_diagnostics(&mut self, raw: Option<&Vec<u8>>) -> Result<(), SolverError> {
+        let at = (RECORD + self.bufs()?.sizes.bytes(&CLOCK)) as usize;
+        if let Some(raw) = raw {
+            let partials: Vec<f32> = bytemuck::pod_collect_to_vec(&raw[at..]);
+            self.diag_cache = Some(pack::diagnostics(&partials));
+        }
+        Ok(())
+    }
+}
+
+/// Bytes of the guard's record at the start of each read-back slot (then
+/// the clock's state, then the diagnostics partials).
+const RECORD: u64 = 16;
+/// Bytes of the clock's header in its buffer (then the Δt of each step).
+const CLOCK_HEADER: usize = std::mem::size_of::<ClockHeader>();
+/// Guard kinds of the device clock's stops: a Δt below the floor
+/// (`shaders/clock.wgsl`), the end time reached (at the step the clock marked,
+/// `shaders/neighbours.wgsl` `plan`).
+const STOP_DT: u32 = 16;
+const STOP_END: u32 = 32;
+
+fn no_state() -> SolverError {
+    SolverError::Gpu("no state uploaded".into())
+}
+
+/// The guard's kinds (`shaders/guard.wgsl`) in words.
+fn guard_reasons(kinds: u32) -> String {
+    let found: Vec<&str> = [
+        (1, "a non-finite field"),
+        (2, "speed over run.limits.max_speed"),
+        (4, "density ratio outside run.limits.density_ratio"),
+    ]
+    .into_iter()
+    .filter(|(bit, _)| kinds & bit != 0)
+    .map(|(_, what)| what)
+    .collect();
+    found.join(", ")
 }
 
 impl Stepper for GpuStepper {
@@ -230,6 +517,7 @@ impl Stepper for GpuStepper {
         // acc, lgrad, tmp_* start at zero (wgpu zero-initialises buffers).
         self.host = Some(HostCopy::of(s));
         self.bufs = Some(b);
+        self.diag_cache = None;
         self.steps_done = 0;
         self.last_confinement = 0.0;
         self.last_speed = 0.0;
@@ -237,114 +525,83 @@ impl Stepper for GpuStepper {
         self.ctx.check()
     }
 
-    /// Submissions of up to [`MAX_BATCH`] steps, each ending at a reordering (so
-    /// a reordering, whose copies the guard cannot stop, never follows a guard
-    /// trip in the same submission); the guard's record is read after each.
+    /// Submissions of up to [`MAX_BATCH`] steps, each ending at a reordering
+    /// (a reordering starts the next), all queued before the host waits: each
+    /// ends with a copy of the guard's record into its slot of the read-back
+    /// ring, the last also with the diagnostics of the state it reaches (kept
+    /// for [`Stepper::diagnostics`]), and the host waits once for all of them.
+    /// A guard trip zeroes the dispatch arguments, so the submissions after
+    /// the one that tripped step nothing (a reordering at the start of one
+    /// permutes the stopped state with its permutation, which `download`
+    /// undoes: the state and the guard's record stand).
     fn advance(&mut self, steps: &[StepControl]) -> Result<(), SolverError> {
         self.ctx.check()?;
+        self.diag_cache = None;
         let t0 = Instant::now();
         let mut start = 0;
         while start < steps.len() {
-            let mut len = (steps.len() - start).min(MAX_BATCH);
-            if self.reorder_every > 0 {
-                let left = self.reorder_every - self.steps_done % self.reorder_every;
-                len = len.min(left as usize);
+            let lens = self.chunk_lengths(steps.len() - start);
+            let mut pending = Pending::new();
+            let mut first = start;
+            for (j, &len) in lens.iter().enumerate() {
+                let chunk = &steps[first..first + len];
+                let last = j + 1 == lens.len();
+                self.write_steps(chunk)?;
+                let done = self.steps_done + (first - start) as u64;
+                self.submit_chunk(j, done, len, last, None, &mut pending)?;
+                first += len;
             }
-            let chunk = &steps[start..start + len];
-            self.write_steps(chunk)?;
-            let b = self.bufs()?;
-            let mut enc = self
-                .ctx
-                .device
-                .create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                    label: Some("advance"),
-                });
-            if self.reorder_every > 0 && self.steps_done % self.reorder_every == 0 {
-                self.encode_reorder(&mut enc, b)?;
-            }
-            let mut done = self.steps_done;
-            let mut per_step = 0;
-            {
-                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                    label: Some("steps"),
-                    timestamp_writes: None,
-                });
-                // The guard on the state the chunk starts from (step index 0: the
-                // diagnostics slot; the steps are 1..=len).
-                let g = Grid::Direct(b.n());
-                self.dispatch_with(&mut pass, b, "guard", "main", g, 0, &b.diag_group)?;
-                for k in 0..chunk.len() {
-                    done += 1;
-                    let offset = (k as u64 * STEP_STRIDE) as u32;
-                    per_step = self.encode_step(&mut pass, b, offset, done)?;
+            let raws = self.ring.wait(&self.ctx, pending)?;
+            self.io.waited();
+            let mut first = start;
+            for (j, raw) in raws.iter().enumerate() {
+                let chunk = &steps[first..first + lens[j]];
+                let g: Vec<u32> = bytemuck::pod_collect_to_vec(&raw[..16]);
+                if g[0] == GUARD_CLEAR[0] {
+                    self.follow(chunk);
+                    first += chunk.len();
+                    continue;
                 }
-            }
-            self.ctx.queue.submit([enc.finish()]);
-            let raw = self.read_back(b.get(&GUARD)?, 16)?;
-            let g: &[u32] = bytemuck::cast_slice(&raw);
-            if g[0] != GUARD_CLEAR[0] && g[2] == LIST_OVERFLOW {
-                // A list overflowed in the build of step g[0] (from 1), before
-                // any pass of that step changed the state: grow the lists and
-                // go on from that step.
-                let taken = g[0] as usize - 1;
-                self.steps_done += taken as u64;
-                self.stats.steps += taken as u64;
-                if taken > 0 {
-                    self.last_confinement = chunk[taken - 1].confinement;
-                    self.last_speed = chunk[taken - 1].boundary_speed;
+                if g[2] == LIST_OVERFLOW {
+                    // A list overflowed in the build of step g[0] (from 1), before
+                    // any pass of that step changed the state: grow the lists and
+                    // go on from that step.
+                    let taken = g[0] as usize - 1;
+                    self.follow(&chunk[..taken]);
+                    self.grow_lists()?;
+                    first += taken;
+                    break;
                 }
-                self.grow_lists()?;
-                start += taken;
-                continue;
-            }
-            if g[0] != GUARD_CLEAR[0] {
                 let taken = g[0] as usize;
-                self.steps_done += taken as u64;
-                if taken > 0 {
-                    self.last_confinement = chunk[taken - 1].confinement;
-                    self.last_speed = chunk[taken - 1].boundary_speed;
-                }
-                self.stats.steps += taken as u64;
+                self.follow(&chunk[..taken]);
                 self.stats.advance_time += t0.elapsed();
-                let kinds: Vec<&str> = [
-                    (1, "a non-finite field"),
-                    (2, "speed over run.limits.max_speed"),
-                    (4, "density ratio outside run.limits.density_ratio"),
-                ]
-                .into_iter()
-                .filter(|(bit, _)| g[2] & bit != 0)
-                .map(|(_, what)| what)
-                .collect();
                 return Err(SolverError::Guard {
-                    taken: start + taken,
+                    taken: first - start + taken,
                     particle: g[1] as usize,
-                    reason: kinds.join(", "),
+                    reason: guard_reasons(g[2]),
                 });
             }
-            self.steps_done = done;
-            self.stats.steps += len as u64;
-            self.stats.dispatches_per_step = per_step;
-            if let Some(c) = chunk.last() {
-                self.last_confinement = c.confinement;
-                self.last_speed = c.boundary_speed;
+            if first == start + lens.iter().sum::<usize>() {
+                self.keep_diagnostics(raws.last())?;
             }
-            start += len;
+            start = first;
         }
         self.stats.advance_time += t0.elapsed();
         self.ctx.poll_check()
     }
 
     fn diagnostics(&mut self) -> Result<Diagnostics, SolverError> {
-        let b = self.bufs()?;
-        let p = StepParams {
+        if let Some(d) = &self.diag_cache {
+            return Ok(*d);
+        }
+        let ctl = StepControl {
             dt: 0.0,
-            boundary_speed: self.last_speed as f32,
-            confinement: self.last_confinement as f32,
-            step: 0,
+            time: 0.0,
+            boundary_speed: self.last_speed,
+            confinement: self.last_confinement,
         };
-        self.ctx
-            .queue
-            .write_buffer(&b.diag_uniform, 0, bytemuck::bytes_of(&p));
+        self.write_diag_params(Some(&ctl))?;
+        let b = self.bufs()?;
         let mut enc = self
             .ctx
             .device
@@ -356,13 +613,128 @@ impl Stepper for GpuStepper {
             let g = Grid::Direct(b.n());
             self.dispatch_with(&mut pass, b, "diagnostics", "main", g, 0, &b.diag_group)?;
         }
-        self.ctx.queue.submit([enc.finish()]);
-        let raw = self.read_back(b.get(&PARTIALS)?, b.sizes.bytes(&PARTIALS))?;
-        Ok(pack::diagnostics(bytemuck::cast_slice(&raw)))
+        // Through slot 0 of the read-back ring (at its full size, so that it is
+        // not remade for the stepping's read-backs).
+        let partials = b.sizes.bytes(&PARTIALS);
+        let full = RECORD + b.sizes.bytes(&CLOCK) + partials;
+        let src = b.get(&PARTIALS)?.clone();
+        let staging = self.ring.slot(&self.ctx, 0, full);
+        enc.copy_buffer_to_buffer(&src, 0, &staging, 0, partials);
+        self.submit(enc);
+        let mut pending = Pending::new();
+        self.ring.map(&mut pending, 0, partials)?;
+        let raw = self.ring.wait(&self.ctx, pending)?.remove(0);
+        self.io.waited();
+        let partials: Vec<f32> = bytemuck::pod_collect_to_vec(&raw);
+        let d = pack::diagnostics(&partials);
+        self.diag_cache = Some(d);
+        Ok(d)
+    }
+
+    fn has_clock(&self) -> bool {
+        true
+    }
+
+    /// [`Stepper::advance`] with the step controls made on the GPU by the
+    /// device clock (`shaders/clock.wgsl`): the host writes the clock's state
+    /// once per call (and each submission's step count), the clock fills the
+    /// step slots at each submission's start and each Δt update, and the
+    /// host, after its one wait, has each submission's guard record and the
+    /// Δt of its steps. A list overflow grows the lists and restarts the clock
+    /// from the host's schedule of the steps taken (`driver::schedule::follow`).
+    fn advance_clocked(&mut self, start: &ClockStart, n: u64) -> Result<Clocked, SolverError> {
+        self.ctx.check()?;
+        self.diag_cache = None;
+        let t0 = Instant::now();
+        let mut out = Clocked::default();
+        let mut from = start.clone();
+        let n = n as usize;
+        let every = start.dt_every.max(1);
+        while out.dts.len() < n {
+            self.write_clock(&from)?;
+            let lens = self.chunk_lengths(n - out.dts.len());
+            let mut pending = Pending::new();
+            let mut done = self.steps_done;
+            for (j, &len) in lens.iter().enumerate() {
+                let b = self.bufs()?;
+                let words = [0u32, len as u32];
+                let q = &self.ctx.queue;
+                q.write_buffer(b.get(&CLOCK)?, CLOCK_CURSOR, bytemuck::cast_slice(&words));
+                let last = j + 1 == lens.len();
+                self.submit_chunk(
+                    j,
+                    done,
+                    len,
+                    last,
+                    Some((every, start.adaptive)),
+                    &mut pending,
+                )?;
+                done += len as u64;
+            }
+            let raws = self.ring.wait(&self.ctx, pending)?;
+            self.io.waited();
+            let clock_bytes = self.bufs()?.sizes.bytes(&CLOCK) as usize;
+            let mut taken_all = true;
+            for (j, raw) in raws.iter().enumerate() {
+                let g: Vec<u32> = bytemuck::pod_collect_to_vec(&raw[..16]);
+                let rec = &raw[RECORD as usize..RECORD as usize + clock_bytes];
+                let header: ClockHeader = bytemuck::pod_read_unaligned(&rec[..CLOCK_HEADER]);
+                let dts: Vec<f32> = bytemuck::pod_collect_to_vec(&rec[CLOCK_HEADER..]);
+                let taken = match g[2] {
+                    _ if g[0] == GUARD_CLEAR[0] => lens[j],
+                    LIST_OVERFLOW | STOP_DT | STOP_END => g[0] as usize - 1,
+                    _ => g[0] as usize,
+                };
+                let begin = out.dts.len();
+                out.dts.extend(dts[..taken].iter().map(|&d| d as f64));
+                let (controls, dt) = follow(&from, &out.dts[begin..]);
+                self.follow(&controls);
+                from = ClockStart {
+                    time: controls.last().map_or(from.time, |c| c.time + c.dt),
+                    dt,
+                    step: self.steps_done,
+                    ..from
+                };
+                if g[0] == GUARD_CLEAR[0] {
+                    continue;
+                }
+                self.stats.advance_time += t0.elapsed();
+                out.stop = match g[2] {
+                    LIST_OVERFLOW => {
+                        self.grow_lists()?;
+                        taken_all = false;
+                        break;
+                    }
+                    STOP_END => {
+                        self.clear_guard()?;
+                        Some(ClockStop::EndTime)
+                    }
+                    STOP_DT => {
+                        self.clear_guard()?;
+                        Some(ClockStop::DtCollapse(header.dt as f64))
+                    }
+                    kinds => Some(ClockStop::Guard {
+                        particle: g[1] as usize,
+                        reason: guard_reasons(kinds),
+                    }),
+                };
+                return Ok(out);
+            }
+            if taken_all {
+                self.keep_diagnostics(raws.last())?;
+            }
+        }
+        self.stats.advance_time += t0.elapsed();
+        self.ctx.poll_check()?;
+        Ok(out)
     }
 
     fn set_steps_done(&mut self, steps: u64) {
         self.steps_done = steps;
+    }
+
+    fn device_counts(&self) -> Option<DeviceCounts> {
+        Some(self.io.get())
     }
 
     fn download(&mut self) -> Result<ParticleState, SolverError> {
@@ -382,7 +754,7 @@ impl Stepper for GpuStepper {
         let raw: HashMap<u32, Vec<u8>> = rows
             .iter()
             .map(|r| r.binding)
-            .zip(read_buffers(&self.ctx, &srcs)?)
+            .zip(self.read_many(&srcs)?)
             .collect();
         pack::unpack_state(&raw, host, n, self.variant.damage)
     }
