@@ -6,12 +6,9 @@
 //   ε̇_zz = −(λ (ε̇_xx + ε̇_yy) + σ_zz/Δt)/(λ + 2G);
 //   σm += Δt K tr ε̇;  S += Δt (2G (ε̇ − tr ε̇/3 I) + Ω S − S Ω),  Ω = (L − Lᵀ)/2.
 
-@compute @workgroup_size(WG)
-fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
-    let i = linear_id(gid, nwg);
-    if i >= P.n {
-        return;
-    }
+// A function of the particle alone (reads and writes index i only), so that
+// update.wgsl runs it in one dispatch with integrate_state (and the guard).
+fn constitutive_at(i: u32) {
     if PLATENS && group_of(i) != GROUP_SPECIMEN {
         // Platen stress is set by boundary_stress.
         return;

@@ -25,12 +25,22 @@ fn finite1(v: f32) -> bool {
     return (bitcast<u32>(v) & EXPONENT) != EXPONENT;
 }
 
-@compute @workgroup_size(WG)
-fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
-    let i = linear_id(gid, nwg);
-    if i >= P.n {
-        return;
-    }
+/// The trip bit of a neighbour list overflow (`neighbours.wgsl`'s build).
+const LIST_OVERFLOW: u32 = 8u;
+
+/// Whether the steps of the submission have stopped before the particle passes
+/// of this step: a trip recorded by an earlier step, or a list overflow in this
+/// step's build. A guard trip of this step's own dispatch (guard[0] == S.step
+/// without the overflow bit) does not count, so that in a dispatch that runs
+/// the step's last passes and the guard (update.wgsl `state_guarded`) every
+/// particle completes the step whatever order the threads run in.
+fn stopped_before() -> bool {
+    return atomicLoad(&guard[0]) < S.step || (atomicLoad(&guard[2]) & LIST_OVERFLOW) != 0u;
+}
+
+/// Check particle i after its step; on a bad value record the trip and zero
+/// the indirect arguments.
+fn guard_particle(i: u32) {
     // Steps are ordered: a trip in an earlier step of the submission stands.
     if atomicLoad(&guard[0]) != GUARD_CLEAR {
         return;
@@ -61,4 +71,13 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) 
     for (var k = 0u; k < words; k += 4u) {
         atomicStore(&args[k], 0u);
     }
+}
+
+@compute @workgroup_size(WG)
+fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
+    let i = linear_id(gid, nwg);
+    if i >= P.n {
+        return;
+    }
+    guard_particle(i);
 }

@@ -4,12 +4,8 @@
 // with the prescribed speed along the load axis (their v there is the ghost
 // velocity) and keep their density.
 
-@compute @workgroup_size(WG)
-fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
-    let i = linear_id(gid, nwg);
-    if i >= P.n {
-        return;
-    }
+// A function of the particle alone (reads and writes index i only; update.wgsl).
+fn integrate_state_at(i: u32) {
     let u = disp[i];
     if SMOOTH {
         disp_old[i] = u;

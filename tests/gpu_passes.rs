@@ -178,11 +178,11 @@ fn twin(json: &str, sets: &[&str], seed: u64) {
     let gdr: Vec<f64> = gl.chunks_exact(12).map(|c| c[3] as f64).collect();
     check("velocity_gradient drho/dt", &gdr, &drho);
     constitutive::constitutive(&scene, &mut s, &l, ctl.dt);
-    list.push(("constitutive", "main"));
+    list.push(("update", "constitutive"));
     let gs = run_gpu(&list);
     check("constitutive stress", &gpu_stress(&gs), &stress(&s));
     integrate_state::integrate_state(&scene, &mut s, &drho, &de, &ctl);
-    list.push(("integrate_state", "main"));
+    list.push(("update", "integrate_state"));
     let gs = run_gpu(&list);
     let rho_ref: Vec<f64> = (0..n)
         .map(|i| scene.materials[s.material[i] as usize].density)
@@ -208,6 +208,18 @@ fn twin(json: &str, sets: &[&str], seed: u64) {
         &disp(&s),
     );
     check("integrate_state rho - rho0", &gdens(&gs), &cdens(&s));
+    // The two passes as a step runs them, fused into one dispatch
+    // (`gpu::dispatch::FUSED`): the same CPU twins, the same tolerance.
+    let mut fused = list[..list.len() - 2].to_vec();
+    fused.push(("update", "state"));
+    let gf = run_gpu(&fused);
+    check("update::state stress", &gpu_stress(&gf), &stress(&s));
+    check(
+        "update::state u",
+        &xyz(&gf.debug_read("disp").unwrap()),
+        &disp(&s),
+    );
+    check("update::state rho - rho0", &gdens(&gf), &cdens(&s));
     if scene.numerics.smoothing > 0.0 {
         smoothing::smoothing(&scene, &mut s, &nb, scene.numerics.smoothing);
         list.push(("smoothing", "main"));

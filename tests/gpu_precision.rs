@@ -60,7 +60,7 @@ fn stress_increments_below_half_an_ulp_accumulate() {
     let mut list = vec![("correction", "main")];
     for _ in 0..steps {
         list.push(("velocity_gradient", "main"));
-        list.push(("constitutive", "main"));
+        list.push(("update", "constitutive"));
     }
     gs.debug_run(&list, &ctl).expect("run");
     let sg = gs.download().expect("download");

@@ -239,7 +239,7 @@ fn test_points() -> Vec<StressPoint> {
 #[test]
 fn shaders_validate_with_naga() {
     validate(&points_source()).unwrap_or_else(|e| panic!("strength_points:\n{e}"));
-    let p = pass("constitutive").expect("constitutive pass");
+    let p = pass("update").expect("update pass (constitutive)");
     for v in Variant::all() {
         let composed = v.compose(p);
         let at = composed.len() - p.source.len();
@@ -686,7 +686,7 @@ fn uniaxial_paths_match_cpu() {
 /// damage bindings and call only into utss-damage variants (or bind dummies).
 #[test]
 fn const_false_branch_still_uses_its_bindings() {
-    let p = pass("constitutive").expect("constitutive pass");
+    let p = pass("update").expect("update pass (constitutive)");
     let v = Variant::all()[0];
     let composed = v.compose(p);
     let at = composed.len() - p.source.len();

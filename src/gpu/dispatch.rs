@@ -104,8 +104,8 @@ pub fn entry_points(pass: Pass) -> &'static [Dispatch] {
         Pass::Energy => const { &[on("energy", "main")] },
         Pass::BoundaryVelocity => const { &[on("boundary", "boundary_velocity")] },
         Pass::VelocityGradient => const { &[on("velocity_gradient", "main")] },
-        Pass::Constitutive => const { &[on("constitutive", "main")] },
-        Pass::IntegrateState => const { &[on("integrate_state", "main")] },
+        Pass::Constitutive => const { &[on("update", "constitutive")] },
+        Pass::IntegrateState => const { &[on("update", "integrate_state")] },
         Pass::Smoothing => const { &[on("smoothing", "main"), on("smoothing", "apply")] },
         Pass::Shepard => const { &[on("shepard", "main"), on("shepard", "apply")] },
         Pass::Guard => &[Dispatch {
@@ -115,6 +115,49 @@ pub fn entry_points(pass: Pass) -> &'static [Dispatch] {
             rebuild: false,
         }],
     }
+}
+
+/// Runs of consecutive passes that the GPU runs as one dispatch, longest first:
+/// per-particle passes in which a particle's thread reads only what the same
+/// thread wrote before (its own particle's data), never another particle's, so
+/// the fused entry point (`shaders/update.wgsl`) computes what the passes'
+/// own dispatches compute. Momentum and integrate_velocity stay apart: the
+/// viscosity reads the neighbours' `v^{n-½}`, which integrate_velocity
+/// overwrites. The guard writes the indirect arguments, so a run with it is
+/// dispatched directly.
+pub const FUSED: [(&[Pass], &[Dispatch]); 2] = [
+    (
+        &[Pass::Constitutive, Pass::IntegrateState, Pass::Guard],
+        &[Dispatch {
+            file: "update",
+            entry: "state_guarded",
+            over: Over::Direct,
+            rebuild: false,
+        }],
+    ),
+    (
+        &[Pass::Constitutive, Pass::IntegrateState],
+        &[on("update", "state")],
+    ),
+];
+
+/// The GPU's dispatches for `passes` (in step order, as [`PassList`] gives
+/// them): the passes split into runs, each a run of [`FUSED`] with its one
+/// dispatch, or a single pass with its [`entry_points`].
+///
+/// [`PassList`]: crate::passes::PassList
+pub fn grouped(passes: &[Pass]) -> Vec<(&[Pass], &'static [Dispatch])> {
+    let mut out = Vec::new();
+    let mut rest = passes;
+    while let Some(&first) = rest.first() {
+        let (run, ds) = FUSED
+            .iter()
+            .find(|(run, _)| rest.starts_with(run))
+            .map_or((1, entry_points(first)), |(run, ds)| (run.len(), *ds));
+        out.push((&rest[..run], ds));
+        rest = &rest[run..];
+    }
+    out
 }
 
 /// How a dispatch's workgroups are given: from the indirect arguments at a byte
@@ -198,8 +241,35 @@ impl GpuStepper {
         pass: Pass,
         step_offset: u32,
     ) -> Result<u32, SolverError> {
+        self.encode_all(cpass, b, entry_points(pass), step_offset)
+    }
+
+    /// The dispatches of `passes`, consecutive ones fused where [`FUSED`] says
+    /// ([`grouped`]); returns their count.
+    pub(super) fn encode_passes(
+        &self,
+        cpass: &mut wgpu::ComputePass<'_>,
+        b: &Buffers,
+        passes: impl IntoIterator<Item = Pass>,
+        step_offset: u32,
+    ) -> Result<u32, SolverError> {
+        let passes: Vec<Pass> = passes.into_iter().collect();
         let mut count = 0;
-        for d in entry_points(pass) {
+        for (_, ds) in grouped(&passes) {
+            count += self.encode_all(cpass, b, ds, step_offset)?;
+        }
+        Ok(count)
+    }
+
+    fn encode_all(
+        &self,
+        cpass: &mut wgpu::ComputePass<'_>,
+        b: &Buffers,
+        ds: &[Dispatch],
+        step_offset: u32,
+    ) -> Result<u32, SolverError> {
+        let mut count = 0;
+        for d in ds {
             count += self.encode_dispatch(cpass, b, d, step_offset, &b.step_group)?;
         }
         Ok(count)
@@ -317,18 +387,51 @@ mod tests {
         }
     }
 
+    /// Every fused dispatch names an entry point of a shader file without the
+    /// neighbour lists (a fused run must not gather: a thread would read a
+    /// neighbour's data that another thread of the same dispatch writes), and
+    /// no fused run holds a gather pass.
+    #[test]
+    fn fused_runs_are_per_particle() {
+        for (run, ds) in FUSED {
+            assert!(run.len() > 1, "{run:?}");
+            for d in ds {
+                let file = PASSES
+                    .iter()
+                    .find(|p| p.name == d.file)
+                    .unwrap_or_else(|| panic!("{run:?}: no shader file {}", d.file));
+                assert!(file.entry_points.contains(&d.entry), "{run:?}: {}", d.entry);
+                assert!(file.list.is_none(), "{run:?}: {} walks the lists", d.file);
+            }
+            for p in run.iter() {
+                assert!(
+                    entry_points(*p).iter().all(|d| {
+                        PASSES
+                            .iter()
+                            .find(|f| f.name == d.file)
+                            .is_some_and(|f| f.list.is_none())
+                    }),
+                    "{p:?} gathers but is fused"
+                );
+            }
+        }
+    }
+
+    fn names(passes: &[Pass]) -> Vec<String> {
+        grouped(passes)
+            .iter()
+            .flat_map(|(_, ds)| ds.iter())
+            .map(|d| format!("{}::{}", d.file, d.entry))
+            .collect()
+    }
+
     /// The dispatch order of a step with every pass on is the order the GPU
     /// stepper ran before the pass list (the binning now inside the lists'
     /// skin test, plan and build): binning, correction, boundary stress,
-    /// momentum, velocity, energy, boundary velocity, L, σ, state, smoothing,
-    /// Shepard, guard.
+    /// momentum, velocity, energy, boundary velocity, L, then σ and the state
+    /// in one dispatch, smoothing, Shepard, guard.
     #[test]
     fn the_full_step_keeps_its_order() {
-        let names: Vec<String> = Pass::ALL
-            .iter()
-            .flat_map(|p| entry_points(*p))
-            .map(|d| format!("{}::{}", d.file, d.entry))
-            .collect();
         let expect = [
             "neighbours::skin",
             "neighbours::plan",
@@ -344,14 +447,77 @@ mod tests {
             "energy::main",
             "boundary::boundary_velocity",
             "velocity_gradient::main",
-            "constitutive::main",
-            "integrate_state::main",
+            "update::state",
             "smoothing::main",
             "smoothing::apply",
             "shepard::main",
             "shepard::apply",
             "guard::main",
         ];
-        assert_eq!(names, expect);
+        assert_eq!(names(&Pass::ALL), expect);
+        // Pass by pass, as the CPU stepper runs them.
+        let single: Vec<String> = Pass::ALL
+            .iter()
+            .flat_map(|p| entry_points(*p))
+            .map(|d| format!("{}::{}", d.file, d.entry))
+            .collect();
+        let at = |s: &str| single.iter().position(|n| n == s).expect(s);
+        assert_eq!(
+            single[at("velocity_gradient::main") + 1..at("smoothing::main")],
+            ["update::constitutive", "update::integrate_state"]
+        );
+    }
+
+    /// Where the guard follows integrate_state at once, the three are one
+    /// dispatch: a 3-D platen scene with correction, whose dispatches outside
+    /// the lists' rebuild are 9 (skin, plan, then one per pass below; down from
+    /// 11 before the fusion), and a Shepard scene off and on its Shepard steps.
+    #[test]
+    fn the_guard_joins_the_state_when_it_follows() {
+        use crate::case::Case;
+        use crate::passes::PassList;
+        use crate::state::Scene;
+        let list = |json: &str, sets: &[&str]| {
+            let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+            PassList::of(&Scene::new(&Case::from_json(json, &sets).expect("case")))
+        };
+        let cylinder = list(include_str!("../../cases/ucs-3d-cylinder.json"), &[]);
+        let step: Vec<Pass> = cylinder.at_step(1).collect();
+        let run = names(&step);
+        let tail = [
+            "correction::main",
+            "boundary::boundary_stress",
+            "momentum::main",
+            "integrate_velocity::main",
+            "boundary::boundary_velocity",
+            "velocity_gradient::main",
+            "update::state_guarded",
+        ];
+        assert_eq!(run[run.len() - tail.len()..], tail);
+        let fresh = grouped(&step)
+            .iter()
+            .flat_map(|(_, ds)| ds.iter())
+            .filter(|d| !d.rebuild)
+            .count();
+        assert_eq!(fresh, 9);
+        let shepard = list(
+            include_str!("../../cases/ucs-2d.json"),
+            &["numerics.shepard_every=4"],
+        );
+        let off: Vec<Pass> = shepard.at_step(3).collect();
+        assert_eq!(
+            names(&off).last().map(String::as_str),
+            Some("update::state_guarded")
+        );
+        let on: Vec<Pass> = shepard.at_step(4).collect();
+        assert_eq!(
+            names(&on)[names(&on).len() - 4..],
+            [
+                "update::state",
+                "shepard::main",
+                "shepard::apply",
+                "guard::main"
+            ]
+        );
     }
 }

@@ -3,7 +3,7 @@
 //! the bytes each step binds, and per-pass GPU times with timestamp queries.
 
 use super::buffers::{COUNTERS, LIST_STATE, MATERIALS, PARAMS};
-use super::dispatch::{entry_points, Dispatch, Over};
+use super::dispatch::{grouped, Dispatch, Over};
 use super::stepper::GpuStepper;
 use crate::passes::Pass;
 use crate::state::{SolverError, StepControl};
@@ -36,13 +36,18 @@ pub struct ListStats {
 
 impl GpuStepper {
     /// The dispatches of a step without Shepard and the guard (those profiled
-    /// and counted), in step order.
+    /// and counted), in step order, fused as a step fuses them.
     fn profiled_dispatches(&self) -> Vec<Dispatch> {
-        self.passes
+        let passes: Vec<Pass> = self
+            .passes
             .passes()
             .iter()
+            .copied()
             .filter(|p| !matches!(p, Pass::Shepard | Pass::Guard))
-            .flat_map(|p| entry_points(*p).iter().copied())
+            .collect();
+        grouped(&passes)
+            .into_iter()
+            .flat_map(|(_, ds)| ds.iter().copied())
             .collect()
     }
 

@@ -47,7 +47,7 @@ fn strength_update(i: u32, l0: vec3<f32>, l1: vec3<f32>, l2: vec3<f32>, mat: Mat
 ";
 
 /// The passes that read or write the damage state (`shaders/shared/damage.wgsl`).
-pub const DAMAGE_PASSES: &[&str] = &["constitutive", "diagnostics", "guard"];
+pub const DAMAGE_PASSES: &[&str] = &["update", "diagnostics", "guard"];
 
 /// One pass's source and which shared files it needs.
 #[derive(Debug, Clone, Copy)]
@@ -155,21 +155,21 @@ pub const PASSES: &[PassSource] = &[
         force: false,
         entry_points: &["main"],
     },
+    // Constitutive, integrate_state and the guard in one dispatch
+    // (`shaders/update.wgsl`, `gpu::dispatch::FUSED`): the three files' particle
+    // functions, then the fused entry points.
     PassSource {
-        name: "constitutive",
-        source: include_str!("../../shaders/constitutive.wgsl"),
+        name: "update",
+        source: concat!(
+            include_str!("../../shaders/constitutive.wgsl"),
+            include_str!("../../shaders/integrate_state.wgsl"),
+            include_str!("../../shaders/guard.wgsl"),
+            include_str!("../../shaders/update.wgsl")
+        ),
         particles: true,
         list: None,
         force: false,
-        entry_points: &["main"],
-    },
-    PassSource {
-        name: "integrate_state",
-        source: include_str!("../../shaders/integrate_state.wgsl"),
-        particles: true,
-        list: None,
-        force: false,
-        entry_points: &["main"],
+        entry_points: &["constitutive", "integrate_state", "state", "state_guarded"],
     },
     PassSource {
         name: "smoothing",
@@ -578,7 +578,7 @@ mod tests {
                     // The modulus factors (44) only where the moduli vary, and
                     // there by every pass that reads a material's elastic constants.
                     let moduli = b.iter().any(|u| u.binding == 44);
-                    let reads = ["constitutive", "diagnostics", "momentum", "energy"];
+                    let reads = ["update", "diagnostics", "momentum", "energy"];
                     let want = v.moduli && reads.contains(&p.name);
                     assert_eq!(moduli, want, "{}::{e} ({v:?}) modulus bindings", p.name);
                 }

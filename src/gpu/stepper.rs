@@ -183,11 +183,7 @@ impl GpuStepper {
         offset: u32,
         step: u64,
     ) -> Result<u32, SolverError> {
-        let mut count = 0;
-        for p in self.passes.at_step(step) {
-            count += self.encode_pass(pass, b, p, offset)?;
-        }
-        Ok(count)
+        self.encode_passes(pass, b, self.passes.at_step(step), offset)
     }
 
     pub(super) fn write_steps(&self, steps: &[StepControl]) -> Result<(), SolverError> {

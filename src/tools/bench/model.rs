@@ -1,5 +1,6 @@
 //! The work model of `rocksph bench`: per pass of the GPU step (each [`Pass`]
-//! of `src/passes.rs` with its dispatches, `gpu::dispatch::entry_points`), the
+//! of `src/passes.rs` with its dispatches, `gpu::dispatch::entry_points`, or a
+//! run of passes fused into one dispatch, `gpu::dispatch::grouped`), the
 //! work a GPU does, counted on the host from the scene, without a GPU:
 //!
 //! - **candidates** tested and pairs **kept** (r < 2h) by the gather loops, each
@@ -39,7 +40,7 @@
 //! runs a skin check over the particles).
 
 use crate::gpu::buffers::{self, hash_strides, Sizes, COUNTS, MATERIALS, PARAMS};
-use crate::gpu::dispatch::{entry_points, Over, BINNING};
+use crate::gpu::dispatch::{grouped, Over, BINNING};
 use crate::gpu::shaders::{self, Variant, PASSES, SCAN_BLOCK};
 use crate::passes::{Pass, PassList};
 use crate::state::{Group, ParticleState, Scene};
@@ -510,9 +511,13 @@ pub fn work_model(
     };
     let mut out = Vec::new();
     let list = PassList::of(scene);
-    for p in list.passes() {
+    for (run, ds) in grouped(list.passes()) {
+        // A fused run (`gpu::dispatch::FUSED`) is one row, named after its
+        // passes; only single passes gather.
+        let p = &run[0];
+        let name: Vec<&str> = run.iter().map(|p| p.name()).collect();
         let mut w = PassWork {
-            pass: p.name().to_string(),
+            pass: name.join("+"),
             every: if *p == Pass::Neighbours {
                 every_build
             } else {
@@ -526,6 +531,7 @@ pub fn work_model(
             bytes_written: 0,
         };
         let gather = match p {
+            _ if run.len() > 1 => None,
             Pass::Correction
             | Pass::Momentum
             | Pass::Energy
@@ -535,7 +541,7 @@ pub fn work_model(
             Pass::BoundaryStress | Pass::BoundaryVelocity => Some(loop_platens),
             _ => None,
         };
-        for d in entry_points(*p) {
+        for d in ds {
             // The neighbour pass counts its binning only: the cell walk (the GPU
             // before its lists) ran nothing else, and with lists the skin test
             // and the build are their own rows below (`skin_check`,

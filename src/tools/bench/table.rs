@@ -158,15 +158,23 @@ pub fn print_model(label: &str, m: &super::model::WorkModel) {
         "work model, {label}: {}, {}-wide SIMT, {} particles (per particle; a pass run every R steps: per run)",
         m.search_label, m.warp, m.particles
     );
+    // As wide as the longest row name (a fused run: its passes joined by '+').
+    let w = m
+        .passes
+        .iter()
+        .map(|p| p.pass.len())
+        .max()
+        .unwrap_or(0)
+        .max(18);
     println!(
-        "  {:<18} {:>5} {:>5} {:>8} {:>8} {:>10} {:>10} {:>6} {:>8} {:>8}",
+        "  {:<w$} {:>5} {:>5} {:>8} {:>8} {:>10} {:>10} {:>6} {:>8} {:>8}",
         "pass", "every", "disp", "cand", "kept", "lane-it", "body-it", "SIMT", "B read", "B write"
     );
     for p in &m.passes {
         let l = p.loops;
         let f = |v: Option<u64>| v.map_or("-".to_string(), |x| format!("{:.1}", x as f64 / n));
         println!(
-            "  {:<18} {:>5} {:>5} {:>8} {:>8} {:>10} {:>10} {:>6} {:>8.0} {:>8.0}",
+            "  {:<w$} {:>5} {:>5} {:>8} {:>8} {:>10} {:>10} {:>6} {:>8.0} {:>8.0}",
             p.pass,
             p.every,
             p.dispatches,
