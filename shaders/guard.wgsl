@@ -76,8 +76,5 @@ fn guard_particle(i: u32) {
 @compute @workgroup_size(WG)
 fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
     let i = linear_id(gid, nwg);
-    if i >= P.n {
-        return;
-    }
-    guard_particle(i);
+    if i < P.n { guard_particle(i); }
 }

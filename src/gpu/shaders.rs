@@ -572,14 +572,17 @@ mod tests {
                     }
                     // The damage buffers (40-43) are bound exactly by the damage
                     // passes of utss-damage variants: elastic scenes pay nothing.
+                    // In the update file, integrate_state alone reads neither
+                    // the damage state nor a material.
+                    let state_only = (p.name, *e) == ("update", "integrate_state");
                     let damage = b.iter().any(|u| (40..44).contains(&u.binding));
-                    let want = v.damage && DAMAGE_PASSES.contains(&p.name);
+                    let want = v.damage && DAMAGE_PASSES.contains(&p.name) && !state_only;
                     assert_eq!(damage, want, "{}::{e} ({v:?}) damage bindings", p.name);
                     // The modulus factors (44) only where the moduli vary, and
                     // there by every pass that reads a material's elastic constants.
                     let moduli = b.iter().any(|u| u.binding == 44);
                     let reads = ["update", "diagnostics", "momentum", "energy"];
-                    let want = v.moduli && reads.contains(&p.name);
+                    let want = v.moduli && reads.contains(&p.name) && !state_only;
                     assert_eq!(moduli, want, "{}::{e} ({v:?}) modulus bindings", p.name);
                 }
             }
