@@ -83,8 +83,12 @@ impl StagingRing {
         let mut failed = None;
         for (k, len, rx) in pending.maps {
             let st = &self.slots[k];
-            // The wait above ran the callbacks of every mapping that completed.
-            match rx.try_recv() {
+            // The wait above completed every mapping, but its callback may
+            // still be about to run on another thread that polls the same
+            // device (the tests share one context): a poll there can take the
+            // callback off the queue before ours returns. So wait for it; a
+            // callback dropped unrun (a destroyed buffer) ends with an error.
+            match rx.recv() {
                 Ok(Ok(())) => match st.slice(..len).get_mapped_range() {
                     Ok(view) => out.push(view.to_vec()),
                     Err(e) => {
