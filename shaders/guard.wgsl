@@ -27,15 +27,21 @@ fn finite1(v: f32) -> bool {
 
 /// The trip bit of a neighbour list overflow (`neighbours.wgsl`'s build).
 const LIST_OVERFLOW: u32 = 8u;
+/// The guard kinds recorded before the step they name changes any state: the
+/// list overflow of its build, the device clock's Δt collapse (16,
+/// clock.wgsl STOP_DT) and its end of time (32, neighbours.wgsl::plan). That
+/// step does not run, in any dispatch.
+const STOPS_BEFORE_STATE: u32 = LIST_OVERFLOW | 16u | 32u;
 
 /// Whether the steps of the submission have stopped before the particle passes
-/// of this step: a trip recorded by an earlier step, or a list overflow in this
-/// step's build. A guard trip of this step's own dispatch (guard[0] == S.step
-/// without the overflow bit) does not count, so that in a dispatch that runs
+/// of this step: a trip recorded by an earlier step, or a stop of this step
+/// recorded before its state changes (STOPS_BEFORE_STATE: a list overflow in
+/// its build, the clock's Δt collapse or end of time). A guard trip of this
+/// step's own dispatch (guard[0] == S.step without those bits) does not count, so that in a dispatch that runs
 /// the step's last passes and the guard (update.wgsl `state_guarded`) every
 /// particle completes the step whatever order the threads run in.
 fn stopped_before() -> bool {
-    return atomicLoad(&guard[0]) < S.step || (atomicLoad(&guard[2]) & LIST_OVERFLOW) != 0u;
+    return atomicLoad(&guard[0]) < S.step || (atomicLoad(&guard[2]) & STOPS_BEFORE_STATE) != 0u;
 }
 
 /// Check particle i after its step; on a bad value record the trip and zero
