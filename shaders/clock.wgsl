@@ -79,7 +79,6 @@ struct Slot {
 @group(0) @binding(46) var<storage, read_write> slots: array<Slot>;
 
 const GUARD_CLEAR: u32 = 0xffffffffu;
-const STOP_DT: u32 = 16u;
 /// vec4 per diagnostics partial; max (c + |v|)/h is the w of the 4th.
 const NQ: u32 = 5u;
 const CW: u32 = 64u;

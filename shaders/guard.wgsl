@@ -25,13 +25,10 @@ fn finite1(v: f32) -> bool {
     return (bitcast<u32>(v) & EXPONENT) != EXPONENT;
 }
 
-/// The trip bit of a neighbour list overflow (`neighbours.wgsl`'s build).
-const LIST_OVERFLOW: u32 = 8u;
-/// The guard kinds recorded before the step they name changes any state: the
-/// list overflow of its build, the device clock's Δt collapse (16,
-/// clock.wgsl STOP_DT) and its end of time (32, neighbours.wgsl::plan). That
-/// step does not run, in any dispatch.
-const STOPS_BEFORE_STATE: u32 = LIST_OVERFLOW | 16u | 32u;
+/// The guard kinds recorded before the step they name changes any state
+/// (LIST_OVERFLOW, STOP_DT, STOP_END, from the header: src/gpu/shaders.rs).
+/// That step does not run, in any dispatch.
+const STOPS_BEFORE_STATE: u32 = LIST_OVERFLOW | STOP_DT | STOP_END;
 
 /// Whether the steps of the submission have stopped before the particle passes
 /// of this step: a trip recorded by an earlier step, or a stop of this step

@@ -92,7 +92,7 @@ fn plan(@builtin(local_invocation_index) lid: u32) {
     // stopped it already.
     if S.dt < 0.0 && atomicLoad(&guard[0]) == 0xffffffffu {
         atomicMin(&guard[0], S.step);
-        atomicOr(&guard[2], 32u);
+        atomicOr(&guard[2], STOP_END);
         for (var k = 0u; k < arrayLength(&args); k += 4u) {
             atomicStore(&args[k], 0u);
         }
@@ -185,7 +185,7 @@ fn build(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups)
         // host grows the lists and repeats the step, src/gpu/stepper.rs).
         atomicMin(&guard[0], S.step);
         atomicMin(&guard[1], perm[i]);
-        atomicOr(&guard[2], 8u);
+        atomicOr(&guard[2], LIST_OVERFLOW);
         let words = arrayLength(&args);
         for (var k = 0u; k < words; k += 4u) {
             atomicStore(&args[k], 0u);

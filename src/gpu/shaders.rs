@@ -19,6 +19,16 @@ pub const WORKGROUP: u32 = 64;
 /// reads it from the header as `SCAN_BLOCK`).
 pub const SCAN_BLOCK: u32 = 256;
 
+/// Guard kinds (the bits of the guard record's third word) of the stops recorded
+/// before the step they name changes any state, in the shader header under the
+/// same names: a neighbour list overflowed in the step's build
+/// (`shaders/neighbours.wgsl`), the device clock's Δt fell below the floor
+/// (`shaders/clock.wgsl`), or the step lies beyond the end time
+/// (`shaders/neighbours.wgsl` `plan`).
+pub const LIST_OVERFLOW: u32 = 8;
+pub const STOP_DT: u32 = 16;
+pub const STOP_END: u32 = 32;
+
 const PARAMS: &str = include_str!("../../shaders/shared/params.wgsl");
 const KERNEL: &str = include_str!("../../shaders/shared/kernel.wgsl");
 const TENSOR: &str = include_str!("../../shaders/shared/tensor.wgsl");
@@ -345,7 +355,10 @@ impl Variant {
              const ARTIFICIAL_STRESS: bool = {art};\n\
              const PRESSURE_CENTRAL: bool = {pc};\n\
              const WG: u32 = {wg}u;\n\
-             const SCAN_BLOCK: u32 = {scan}u;\n",
+             const SCAN_BLOCK: u32 = {scan}u;\n\
+             const LIST_OVERFLOW: u32 = {overflow}u;\n\
+             const STOP_DT: u32 = {stop_dt}u;\n\
+             const STOP_END: u32 = {stop_end}u;\n",
             axis = self.dimension.load_axis(),
             ps = self.dimension == Dimension::PlaneStress,
             pe = self.dimension == Dimension::PlaneStrain,
@@ -360,6 +373,9 @@ impl Variant {
             pc = self.pressure_central,
             wg = WORKGROUP,
             scan = SCAN_BLOCK,
+            overflow = LIST_OVERFLOW,
+            stop_dt = STOP_DT,
+            stop_end = STOP_END,
         )
     }
 

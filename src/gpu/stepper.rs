@@ -15,7 +15,7 @@ use super::layout::{ClockHeader, StepParams, CLOCK_CURSOR, STEP_STRIDE};
 use super::pack::{self, HostCopy};
 use super::pipelines::Pipelines;
 use super::readback::{Pending, StagingRing};
-use super::shaders::Variant;
+use super::shaders::{Variant, LIST_OVERFLOW, STOP_DT, STOP_END};
 use crate::driver::schedule::follow;
 use crate::passes::PassList;
 use crate::state::{
@@ -59,9 +59,6 @@ pub struct GpuStepper {
     /// reduced them, or `diagnostics` did, and nothing has stepped since).
     pub(super) diag_cache: Option<Diagnostics>,
 }
-
-/// Guard kind bit of a neighbour-list overflow (`shaders/neighbours.wgsl::build`).
-const LIST_OVERFLOW: u32 = 8;
 
 impl GpuStepper {
     /// Build the pipelines of `scene` on `ctx` (no particles yet: see `upload`).
@@ -467,11 +464,6 @@ impl GpuStepper {
 const RECORD: u64 = 16;
 /// Bytes of the clock's header in its buffer (then the Δt of each step).
 const CLOCK_HEADER: usize = std::mem::size_of::<ClockHeader>();
-/// Guard kinds of the device clock's stops: a Δt below the floor
-/// (`shaders/clock.wgsl`), the end time reached (at the step the clock marked,
-/// `shaders/neighbours.wgsl` `plan`).
-const STOP_DT: u32 = 16;
-const STOP_END: u32 = 32;
 
 fn no_state() -> SolverError {
     SolverError::Gpu("no state uploaded".into())
