@@ -6,7 +6,9 @@
 // reset (the stress is set, not accumulated). A laterally free platen mirrors the
 // face shear (the components pairing LOAD_AXIS with a lateral axis): no shear
 // traction on a frictionless face (CPU twin: cpu::boundary::boundary_stress).
-// Reads specimen stresses only.
+// Reads specimen stresses only; with the kernel correction it then stores the
+// platen particle's pair terms from the stress it set (shared/pair_terms.wgsl;
+// correction.wgsl stored them from the stress before).
 // boundary_velocity (after integrate_velocity): a platen particle's velocity in
 // the sums is the ghost velocity v_w = 2 v_platen − ṽ, ṽ = Σ_f v_f W_wf / Σ_f W_wf
 // over its specimen neighbours f, along the load axis and (LATERAL_FIXED)
@@ -106,4 +108,5 @@ fn boundary_stress(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_w
     stress_b[i] = vec4<f32>(sb.xyz, 0.0);
     stress_lo_a[i] = vec4<f32>(0.0);
     stress_lo_b[i] = vec4<f32>(0.0);
+    store_platen_pair_terms(i, sa, sb.xyz);
 }

@@ -1,6 +1,8 @@
 // Kernel-gradient correction (MODEL.md 3a); CPU twin src/cpu/correction.rs.
 // M_i = Σ_j V_j (x_j - x_i) ⊗ ∇_i W_ij, B_i = M_i⁻¹, with the guard: det M_i ≤ 0 or
 // smallest eigenvalue of sym(M_i) below P.min_eigenvalue → B_i = I.
+// Then particle i's pair terms T_i = σ_i/ρ_i² B_iᵀ, ρ_i, c_i (shared/force.wgsl
+// `Side`), which the momentum and energy gathers read for each pair.
 
 /// Smallest eigenvalue of the symmetric part of the leading DIMS block (closed
 /// form: quadratic in 2-D, trigonometric in 3-D, Smith 1961).
@@ -86,4 +88,5 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) 
     bmat[3u * i] = vec4<f32>(b.r0, 0.0);
     bmat[3u * i + 1u] = vec4<f32>(b.r1, 0.0);
     bmat[3u * i + 2u] = vec4<f32>(b.r2, 0.0);
+    store_pair_terms(i, b);
 }

@@ -22,12 +22,16 @@
 // the guard does) and return at once when there is nothing to build.
 // Cells have size 2h and are keyed by their integer coordinates; a hash of the
 // coordinates picks a slot of a table of 2^k slots. A slot may hold particles of
-// several cells (hash collisions): a candidate is taken only when its own cell
-// equals the visited cell, so nothing is counted twice, and a particle anywhere
-// in space is found. The reordering (reorder.wgsl) runs the binning alone
+// several cells (hash collisions): a candidate is taken only when its own cell's
+// key (shared/cells.wgsl::cell_key, the coordinates packed modulo 2^11, 2^11 and
+// 2^10) equals the visited cell's, so nothing is counted twice, and a particle
+// anywhere in space is found (two cells with one key are at least 1024 cells
+// apart, and the radius test rejects a candidate from the far one). The reordering (reorder.wgsl) runs the binning alone
 // (clear_counts to scatter) for its order.
 
-@group(0) @binding(15) var<storage, read_write> cellc_w: array<vec4<i32>>;
+/// Each particle's cell key and slot (8 bytes in place of the 16 of its cell
+/// coordinates and slot).
+@group(0) @binding(15) var<storage, read_write> cellc_w: array<vec2<u32>>;
 @group(0) @binding(16) var<storage, read_write> rank: array<u32>;
 @group(0) @binding(17) var<storage, read_write> counts: array<atomic<u32>>;
 @group(0) @binding(18) var<storage, read_write> sorted_w: array<u32>;
@@ -135,7 +139,7 @@ fn bin(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) n
     }
     let c = cell_of(x0m[i].xyz + disp[i].xyz);
     let slot = hash_cell(c);
-    cellc_w[i] = vec4<i32>(c, i32(slot));
+    cellc_w[i] = vec2<u32>(cell_key(c), slot);
     rank[i] = atomicAdd(&counts[slot], 1u);
 }
 
@@ -145,7 +149,7 @@ fn scatter(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroup
     if i >= P.n {
         return;
     }
-    let slot = u32(cellc_w[i].w);
+    let slot = cellc_w[i].y;
     sorted_w[atomicLoad(&counts[slot]) + rank[i]] = i;
 }
 
@@ -156,16 +160,18 @@ fn build(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups)
         return;
     }
     let ui = disp[i].xyz;
-    let ci = cellc_w[i].xyz;
+    // The cell as bin computed it (the same f32 sum, so the same cell).
+    let ci = cell_of(x0m[i].xyz + ui);
     var len = 0u;
     for (var n = 0u; n < NEIGHBOUR_CELLS; n++) {
         let c = neighbour_cell(ci, n);
         let slot = hash_cell(c);
+        let key = cell_key(c);
         let end = atomicLoad(&counts[slot + 1u]);
         for (var k = atomicLoad(&counts[slot]); k < end; k++) {
             let j = sorted_w[k];
             // Not i itself, and not a particle of another cell in the same slot.
-            if j == i || any(cellc_w[j].xyz != c) {
+            if j == i || cellc_w[j].x != key {
                 continue;
             }
             let xij = pair_vec(i, j, ui, disp[j].xyz);

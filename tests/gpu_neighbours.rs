@@ -1,6 +1,6 @@
 //! The GPU neighbour search: binning and prefix sum (every particle binned
 //! exactly once; slot starts equal a sequential exclusive scan of the per-slot
-//! counts; each particle's cell and slot as the host computes them), on a count
+//! counts; each particle's cell key and slot as the host computes them), on a count
 //! large enough for a three-level scan and not a workgroup multiple; and
 //! particles flung far outside the initial box still found, with nothing lost.
 
@@ -22,6 +22,11 @@ fn hash(c: [i32; 3], (mask, ky, kz): (u32, u32, u32)) -> u32 {
         .wrapping_add((c[1] as u32).wrapping_mul(ky))
         .wrapping_add((c[2] as u32).wrapping_mul(kz))
         & mask
+}
+
+/// The host twin of shaders/shared/cells.wgsl::cell_key.
+fn cell_key(c: [i32; 3]) -> u32 {
+    (c[0] as u32 & 0x7ff) | ((c[1] as u32 & 0x7ff) << 11) | ((c[2] as u32 & 0x3ff) << 22)
 }
 
 fn pick<T: Clone>(v: &[T], n: usize) -> Vec<T> {
@@ -46,36 +51,40 @@ fn check_binning(g: &mut GpuStepper, s: &ParticleState, cell: f64) {
         "a particle is binned {} times or not at all",
         seen.iter().find(|&&c| c != 1).unwrap()
     );
-    // Cells and slots as the host computes them (f32 position x0 + u, as uploaded).
+    // Cells, keys and slots as the host computes them (f32 position x0 + u, as
+    // uploaded). A coordinate within rounding of a cell face may land on either
+    // side: then either cell is right.
     let mut boundary_cases = 0;
     for i in 0..n {
-        let c = cellc[i];
+        let [key, slot] = cellc[i];
+        let mut axes: Vec<Vec<i32>> = Vec::new();
         for k in 0..3 {
             // As the shader: f32 x0 + f32 u, times the f32 inverse cell size.
             let x = (s.x0[i][k] as f32) + ((s.x[i][k] - s.x0[i][k]) as f32);
             let q = (x * (1.0 / cell) as f32) as f64;
             if (q - q.round()).abs() < 4.0 * f32::EPSILON as f64 * q.abs() + 1e-4 {
-                boundary_cases += 1; // within rounding of a cell face: either side is right
+                boundary_cases += 1;
+                axes.push(vec![q.round() as i32 - 1, q.round() as i32]);
             } else {
-                assert_eq!(
-                    c[k],
-                    q.floor() as i32,
-                    "particle {i} axis {k}: cell {} vs host {}",
-                    c[k],
-                    q.floor()
-                );
+                axes.push(vec![q.floor() as i32]);
             }
         }
-        assert_eq!(
-            c[3] as u32,
-            hash([c[0], c[1], c[2]], hp),
-            "slot of particle {i}"
+        let found = axes[0].iter().any(|&cx| {
+            axes[1].iter().any(|&cy| {
+                axes[2]
+                    .iter()
+                    .any(|&cz| key == cell_key([cx, cy, cz]) && slot == hash([cx, cy, cz], hp))
+            })
+        });
+        assert!(
+            found,
+            "particle {i}: key {key:#x} and slot {slot} are not those of its host cell(s) {axes:?}"
         );
     }
     // The prefix sum: starts = exclusive scan of the per-slot counts.
     let mut counts = vec![0u32; counts_len];
     for c in &cellc {
-        counts[c[3] as usize] += 1;
+        counts[c[1] as usize] += 1;
     }
     let mut acc = 0u32;
     for k in 0..counts_len {
@@ -86,7 +95,7 @@ fn check_binning(g: &mut GpuStepper, s: &ParticleState, cell: f64) {
     // Each slot's range holds exactly its particles.
     for slot in 0..table {
         for k in starts[slot]..starts[slot + 1] {
-            assert_eq!(cellc[sorted[k as usize] as usize][3] as usize, slot);
+            assert_eq!(cellc[sorted[k as usize] as usize][1] as usize, slot);
         }
     }
     eprintln!("binning of {n} particles: {table} slots, {} scan entries, {boundary_cases} coordinates on a cell face", counts_len);
@@ -128,8 +137,12 @@ fn binning_and_prefix_sum_large() {
 
 /// Move a cluster of particles (all within 3h of one interior particle) by the
 /// same far displacement, and a few single particles very far away, with large
-/// velocities. Returns the indices moved.
-fn fling(s: &mut ParticleState, h: f64) -> Vec<usize> {
+/// velocities; the last single is the key twin of particle `n / 4`: `wrap` cells
+/// of size `cell` away along x, a multiple of the key's period 2^11 and of the
+/// slot table, so that it lands in the same slot with the same cell key and only
+/// the build's radius test keeps it out of that particle's list. Returns the
+/// indices moved (the singles last).
+fn fling(s: &mut ParticleState, h: f64, cell: f64, wrap: usize) -> Vec<usize> {
     let n = s.len();
     let centre = s.x[n / 2];
     let d2 = |a: [f64; 3], b: [f64; 3]| (0..3).map(|k| (a[k] - b[k]).powi(2)).sum::<f64>();
@@ -158,8 +171,16 @@ fn fling(s: &mut ParticleState, h: f64) -> Vec<usize> {
         s.v[i] = [300.0 * (k as f64 + 1.0), -150.0, 0.0];
         moved.push(i);
     }
+    let (twin, of) = (n - 100, n / 4);
+    assert!(!moved.contains(&of) && !moved.contains(&twin));
+    s.x[twin] = [s.x[of][0] + wrap as f64 * cell, s.x[of][1], s.x[of][2]];
+    s.v[twin] = [20.0, 0.0, 0.0];
+    moved.push(twin);
     moved
 }
+
+/// The single particles [`fling`] moves (after its cluster).
+const SINGLES: usize = 4;
 
 #[test]
 fn flung_particles_are_found_and_nothing_is_lost() {
@@ -168,16 +189,24 @@ fn flung_particles_are_found_and_nothing_is_lost() {
     let scene = Scene::new(&c);
     let mut s = rocksph::setup::try_build(&c).expect("build");
     perturb(&mut s, scene.dims, scene.dx, 11);
-    let moved = fling(&mut s, scene.h);
+    let cell = scene.kernel.support();
+    let table = rocksph::gpu::buffers::Sizes::new(s.len(), 1, 65_535).table;
+    let wrap = table.max(2048);
+    let moved = fling(&mut s, scene.h, cell, wrap);
     let n = s.len();
     eprintln!(
-        "{n} particles, {} flung (a cluster of {} and 3 singles)",
+        "{n} particles, {} flung (a cluster of {} and {SINGLES} singles, the last the key twin of particle {} at {wrap} cells)",
         moved.len(),
-        moved.len() - 3
+        moved.len() - SINGLES,
+        n / 4
     );
     let mut g = GpuStepper::new(&ctx, &scene).expect("stepper");
     g.upload(&s).expect("upload");
-    check_binning(&mut g, &s, scene.kernel.support());
+    check_binning(&mut g, &s, cell);
+    // The twin shares its cell key and slot with particle n / 4 (so the build
+    // meets it among that cell's candidates and must reject it by distance).
+    let (_, _, cellc) = g.debug_bin().expect("binning");
+    assert_eq!(cellc[n - 100], cellc[n / 4], "the key twin's key and slot");
 
     // Neighbour sums against the CPU (whose hash map has no box at all): the
     // correction matrices, accelerations and velocity gradients, 1e-5 relative
@@ -192,14 +221,14 @@ fn flung_particles_are_found_and_nothing_is_lost() {
     let nb = neighbours::find(&s.x, scene.dims, &scene.kernel);
     let cluster_pairs: usize = moved
         .iter()
-        .take(moved.len() - 3)
+        .take(moved.len() - SINGLES)
         .map(|&i| nb.of(i).len())
         .sum();
     assert!(
         cluster_pairs > 0,
         "the flung cluster must keep neighbours of its own"
     );
-    for &i in moved.iter().rev().take(3) {
+    for &i in moved.iter().rev().take(SINGLES) {
         assert!(
             nb.of(i).is_empty(),
             "single flung particles have no neighbours"
@@ -254,7 +283,7 @@ fn flung_particles_are_found_and_nothing_is_lost() {
     let sub = |v: &[f64]| -> Vec<f64> {
         moved
             .iter()
-            .take(moved.len() - 3)
+            .take(moved.len() - SINGLES)
             .flat_map(|&i| [v[2 * i], v[2 * i + 1]])
             .collect()
     };

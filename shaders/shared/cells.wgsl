@@ -20,3 +20,12 @@ fn hash_cell(c: vec3<i32>) -> u32 {
 fn pair_vec(i: u32, j: u32, ui: vec3<f32>, uj: vec3<f32>) -> vec3<f32> {
     return (x0m[i].xyz - x0m[j].xyz) + (ui - uj);
 }
+
+/// A cell's key: its coordinates packed modulo 2^11 (x, y) and 2^10 (z) into one
+/// word. Distinct for any two cells less than 1024 cells apart along every axis,
+/// so for the 3 x 3 (x 3) cells a build visits; a particle of a far cell with the
+/// same key is rejected by the build's radius test.
+fn cell_key(c: vec3<i32>) -> u32 {
+    let u = bitcast<vec3<u32>>(c);
+    return (u.x & 0x7ffu) | ((u.y & 0x7ffu) << 11u) | ((u.z & 0x3ffu) << 22u);
+}

@@ -5,18 +5,29 @@
 // with ARTIFICIAL_STRESS plus (R_i B_iᵀ + R_j B_jᵀ)∇_iW_ij (W_ij/W(Δp))⁴, R the
 // in-plane artificial stress of Gray, Monaghan & Swift 2001 (CPU twin
 // src/physics/artificial_stress.rs).
+//
+// What a pair needs of each of its particles (its `Side`) depends on that
+// particle alone, so it is formed once per particle: the matrix T = σ/ρ² Bᵀ
+// (a pair's stress term is then T ∇W, one matrix-vector product), ρ and c.
+// With the kernel correction, correction.wgsl forms every particle's Side after
+// B and stores it (shared/pair_terms.wgsl), boundary.wgsl::boundary_stress
+// again for the platens whose stress it sets, and the gathers load 48 bytes per
+// neighbour in place of its stress, B, density and material; without it
+// (B = I) the gathers form the Sides as they read the stress (the stub of
+// src/gpu/shaders.rs).
 
 /// What a pair needs of one of its particles.
 struct Side {
-    /// diag and off-diagonal (xy, yz, zx) parts of σ/ρ².
-    diag: vec3<f32>,
-    off: vec3<f32>,
-    b: Rows,
+    /// T = σ/ρ² Bᵀ as rows (T g = σ/ρ² (Bᵀ g)).
+    t: Rows,
     rho: f32,
     c: f32,
-    /// The artificial stress R (diag, off), zero unless ARTIFICIAL_STRESS.
-    rdiag: vec3<f32>,
-    roff: vec3<f32>,
+    /// R Bᵀ with R the artificial stress; zero unless ARTIFICIAL_STRESS.
+    rt: Rows,
+}
+
+fn zero_rows() -> Rows {
+    return Rows(vec3<f32>(0.0), vec3<f32>(0.0), vec3<f32>(0.0));
 }
 
 /// In-plane R = r₂ I + (r₁ − r₂)(s − s₂ I)/(s₁ − s₂), r_k = −ε max(s_k, 0), of the
@@ -46,22 +57,42 @@ fn load_b(i: u32) -> Rows {
     return Rows(bmat[3u * i].xyz, bmat[3u * i + 1u].xyz, bmat[3u * i + 2u].xyz);
 }
 
-fn side_of(i: u32) -> Side {
-    let rho = rho_of(i);
-    let inv_rho2 = 1.0 / (rho * rho);
-    let sa = stress_a[i];
-    let diag = (sa.xyz + vec3<f32>(sa.w)) * inv_rho2;
-    let off = stress_b[i].xyz * inv_rho2;
-    var r = array<vec3<f32>, 2>(vec3<f32>(0.0), vec3<f32>(0.0));
-    if ARTIFICIAL_STRESS {
-        r = artificial_stress(diag, off);
+/// Rows of S Bᵀ for the symmetric S = (diag, off): (S Bᵀ)[k][m] = S_k · B_m
+/// (S itself without the correction, where B = I).
+fn sym_times_bt(diag: vec3<f32>, off: vec3<f32>, b: Rows) -> Rows {
+    let s0 = vec3<f32>(diag.x, off.x, off.z);
+    let s1 = vec3<f32>(off.x, diag.y, off.y);
+    let s2 = vec3<f32>(off.z, off.y, diag.z);
+    if !CORRECTION {
+        return Rows(s0, s1, s2);
     }
-    return Side(diag, off, load_b(i), rho, material_at(i).sound_speed, r[0], r[1]);
+    return Rows(
+        vec3<f32>(dot(s0, b.r0), dot(s0, b.r1), dot(s0, b.r2)),
+        vec3<f32>(dot(s1, b.r0), dot(s1, b.r1), dot(s1, b.r2)),
+        vec3<f32>(dot(s2, b.r0), dot(s2, b.r1), dot(s2, b.r2)),
+    );
+}
+
+/// The Side of a particle with stress (sa: deviator diagonal and mean, sb:
+/// shear), density rho, sound speed c and correction matrix b.
+fn side_from(sa: vec4<f32>, sb: vec3<f32>, rho: f32, c: f32, b: Rows) -> Side {
+    let inv_rho2 = 1.0 / (rho * rho);
+    let diag = (sa.xyz + vec3<f32>(sa.w)) * inv_rho2;
+    let off = sb * inv_rho2;
+    var rt = zero_rows();
+    if ARTIFICIAL_STRESS {
+        let r = artificial_stress(diag, off);
+        rt = sym_times_bt(r[0], r[1], b);
+    }
+    return Side(sym_times_bt(diag, off, b), rho, c, rt);
+}
+
+/// Particle i's Side from its state as it is now, with correction matrix b.
+fn side_now(i: u32, b: Rows) -> Side {
+    return side_from(stress_a[i], stress_b[i].xyz, rho_of(i), material_at(i).sound_speed, b);
 }
 
 fn pair_force(si: Side, sj: Side, xij: vec3<f32>, r2: f32, g: vec3<f32>, vij: vec3<f32>) -> vec3<f32> {
-    let gi = rows_t_vec(si.b, g);
-    let gj = rows_t_vec(sj.b, g);
     let vx = dot(vij, xij);
     var pi = 0.0;
     if vx < 0.0 {
@@ -69,11 +100,11 @@ fn pair_force(si: Side, sj: Side, xij: vec3<f32>, r2: f32, g: vec3<f32>, vij: ve
         let c_bar = 0.5 * (si.c + sj.c);
         pi = (-P.av_alpha * c_bar * mu + P.av_beta * mu * mu) / (0.5 * (si.rho + sj.rho));
     }
-    var f = sym_vec(si.diag, si.off, gi) + sym_vec(sj.diag, sj.off, gj) - pi * g;
+    var f = rows_vec(si.t, g) + rows_vec(sj.t, g) - pi * g;
     if ARTIFICIAL_STRESS {
         let q = kernel_w(sqrt(r2)) * P.art_inv_w_dx;
         let q2 = q * q;
-        f += q2 * q2 * (sym_vec(si.rdiag, si.roff, gi) + sym_vec(sj.rdiag, sj.roff, gj));
+        f += q2 * q2 * (rows_vec(si.rt, g) + rows_vec(sj.rt, g));
     }
     return f;
 }

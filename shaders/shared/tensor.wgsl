@@ -11,6 +11,11 @@ fn identity_rows() -> Rows {
     return Rows(vec3<f32>(1.0, 0.0, 0.0), vec3<f32>(0.0, 1.0, 0.0), vec3<f32>(0.0, 0.0, 1.0));
 }
 
+/// m · v.
+fn rows_vec(m: Rows, v: vec3<f32>) -> vec3<f32> {
+    return vec3<f32>(dot(m.r0, v), dot(m.r1, v), dot(m.r2, v));
+}
+
 /// mᵀ · v.
 fn rows_t_vec(m: Rows, v: vec3<f32>) -> vec3<f32> {
     return v.x * m.r0 + v.y * m.r1 + v.z * m.r2;

@@ -50,6 +50,10 @@ pub enum Bound {
     Damage,
     /// Heterogeneity model I's moduli scatter (`shaders/shared/moduli.wgsl`).
     Moduli,
+    /// The kernel correction (`shaders/shared/pair_terms.wgsl`).
+    Correction,
+    /// The kernel correction with the artificial stress.
+    CorrectionArtificial,
 }
 
 impl Bound {
@@ -58,6 +62,8 @@ impl Bound {
             Bound::Always => true,
             Bound::Damage => v.damage,
             Bound::Moduli => v.moduli,
+            Bound::Correction => v.correction,
+            Bound::CorrectionArtificial => v.correction && v.artificial_stress,
         }
     }
 }
@@ -167,8 +173,9 @@ pub const ENERGY: BufferSpec = particles("energy", 12, 4).reordered().downloaded
 /// Group, pressure-region bit and material (`shaders::PRESSURE_REGION_BIT`).
 pub const INFO: BufferSpec = particles("info", 13, 4).reordered();
 pub const SURFACE: BufferSpec = particles("surface", 14, 16).reordered();
-/// Cell coordinates and slot of each particle (binning).
-pub const CELLC: BufferSpec = particles("cellc", 15, 16);
+/// Cell key (`shaders/shared/cells.wgsl::cell_key`) and slot of each particle
+/// (binning).
+pub const CELLC: BufferSpec = particles("cellc", 15, 8);
 pub const RANK: BufferSpec = particles("rank", 16, 4);
 pub const COUNTS: BufferSpec = spec("counts", 17, Size::Counts);
 /// Particle indices in slot order (also the reordering's order).
@@ -227,6 +234,14 @@ pub const STRENGTHS: BufferSpec = spec(
 pub const MODULUS_FACTOR: BufferSpec = particles("modulus_factor", 44, 4)
     .reordered()
     .when(Bound::Moduli);
+
+/// Each particle's pair terms T = σ/ρ² Bᵀ (three vec4 rows, ρ and c in the w
+/// of the first two), formed by the correction pass and read by every pair of
+/// momentum and energy (`shaders/shared/pair_terms.wgsl`).
+pub const PAIR_TERMS: BufferSpec = particles("pair_terms", 37, 48).when(Bound::Correction);
+/// R Bᵀ of each particle, R the artificial stress (three vec4 rows).
+pub const PAIR_TERMS_ART: BufferSpec =
+    particles("pair_terms_art", 38, 48).when(Bound::CorrectionArtificial);
 
 /// The neighbour lists, slot-major (`shaders/shared/neighbour_list.wgsl`).
 pub const NLIST: BufferSpec = spec("neighbour_list", 33, Size::List);
@@ -309,6 +324,8 @@ pub const TABLE: &[BufferSpec] = &[
     STRENGTH_FACTOR,
     STRENGTHS,
     MODULUS_FACTOR,
+    PAIR_TERMS,
+    PAIR_TERMS_ART,
     PARTIALS,
     ARGS,
     GUARD,

@@ -9,14 +9,14 @@ use super::stepper::GpuStepper;
 use crate::passes::Pass;
 use crate::state::{SolverError, StepControl};
 
-/// (slot starts, particle indices in slot order, cell coordinates and slot per
-/// particle) of [`GpuStepper::debug_bin`].
-pub type BinDump = (Vec<u32>, Vec<u32>, Vec<[i32; 4]>);
+/// (slot starts, particle indices in slot order, cell key and slot per particle)
+/// of [`GpuStepper::debug_bin`].
+pub type BinDump = (Vec<u32>, Vec<u32>, Vec<[u32; 2]>);
 
 impl GpuStepper {
     /// Run only the binning passes (tests; the neighbour lists are left as they
     /// are): returns (cell starts, sorted indices,
-    /// cell coordinates with slot).
+    /// cell key with slot).
     pub fn debug_bin(&mut self) -> Result<BinDump, SolverError> {
         let b = self.bufs()?;
         let mut enc = self

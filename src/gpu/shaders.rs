@@ -35,6 +35,39 @@ const TENSOR: &str = include_str!("../../shaders/shared/tensor.wgsl");
 const CELLS: &str = include_str!("../../shaders/shared/cells.wgsl");
 const LIST: &str = include_str!("../../shaders/shared/neighbour_list.wgsl");
 const FORCE: &str = include_str!("../../shaders/shared/force.wgsl");
+const PAIR_TERMS: &str = include_str!("../../shaders/shared/pair_terms.wgsl");
+/// The artificial-stress half of the stored pair terms (kernel correction and
+/// artificial stress): R Bᵀ in its own buffer (`buffers::PAIR_TERMS_ART`).
+const PAIR_TERMS_ART: &str = "// R Bᵀ of each particle (src/gpu/shaders.rs).
+@group(0) @binding(38) var<storage, read_write> pair_terms_art: array<vec4<f32>>;
+fn stored_rt(i: u32) -> Rows {
+    let k = 3u * i;
+    return Rows(pair_terms_art[k].xyz, pair_terms_art[k + 1u].xyz, pair_terms_art[k + 2u].xyz);
+}
+fn store_rt(i: u32, r: Rows) {
+    let k = 3u * i;
+    pair_terms_art[k] = vec4<f32>(r.r0, 0.0);
+    pair_terms_art[k + 1u] = vec4<f32>(r.r1, 0.0);
+    pair_terms_art[k + 2u] = vec4<f32>(r.r2, 0.0);
+}
+";
+/// No artificial stress: nothing more is stored.
+const PAIR_TERMS_ART_STUB: &str = "// No artificial stress (src/gpu/shaders.rs).
+fn stored_rt(i: u32) -> Rows {
+    return zero_rows();
+}
+fn store_rt(i: u32, r: Rows) {}
+";
+/// Without the kernel correction the Sides are formed where they are read
+/// (B = I), and nothing is stored.
+const PAIR_TERMS_STUB: &str = "// No kernel correction: Sides formed as read (src/gpu/shaders.rs).
+fn side_of(i: u32) -> Side {
+    return side_now(i, identity_rows());
+}
+fn store_side(i: u32, s: Side) {}
+fn store_pair_terms(i: u32, b: Rows) {}
+fn store_platen_pair_terms(i: u32, sa: vec4<f32>, sb: vec3<f32>) {}
+";
 const STRENGTH: &str = include_str!("../../shaders/shared/strength.wgsl");
 const DAMAGE: &str = include_str!("../../shaders/shared/damage.wgsl");
 const MODULI: &str = include_str!("../../shaders/shared/moduli.wgsl");
@@ -69,7 +102,9 @@ pub struct PassSource {
     /// Prepend the read-only neighbour lists and their walk (gather passes),
     /// with the displacement the pass measures its pairs with.
     pub list: Option<PairsAt>,
-    /// Prepend the pair force of momentum and energy.
+    /// Prepend the pair force of momentum and energy and the pair terms
+    /// (`shaders/shared/force.wgsl`, `pair_terms.wgsl`): the gathers that read
+    /// them and the passes that store them (correction, boundary).
     pub force: bool,
     pub entry_points: &'static [&'static str],
 }
@@ -122,7 +157,7 @@ pub const PASSES: &[PassSource] = &[
         source: include_str!("../../shaders/correction.wgsl"),
         particles: true,
         list: Some(PairsAt::Now),
-        force: false,
+        force: true,
         entry_points: &["main"],
     },
     PassSource {
@@ -154,7 +189,7 @@ pub const PASSES: &[PassSource] = &[
         source: include_str!("../../shaders/boundary.wgsl"),
         particles: true,
         list: Some(PairsAt::Now),
-        force: false,
+        force: true,
         entry_points: &["boundary_stress", "boundary_velocity"],
     },
     PassSource {
@@ -407,6 +442,18 @@ impl Variant {
         if p.force {
             s.push_str(FORCE);
             s.push('\n');
+            if self.correction {
+                s.push_str(PAIR_TERMS);
+                s.push('\n');
+                s.push_str(if self.artificial_stress {
+                    PAIR_TERMS_ART
+                } else {
+                    PAIR_TERMS_ART_STUB
+                });
+            } else {
+                s.push_str(PAIR_TERMS_STUB);
+            }
+            s.push('\n');
         }
         if DAMAGE_PASSES.contains(&p.name) {
             if self.damage {
@@ -603,11 +650,38 @@ mod tests {
                     let want = v.damage && DAMAGE_PASSES.contains(&p.name) && !state_only;
                     assert_eq!(damage, want, "{}::{e} ({v:?}) damage bindings", p.name);
                     // The modulus factors (44) only where the moduli vary, and
-                    // there by every pass that reads a material's elastic constants.
+                    // there by every pass that reads a material's elastic constants
+                    // (with the kernel correction, the correction pass and
+                    // boundary_stress too: they store the pair terms' c).
                     let moduli = b.iter().any(|u| u.binding == 44);
-                    let reads = ["update", "diagnostics", "momentum", "energy"];
-                    let want = v.moduli && reads.contains(&p.name) && !state_only;
+                    // The gathers read c from the stored pair terms when the
+                    // correction is on.
+                    let reads: &[&str] = if v.correction {
+                        &["update", "diagnostics"]
+                    } else {
+                        &["update", "diagnostics", "momentum", "energy"]
+                    };
+                    let stores = v.correction
+                        && [("correction", "main"), ("boundary", "boundary_stress")]
+                            .contains(&(p.name, *e));
+                    let want = v.moduli && (reads.contains(&p.name) || stores) && !state_only;
                     assert_eq!(moduli, want, "{}::{e} ({v:?}) modulus bindings", p.name);
+                    // The pair terms (37, 38) exactly in the kernel-correction
+                    // variants, by the passes that store or read them; R Bᵀ only
+                    // with the artificial stress.
+                    let gathers = ["momentum", "energy"].contains(&p.name);
+                    for (binding, on) in [
+                        (37, v.correction),
+                        (38, v.correction && v.artificial_stress),
+                    ] {
+                        let bound = b.iter().any(|u| u.binding == binding);
+                        assert_eq!(
+                            bound,
+                            on && (gathers || stores),
+                            "{}::{e} ({v:?}) binding {binding}",
+                            p.name
+                        );
+                    }
                 }
             }
         }
