@@ -261,6 +261,28 @@ mod two_targets {
         )
     }
 
+    /// The factor on σc and σt of the shipped 0.4 mm pair over the dx = 1 mm
+    /// pair (165.75 / 93.68, the 1 mm pair's UCS at 0.4 mm; VALIDATION.md "The
+    /// two-target calibration at dx = 0.4 mm"), as its descriptions print it.
+    const PAIR_04_OVER_1MM: f64 = 1.769321;
+    /// The 1 mm pair's factors over the one-target 0.4 mm strengths it was
+    /// calibrated from (0.294278 on σc and σt, 0.701671 more on σt).
+    const PAIR_1MM: [f64; 2] = [0.294278, 0.701671];
+
+    /// [`cases`] with the one-target calibration's mineral strengths (the
+    /// 0.4 mm pair shipped until 2026-12-25, σc/σt = 9.75 for every mineral),
+    /// recovered from the shipped pair through the factors above.
+    fn one_target_cases() -> (Case, Case) {
+        let (b, d) = cases();
+        let k = [
+            1.0 / (PAIR_1MM[0] * PAIR_04_OVER_1MM),
+            1.0 / PAIR_1MM[1],
+        ];
+        let b = knobbed(&b, Knob::Tension, k).expect("in range");
+        let d = same_rock(&b, &d).expect("same rock");
+        (b, d)
+    }
+
     fn trial(c: &Case) -> anyhow::Result<Summary> {
         let scene = Scene::new(c);
         let mut st = CpuStepper::new(&scene);
@@ -361,30 +383,33 @@ mod two_targets {
         let e = knobbed(&b, Knob::Rtc, [1.0, 0.8]).expect_err("rtc 0.466");
         let msg = e.to_string();
         assert!(msg.contains("rtc") && msg.contains("[0.5, 1]"), "{msg}");
-        let e = knobbed(&b, Knob::Tension, [1.0, 12.0]).expect_err("σt > σc");
+        // Every mineral's σc/σt is 13.9 in the shipped pair.
+        let e = knobbed(&b, Knob::Tension, [1.0, 20.0]).expect_err("σt > σc");
         assert!(
             e.to_string().contains("reaches its compressive strength"),
             "{e}"
         );
     }
 
-    /// The shipped two-target calibrated pair (`cases/*-calibrated-dx1mm.json`,
-    /// VALIDATION.md "Calibration to two targets") holds the same material
-    /// constants in the block and the disc (exactly: the disc takes the block's),
-    /// and they are the shipped 0.4 mm strengths times the calibration's factors
-    /// (0.294278 on σc and σt, 0.701671 more on σt, as its descriptions say; to
-    /// 1e-5: the factors are printed to six decimals).
+    /// The shipped two-target calibrated pairs (`cases/*-calibrated-dx1mm.json`
+    /// and `cases/*-n1-2-calibrated.json`, VALIDATION.md "Calibration to two
+    /// targets" and "The two-target calibration at dx = 0.4 mm") hold the same
+    /// material constants in the block and the disc (exactly: the disc takes the
+    /// block's), and the 0.4 mm pair is the 1 mm pair times 1.769321 on every
+    /// mineral's σc and σt, as its descriptions say (to 1e-6: the factor is
+    /// printed to six decimals).
     #[test]
     fn shipped_pair_holds_the_same_strengths() {
         let b = case(&case_file("ucs-2d-n1-2-calibrated-dx1mm.json"), &[]);
         let d = case(&case_file("brazilian-2d-n1-2-calibrated-dx1mm.json"), &[]);
         assert_eq!(b.materials(), d.materials());
-        let (orig, _) = cases();
-        for (x, y) in orig.materials().iter().zip(b.materials()) {
+        let (b4, d4) = cases();
+        assert_eq!(b4.materials(), d4.materials());
+        for (x, y) in b.materials().iter().zip(b4.materials()) {
             let sc = y.compressive_strength / x.compressive_strength;
             let st = y.tensile_strength / x.tensile_strength;
-            assert!((sc / 0.294278 - 1.0).abs() < 1e-5, "{sc}");
-            assert!((st / (0.294278 * 0.701671) - 1.0).abs() < 1e-5, "{st}");
+            assert!((sc / PAIR_04_OVER_1MM - 1.0).abs() < 1e-6, "{sc}");
+            assert!((st / PAIR_04_OVER_1MM - 1.0).abs() < 1e-6, "{st}");
         }
     }
 
@@ -449,24 +474,28 @@ mod two_targets {
 
     /// The two-target calibration on real runs (CPU, dx = 2.5 mm, 10 /s), on a
     /// target pair made by known knob values, so the answer is known: the
-    /// coarse block and disc run with the strength scale 0.5 and the minerals'
+    /// coarse block and disc with the one-target strengths ([`one_target_cases`]:
+    /// from the shipped pair's σc/σt = 13.9 the calibration's fixed σt probe,
+    /// × 0.7, makes a coarse block that does not peak within a trial's 2 %
+    /// strain) run with the strength scale 0.5 and the minerals'
     /// σt × 0.8 give (σc*, σt*); calibrating the cases as given (scale 1,
     /// tension 1: both strengths then more than the tolerance off) to that pair
     /// must converge within 1 % of each target in at most 8 iterations, and
     /// land on the known knobs. The knob bound, 5 % on each factor, is about
     /// four times what a 1 % strength tolerance allows through the inverse of
     /// the sensitivity at this spacing (printed; measured with the rand_distr
-    /// Weibull draw [[0.90, −2.88], [0.95, 0.002]], whose inverse's rows sum to
-    /// 1.06 and 0.67 in magnitude, so 1 % on each strength moves a knob by at
-    /// most 1.1 %; with the earlier hand-written draw [[1.00, −2.37], [0.76,
+    /// Weibull draw [[0.90, −2.88], [0.84, 0.03]], whose inverse's rows sum to
+    /// 1.19 and 0.71 in magnitude, so 1 % on each strength moves a knob by at
+    /// most 1.2 %; with the earlier hand-written draw [[1.00, −2.37], [0.76,
     /// 0.15]], 1.3 and 0.9), so a pass means the iteration found the known
-    /// knobs, not another pair that happens to fit (measured: 6 iterations,
-    /// knobs 0.4993 and 0.7989, about 18 s on the quiet machine; hand-written
-    /// draw: 5 iterations, 0.4928 and 0.7942). The cases written back carry the
-    /// same strengths.
+    /// knobs, not another pair that happens to fit (measured: 5 iterations,
+    /// knobs 0.5044 and 0.8000, about 38 s beside two other runs; the same
+    /// strengths taken from the one-target case file itself before 2026-12-25:
+    /// 6 iterations, 0.4993 and 0.7989; hand-written draw: 5 iterations, 0.4928
+    /// and 0.7942). The cases written back carry the same strengths.
     #[test]
     fn coarse_pair_recovers_known_knobs() {
-        let (b, d) = cases();
+        let (b, d) = one_target_cases();
         let known = [0.5, 0.8];
         let kb = knobbed(&b, Knob::Tension, known).expect("known knobs");
         let kd = same_rock(&kb, &d).expect("same rock");

@@ -50,26 +50,26 @@ fn sigma_t(r: &RunResult) -> f64 {
 }
 
 /// DIF(120) = σt(120 /s) / σt(1 /s) of the calibrated disc (seed 1, default
-/// law) above 1.2.
+/// law) above 1.4.
 ///
 /// Measured at this size (CPU, `rocksph sweep
 /// cases/brazilian-2d-n1-2-calibrated.json --rates 1,120 --backend cpu --set
 /// particles.spacing=2e-3 --set output.vtk_every=0 [--set
-/// heterogeneity.seed=2|3]`, the rand_distr Weibull draw): DIF(120) = 1.350,
-/// 1.262, 1.486 over seeds 1, 2, 3 (mean 1.366, sample standard deviation
-/// 0.113; σt(1 /s) 22.29, 24.32, 21.13 MPa). With the earlier hand-written draw
-/// the same seeds gave 1.334, 1.299, 1.341, and VALIDATION.md has 1.29 ± 0.08
-/// at dx = 1 mm, so the CI size keeps the figure. The model's strength surface
-/// is rate-independent, so a quasi-static answer would be DIF = 1: the whole
-/// 1.3 is the disc's inertia (at 120 /s it peaks after a few wave transits)
-/// with the artificial viscosity (VALIDATION.md: the largest single
-/// contributor). The floor 1.2 fails a rate-independent (quasi-static) result
-/// and any loss of most of that dynamic part; it sits 1.5 standard deviations
-/// of the seed spread below the seed mean and 0.15 below this seed's 1.350
-/// (the runs are deterministic f64, so only a change of the model or the
-/// scheme can cross it). Both runs must reach the post-peak stop and damage
-/// particles by the peak, so the σt compared are peaks of failing discs. About
-/// 15 s (1 /s, 16 680 steps) and 0.5 s (120 /s) alone on one core.
+/// heterogeneity.seed=2|3]`, the two-target 0.4 mm calibration shipped on
+/// 2026-12-25): DIF(120) = 1.551, 1.526, 1.519 over seeds 1, 2, 3 (mean 1.532,
+/// sample standard deviation 0.017; σt(1 /s) 13.06, 12.78, 13.36 MPa). With
+/// the one-target calibration shipped before (σc/σt = 9.75 for every mineral,
+/// against 13.9 now) the same seeds gave 1.350, 1.262, 1.486, and the floor was
+/// 1.2. The model's strength surface is rate-independent, so a quasi-static
+/// answer would be DIF = 1: the whole 0.5 is the disc's inertia (at 120 /s it
+/// peaks after a few wave transits) with the artificial viscosity
+/// (VALIDATION.md: the largest single contributor). The floor 1.4 fails a
+/// rate-independent (quasi-static) result and the loss of a quarter of that
+/// dynamic part; it sits 0.12 below the lowest of the three seeds (the runs are
+/// deterministic f64, so only a change of the model, the scheme or the case
+/// can cross it). Both runs must reach the post-peak stop and damage particles
+/// by the peak, so the σt compared are peaks of failing discs. About 20 s
+/// (1 /s, 10 040 steps) and 1 s (120 /s) on one core beside two other runs.
 #[test]
 fn calibrated_disc_dif_120_above_floor() {
     let slow = disc(1.0, &[]);
@@ -77,7 +77,7 @@ fn calibrated_disc_dif_120_above_floor() {
     let dif = sigma_t(&fast) / sigma_t(&slow);
     eprintln!("DIF(120) = {dif:.4}");
     assert!(slow.summary.damaged_at_peak > 0 && fast.summary.damaged_at_peak > 0);
-    assert!(dif > 1.2, "DIF(120) = {dif:.4} (floor 1.2)");
+    assert!(dif > 1.4, "DIF(120) = {dif:.4} (floor 1.4)");
 }
 
 /// Damaged > failed at the disc's peak, at 1 and at 120 /s, with the
@@ -85,29 +85,27 @@ fn calibrated_disc_dif_120_above_floor() {
 /// "damage-rate", "time": 5e-6}`, README "Damage-law options"; seed 1).
 ///
 /// With the default law (implicit, local) the calibrated disc has damaged ==
-/// failed at every peak: the feldspar's softening modulus is ~7 × 3G, so a
-/// particle that yields jumps to D = 1 in one step (measured at this size with
-/// the rand_distr draw, damaged/failed at the peak at 1 and 120 /s: 3/3 and
-/// 26/26 for seed 1, 4/4 and 28/28 for seed 2, 3/3 and 35/35 for seed 3); it is
-/// not asserted there. The rate limit caps ΔD at Δt/τc per step (~50 steps of
+/// failed at every peak: the feldspar's softening modulus is several times 3G,
+/// so a particle that yields jumps to D = 1 in one step (measured at this size,
+/// seed 1, with the 0.4 mm two-target calibration shipped on 2026-12-25:
+/// damaged/failed at the peak 3/3 at 1 /s and 55/55 at 120 /s); it is not
+/// asserted there. The rate limit caps ΔD at Δt/τc per step (~50 steps of
 /// ~1e-7 s to fail), so particles that yield shortly before the peak are still
 /// softening at it. Measured at this size (`rocksph sweep` as in
 /// `calibrated_disc_dif_120_above_floor` plus that `--set`), damaged/failed at
-/// the peak, seeds 1, 2, 3: 3/2, 4/4, 15/9 at 1 /s and 40/11, 43/14, 54/22 at
-/// 120 /s (σt 22.31 / 34.00 MPa for seed 1; DIF 1.52, 1.48, 1.44). So at
-/// 1 /s the property holds for seeds 1 and 3 but not for seed 2, where the
-/// four particles damaged by the peak have all failed: at 1 /s the margin is
-/// zero to six particles, the first of the splitting crack; at 120 /s it holds
-/// on every seed by 29 to 32 particles. The test asserts seed 1 (margin one
-/// particle at 1 /s; the runs are deterministic f64, so it fails only if the
-/// law stops leaving a partially damaged particle at the peak). It shows the
-/// law can hold damage below failure at the peak; it does not show the
+/// the peak, seeds 1, 2, 3: 6/5, 6/5, 3/1 at 1 /s and 58/23, 66/42, 59/29 at
+/// 120 /s (σt 13.17 / 24.87 MPa for seed 1; DIF 1.89, 1.94, 1.88). So the
+/// property holds on every seed, at 1 /s by one or two particles (the first of
+/// the splitting crack), at 120 /s by 24 to 35. The test asserts seed 1 (margin
+/// one particle at 1 /s; the runs are deterministic f64, so it fails only if
+/// the law stops leaving a partially damaged particle at the peak). It shows
+/// the law can hold damage below failure at the peak; it does not show the
 /// "3 × as many damaged as failed" target, which the tension softening with a
-/// crack band meets (the next test). (With the
-/// earlier hand-written draw: 3/2, 5/4, 7/4 and 54/14, 32/9, 44/14.) The crack
-/// band l_c = 20 mm (εpf × 10) gave 3/3 at 1 /s for seed 1 (hand-written draw),
-/// so it is not the law asserted. About 15 s (1 /s) and 1 s
-/// (120 /s) alone.
+/// crack band meets (the next test). (With the one-target calibration shipped
+/// before: 3/2, 4/4, 15/9 and 40/11, 43/14, 54/22; with the earlier
+/// hand-written draw: 3/2, 5/4, 7/4 and 54/14, 32/9, 44/14.) The crack band
+/// l_c = 20 mm (εpf × 10) gave 3/3 at 1 /s for seed 1 (hand-written draw), so
+/// it is not the law asserted. About 20 s (1 /s) and 1 s (120 /s).
 #[test]
 fn damage_rate_disc_has_more_damaged_than_failed_at_the_peak() {
     for rate in [1.0, 120.0] {
