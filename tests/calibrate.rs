@@ -274,10 +274,7 @@ mod two_targets {
     /// recovered from the shipped pair through the factors above.
     fn one_target_cases() -> (Case, Case) {
         let (b, d) = cases();
-        let k = [
-            1.0 / (PAIR_1MM[0] * PAIR_04_OVER_1MM),
-            1.0 / PAIR_1MM[1],
-        ];
+        let k = [1.0 / (PAIR_1MM[0] * PAIR_04_OVER_1MM), 1.0 / PAIR_1MM[1]];
         let b = knobbed(&b, Knob::Tension, k).expect("in range");
         let d = same_rock(&b, &d).expect("same rock");
         (b, d)
