@@ -4,7 +4,8 @@
 # One strain-rate sweep of CASE (default 1 and 120 /s; v0 = rate L / 2) on the CPU
 # reference, one thread, nice'd, into out/causes/NAME; dx = 1 mm unless a later --set
 # particles.spacing=... overrides it. scripts/causes_table.py NAME... reads the results.
-# The rows of the table (one line each):
+# The rows of the table (one line each) used the one-target N1-2 pair shipped until
+# 2026-12-25 (commit caea082); the case files now hold the two-target 0.4 mm calibration.
 #   disc:  B=cases/brazilian-2d-n1-2-calibrated.json   UCS: U=cases/ucs-2d-n1-2-calibrated.json
 #   scripts/causes.sh disc-s1 $B                  (seeds: --set heterogeneity.seed=2, 3)
 #   RATES=120 scripts/causes.sh disc-ramp0 $B --set loading.ramp_time=0   (also 1e-5, 2e-4)
