@@ -70,7 +70,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) 
     if i >= P.n {
         return;
     }
-    var m = Rows(vec3<f32>(0.0), vec3<f32>(0.0), vec3<f32>(0.0));
+    var m = zero_rows();
     let ui = pair_disp(i);
     for (var k = 0u; k < list_len[i]; k++) {
         let nb = pair_at(i, k, ui);

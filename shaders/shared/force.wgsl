@@ -26,10 +26,6 @@ struct Side {
     rt: Rows,
 }
 
-fn zero_rows() -> Rows {
-    return Rows(vec3<f32>(0.0), vec3<f32>(0.0), vec3<f32>(0.0));
-}
-
 /// In-plane R = r₂ I + (r₁ − r₂)(s − s₂ I)/(s₁ − s₂), r_k = −ε max(s_k, 0), of the
 /// stress over ρ² `s` (diag, off); src/physics/artificial_stress.rs.
 fn artificial_stress(diag: vec3<f32>, off: vec3<f32>) -> array<vec3<f32>, 2> {

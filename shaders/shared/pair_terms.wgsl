@@ -8,6 +8,7 @@
 
 @group(0) @binding(37) var<storage, read_write> pair_terms: array<vec4<f32>>;
 
+/// Particle i's Side as the correction pass (or boundary_stress) stored it.
 fn side_of(i: u32) -> Side {
     let k = 3u * i;
     let a = pair_terms[k];
@@ -16,6 +17,7 @@ fn side_of(i: u32) -> Side {
     return Side(Rows(a.xyz, b.xyz, c.xyz), a.w, b.w, stored_rt(i));
 }
 
+/// Store particle i's Side (rows of T with ρ and c; R Bᵀ through `store_rt`).
 fn store_side(i: u32, s: Side) {
     let k = 3u * i;
     pair_terms[k] = vec4<f32>(s.t.r0, s.rho);

@@ -11,6 +11,10 @@ fn identity_rows() -> Rows {
     return Rows(vec3<f32>(1.0, 0.0, 0.0), vec3<f32>(0.0, 1.0, 0.0), vec3<f32>(0.0, 0.0, 1.0));
 }
 
+fn zero_rows() -> Rows {
+    return Rows(vec3<f32>(0.0), vec3<f32>(0.0), vec3<f32>(0.0));
+}
+
 /// m · v.
 fn rows_vec(m: Rows, v: vec3<f32>) -> vec3<f32> {
     return vec3<f32>(dot(m.r0, v), dot(m.r1, v), dot(m.r2, v));

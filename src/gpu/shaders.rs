@@ -64,7 +64,6 @@ const PAIR_TERMS_STUB: &str = "// No kernel correction: Sides formed as read (sr
 fn side_of(i: u32) -> Side {
     return side_now(i, identity_rows());
 }
-fn store_side(i: u32, s: Side) {}
 fn store_pair_terms(i: u32, b: Rows) {}
 fn store_platen_pair_terms(i: u32, sa: vec4<f32>, sb: vec3<f32>) {}
 ";
