@@ -370,6 +370,24 @@ pub struct Clocked {
     pub stop: Option<ClockStop>,
 }
 
+/// One history row of [`Stepper::advance_rows`]: the Δt in force at each of
+/// its steps (as [`Clocked::dts`]) and the diagnostics of the state at its end,
+/// reduced on the device in the same submission (`None` where the row ended at
+/// a stop of the clock: the caller asks [`Stepper::diagnostics`]).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ClockedRow {
+    pub dts: Vec<f64>,
+    pub diagnostics: Option<Diagnostics>,
+}
+
+/// What `Stepper::advance_rows` did: the rows taken, in order (the last one
+/// short where the clock stopped inside it), and why it stopped early.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ClockedRows {
+    pub rows: Vec<ClockedRow>,
+    pub stop: Option<ClockStop>,
+}
+
 /// Errors from a stepper.
 #[derive(Debug, Error)]
 pub enum SolverError {
@@ -420,5 +438,37 @@ pub trait Stepper {
     /// between steps. Only where [`Stepper::has_clock`].
     fn advance_clocked(&mut self, _start: &ClockStart, _n: u64) -> Result<Clocked, SolverError> {
         Err(SolverError::Gpu("this stepper has no clock".into()))
+    }
+    /// Several history rows of `lens` steps each under the stepper's clock from
+    /// `start`, with the diagnostics of each row's end state, in as few
+    /// submissions and read-backs as the stepper can (the GPU: one of each for
+    /// up to `gpu::buffers::MAX_BATCH` steps). This default takes them one
+    /// row at a time through [`Stepper::advance_clocked`] and
+    /// [`Stepper::diagnostics`].
+    fn advance_rows(&mut self, start: &ClockStart, lens: &[u64]) -> Result<ClockedRows, SolverError> {
+        let mut out = ClockedRows::default();
+        let mut from = start.clone();
+        for &n in lens {
+            let c = self.advance_clocked(&from, n)?;
+            let (controls, dt) = crate::driver::schedule::follow(&from, &c.dts);
+            from = ClockStart {
+                time: controls.last().map_or(from.time, |s| s.time + s.dt),
+                dt,
+                step: from.step + controls.len() as u64,
+                ..from
+            };
+            let diagnostics = match c.stop {
+                None => Some(self.diagnostics()?),
+                Some(_) => None,
+            };
+            if !c.dts.is_empty() || c.stop.is_none() {
+                out.rows.push(ClockedRow { dts: c.dts, diagnostics });
+            }
+            if c.stop.is_some() {
+                out.stop = c.stop;
+                break;
+            }
+        }
+        Ok(out)
     }
 }

@@ -138,23 +138,23 @@ fn fields_after_200_steps_platens_2d_and_3d() {
 }
 
 /// The device counts of a GPU run (`summary.json`'s `gpu_submissions` and
-/// `gpu_blocking_readbacks`): present on the GPU, absent on the CPU, and
-/// within what the stepper promises per history row. Each history row needs
-/// one read-back of its diagnostics at least (so fewer than the rows is a
-/// counting error); the upper bound is the stepper's budget per row
-/// (`READBACKS_PER_ROW`) plus the first row's diagnostics and the final
-/// download.
+/// `gpu_blocking_readbacks`): present on the GPU, absent on the CPU, and what
+/// the driver's batching promises. Before a peak a clocked run takes its
+/// history rows in batches of at least `BATCH_STEPS` steps (128, ending at the
+/// first row end at or past it: 7 rows of 20 steps), one submission and one
+/// blocking read-back each, the Δt updates every 10 steps and the
+/// reorderings every 100 inside them. So 400 steps are 3 batches (7, 7 and 6
+/// rows), and the run's read-backs are those 3 plus the first row's
+/// diagnostics and the final download; its submissions the same 5 (the
+/// upload writes through the queue). An elastic block has no peak to stop
+/// at, so no row is recorded after a stop.
 #[test]
 fn device_counts_in_the_summary() {
-    /// Blocking read-backs per history row of 20 steps at Δt updates every 10:
-    /// one (the device clock takes the Δt updates between rows; the guard's
-    /// record, the clock's and the diagnostics come back in one read-back).
-    const READBACKS_PER_ROW: u64 = 1;
     let Some(ctx) = gpu() else { return };
     let c = case(
         BLOCK_2D,
         &[
-            "run.max_steps=200",
+            "run.max_steps=400",
             "output.history_every=20",
             "numerics.dt_every=10",
         ],
@@ -175,11 +175,23 @@ fn device_counts_in_the_summary() {
         "{} steps, {rows} history rows: {subs} submissions, {waits} blocking read-backs",
         rg.summary.steps
     );
-    assert_eq!(rg.summary.steps, 200);
-    assert!(waits >= rows, "{waits} read-backs for {rows} rows");
+    assert_eq!(rg.summary.steps, 400);
+    assert_eq!(rows, 21, "a row every 20 steps and the first");
+    let per_batch = rocksph::driver::BATCH_STEPS.div_ceil(20);
+    let batches = (rows - 1).div_ceil(per_batch);
+    assert_eq!(batches, 3);
+    assert_eq!(waits, batches + 2, "{waits} read-backs for {batches} batches");
+    assert_eq!(subs, batches + 2, "{subs} submissions for {batches} batches");
     assert!(
-        waits <= READBACKS_PER_ROW * (rows - 1) + 2,
-        "{waits} read-backs for {rows} rows"
+        rg.summary.steps / batches >= 100,
+        "at least 100 steps per stepping submission"
     );
-    assert!(subs >= waits, "every read-back here follows a submission");
+    assert_eq!(rg.summary.rows_after_stop, None);
+    assert_eq!(rc.summary.rows_after_stop, None);
+    // The same rows as the CPU path, row for row (the batching changes when
+    // the host reads them, not what they are).
+    assert_eq!(rg.history.len(), rc.history.len());
+    for (g, r) in rg.history.iter().zip(&rc.history) {
+        assert_eq!(g.step, r.step);
+    }
 }

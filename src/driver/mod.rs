@@ -19,7 +19,7 @@ pub mod strength_reached;
 
 pub use error::DriverError;
 pub use progress::Progress;
-pub use run::Run;
+pub use run::{Run, BATCH_ROWS, BATCH_STEPS};
 pub use schedule::{controls, time_step, DtRule};
 
 use crate::case::{Case, Geometry, Loading};

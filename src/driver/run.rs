@@ -16,7 +16,25 @@ use crate::state::{
     BackendInfo, ClockStart, ClockStop, DeviceCounts, Diagnostics, Group, Scene, SolverError,
     StepControl, Stepper,
 };
+use std::collections::VecDeque;
 use std::time::Instant;
+
+/// Steps a clocked run asks the stepper for in one batch of rows, before the
+/// peak (at least: the batch ends at the first row end at or past it).
+pub const BATCH_STEPS: u64 = 128;
+/// Rows in one batch at most (each row's diagnostics partials come back in
+/// the batch's read-back).
+pub const BATCH_ROWS: usize = 16;
+
+/// One row of a batch that the stepper took ahead of the host: its steps'
+/// controls, the Δt in force after it, its end state's diagnostics, and the
+/// clock's stop, where the batch ended in it.
+struct AheadRow {
+    controls: Vec<StepControl>,
+    dt: f64,
+    diagnostics: Option<Diagnostics>,
+    stop: Option<ClockStop>,
+}
 
 /// A run in progress: the stepper, the driver's state (time, step, Δt, boundary
 /// motion and work, peaks: the [`Tracker`] a checkpoint saves), the outputs open
@@ -58,6 +76,17 @@ pub struct Run<'a, S: Stepper + ?Sized> {
     /// the history on a resumed run).
     peak: PeakState,
     progress: Progress,
+    /// A clocked run's rows that the stepper has taken beyond the host's
+    /// current step (one batch of [`Stepper::advance_rows`]), in order.
+    ahead: VecDeque<AheadRow>,
+    /// The diagnostics of the state at the end of the row just followed,
+    /// reduced with it on the device (a clocked run's batched rows).
+    row_diag: Option<Diagnostics>,
+    /// A stop criterion was met while rows taken on the device were still
+    /// ahead: they are recorded before the run stops.
+    draining: bool,
+    /// Rows recorded after the stop criterion's row (`Summary::rows_after_stop`).
+    rows_after_stop: u64,
 }
 
 impl<'a, S: Stepper + ?Sized> Run<'a, S> {
@@ -109,6 +138,10 @@ impl<'a, S: Stepper + ?Sized> Run<'a, S> {
             clock_collapse: None,
             peak: PeakState::default(),
             progress: Progress::new(false, particles, 0),
+            ahead: VecDeque::new(),
+            row_diag: None,
+            draining: false,
+            rows_after_stop: 0,
         };
         match start {
             Start::Fresh(state) => run.open_outputs(&state)?,
@@ -180,12 +213,16 @@ impl<'a, S: Stepper + ?Sized> Run<'a, S> {
     /// Steps until the next event: a history row, a Δt update (unless
     /// [`Run::clocked`]), a snapshot, or `run.max_steps`.
     fn steps_to_next_event(&self) -> u64 {
+        self.steps_to_event_from(self.tr.step)
+    }
+
+    /// [`Run::steps_to_next_event`] from step `step`.
+    fn steps_to_event_from(&self, step: u64) -> u64 {
         let o = &self.scene.case.output;
         let (h_every, dt_every) = (
             o.history_every as u64,
             self.scene.case.numerics.dt_every as u64,
         );
-        let step = self.tr.step;
         let mut n = h_every - step % h_every;
         if !self.clocked() {
             n = n.min(dt_every - step % dt_every);
@@ -222,6 +259,133 @@ impl<'a, S: Stepper + ?Sized> Run<'a, S> {
         self.step(controls)
     }
 
+    /// The next chunk of [`Run::to_end`]: up to the next event. A clocked run
+    /// takes it from the rows the stepper ran ahead, asking it for the next
+    /// batch ([`Run::plan_rows`]) when there are none; its end state's
+    /// diagnostics come with it (`row_diag`).
+    fn next_chunk(&mut self) -> Result<u64, DriverError> {
+        if !self.clocked() {
+            return self.advance(self.steps_to_next_event());
+        }
+        if self.ahead.is_empty() && !self.draining {
+            let lens = self.plan_rows();
+            if lens.is_empty() {
+                return Ok(0);
+            }
+            self.take_rows(&lens)?;
+        }
+        let Some(row) = self.ahead.pop_front() else {
+            return Ok(0);
+        };
+        self.dt = row.dt;
+        self.row_diag = row.diagnostics;
+        let fault = self.clock_stop(row.stop);
+        self.follow_steps(row.controls, fault)
+    }
+
+    /// The rows of the next batch of a clocked run: from the current step,
+    /// each up to the next event, until [`BATCH_STEPS`] or [`BATCH_ROWS`] or
+    /// an event that needs the state on the host (a snapshot, a step-counted
+    /// checkpoint, the step cap). One row where a stop criterion may come
+    /// next (a post-peak stop with the last row's stress below the peak; the
+    /// end strain near), so that the stop is not overrun.
+    fn plan_rows(&self) -> Vec<u64> {
+        let case = &self.scene.case;
+        let o = &case.output;
+        let sense = case.loading.direction().sign();
+        let falling = case.run.stop_after_peak_fraction.is_some()
+            && self
+                .history
+                .last()
+                .is_some_and(|r| sense * r.stress_avg < self.tr.peak_stress);
+        // The end strain within two batches at the Δt in force (an end time
+        // the device clock stops at itself).
+        let strain_near = case
+            .run
+            .end_strain
+            .and_then(|e| case.time_to_strain(e))
+            .is_some_and(|t| t - self.tr.time < 2.0 * BATCH_STEPS as f64 * self.dt);
+        let single = falling || strain_near;
+        let mut lens = Vec::new();
+        let (mut step, mut total) = (self.tr.step, 0);
+        loop {
+            let n = self.steps_to_event_from(step);
+            if n == 0 {
+                break;
+            }
+            lens.push(n);
+            step += n;
+            total += n;
+            let state_needed = (o.vtk_every > 0 && step % o.vtk_every as u64 == 0)
+                || (o.checkpoint_every > 0 && step - self.last_checkpoint.0 >= o.checkpoint_every)
+                || step >= self.max_steps();
+            if single || state_needed || total >= BATCH_STEPS || lens.len() >= BATCH_ROWS {
+                break;
+            }
+        }
+        lens
+    }
+
+    /// Ask the stepper for the rows `lens` on its clock and queue them.
+    fn take_rows(&mut self, lens: &[u64]) -> Result<(), DriverError> {
+        let start = ClockStart::of(
+            self.scene,
+            self.opts.dt,
+            self.tr.time,
+            self.dt,
+            self.tr.step,
+        );
+        let rows = self
+            .stepper
+            .advance_rows(&start, lens)
+            .map_err(|error| self.step_error(error))?;
+        let last = rows.rows.len();
+        let mut from = start;
+        for (k, row) in rows.rows.into_iter().enumerate() {
+            let (controls, dt) = schedule::follow(&from, &row.dts);
+            from = ClockStart {
+                time: controls.last().map_or(from.time, |c| c.time + c.dt),
+                dt,
+                step: from.step + controls.len() as u64,
+                ..from
+            };
+            self.ahead.push_back(AheadRow {
+                controls,
+                dt,
+                diagnostics: row.diagnostics,
+                stop: if k + 1 == last { rows.stop.clone() } else { None },
+            });
+        }
+        if last == 0 {
+            // A stop before the first step (the end time, a trip on the
+            // starting state).
+            self.ahead.push_back(AheadRow {
+                controls: Vec::new(),
+                dt: self.dt,
+                diagnostics: None,
+                stop: rows.stop,
+            });
+        }
+        Ok(())
+    }
+
+    /// What a stop of the stepper's clock means for the driver: the end time
+    /// or a Δt collapse noted, a guard trip returned as the fault.
+    fn clock_stop(&mut self, stop: Option<ClockStop>) -> Option<(usize, String)> {
+        match stop {
+            Some(ClockStop::Guard { particle, reason }) => Some((particle, reason)),
+            Some(ClockStop::EndTime) => {
+                self.clock_end = true;
+                None
+            }
+            Some(ClockStop::DtCollapse(dt)) => {
+                self.clock_collapse = Some(dt);
+                None
+            }
+            None => None,
+        }
+    }
+
     /// Up to `n` steps on the stepper's clock (see [`Run::advance`]).
     fn advance_clocked(&mut self, n: u64) -> Result<u64, DriverError> {
         if n == 0 {
@@ -240,18 +404,7 @@ impl<'a, S: Stepper + ?Sized> Run<'a, S> {
             .map_err(|error| self.step_error(error))?;
         let (controls, dt) = schedule::follow(&start, &clocked.dts);
         self.dt = dt;
-        let fault = match clocked.stop {
-            Some(ClockStop::Guard { particle, reason }) => Some((particle, reason)),
-            Some(ClockStop::EndTime) => {
-                self.clock_end = true;
-                None
-            }
-            Some(ClockStop::DtCollapse(dt)) => {
-                self.clock_collapse = Some(dt);
-                None
-            }
-            None => None,
-        };
+        let fault = self.clock_stop(clocked.stop);
         self.follow_steps(controls, fault)
     }
 
@@ -308,7 +461,10 @@ impl<'a, S: Stepper + ?Sized> Run<'a, S> {
     /// Sample the diagnostics after a chunk and integrate the boundary work (the
     /// trapezoid of the boundary power between samples).
     fn sample(&mut self) -> Result<(), DriverError> {
-        self.diag = self.stepper.diagnostics()?;
+        self.diag = match self.row_diag.take() {
+            Some(d) => d,
+            None => self.stepper.diagnostics()?,
+        };
         let p = self.diag.boundary_power;
         self.tr.boundary_work += match self.tr.last_power {
             Some((t0, p0)) => 0.5 * (p0 + p) * (self.tr.time - t0),
@@ -463,7 +619,7 @@ impl<'a, S: Stepper + ?Sized> Run<'a, S> {
         let max_steps = self.max_steps();
         let end_time = case.end_time();
         loop {
-            if self.advance(self.steps_to_next_event())? == 0 {
+            if self.next_chunk()? == 0 {
                 break;
             }
             let step = self.tr.step;
@@ -475,17 +631,30 @@ impl<'a, S: Stepper + ?Sized> Run<'a, S> {
             if need_history || need_dt || at_end {
                 self.sample()?;
             }
-            let mut stop = at_end;
+            if self.draining && need_history {
+                self.rows_after_stop += 1;
+            }
+            let mut stop = at_end || self.draining;
             let mut checkpoint_due = false;
             if need_history || at_end {
                 if let Some(reason) = self.record()? {
+                    if !self.draining {
+                        self.stop_reason = reason;
+                    }
                     stop = true;
-                    self.stop_reason = reason;
                 }
-                checkpoint_due = self.checkpoint_due();
+                // A wall-clock checkpoint waits for the rows ahead (the state
+                // on the device is theirs).
+                checkpoint_due = self.checkpoint_due() && self.ahead.is_empty();
             }
-            if step >= max_steps {
+            if step >= max_steps && !self.draining {
                 self.stop_reason = "max steps".into();
+            }
+            if stop && !self.ahead.is_empty() {
+                // The device ran past the stop: its rows are recorded too,
+                // then the run stops (the snapshot is of the last of them).
+                self.draining = true;
+                continue;
             }
             if (vtk_every > 0 && step % vtk_every == 0) || stop {
                 self.snapshot()?;
@@ -583,6 +752,7 @@ impl<'a, S: Stepper + ?Sized> Run<'a, S> {
         summary.extras(&self.opts.extras);
         summary.backend_info(&self.info);
         summary.device_counts(self.device_counts());
+        summary.rows_after_stop = (self.rows_after_stop > 0).then_some(self.rows_after_stop);
         summary.strength_reached = strength_reached::strength_reached(scene, &self.history);
         summary.withhold_unreached_strength();
         summary

@@ -36,13 +36,20 @@ pub struct Pending {
 }
 
 impl StagingRing {
-    /// Slot `k`, at least `size` bytes (a multiple of 4).
-    pub fn slot(&mut self, ctx: &GpuContext, k: usize, size: u64) -> wgpu::Buffer {
+    /// Make every slot at least `size` bytes now (before a call's first
+    /// submission: a later [`StagingRing::slot`] of a larger size would
+    /// remake the slots that earlier submissions of the call copy into).
+    pub fn reserve(&mut self, size: u64) {
         let size = size.next_multiple_of(4);
         if size > self.size {
             self.slots.clear();
             self.size = size.next_multiple_of(256);
         }
+    }
+
+    /// Slot `k`, at least `size` bytes (a multiple of 4).
+    pub fn slot(&mut self, ctx: &GpuContext, k: usize, size: u64) -> wgpu::Buffer {
+        self.reserve(size);
         while self.slots.len() <= k {
             self.made += 1;
             self.slots

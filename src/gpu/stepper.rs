@@ -19,7 +19,7 @@ use super::shaders::{Variant, LIST_OVERFLOW, STOP_DT, STOP_END};
 use crate::driver::schedule::follow;
 use crate::passes::PassList;
 use crate::state::{
-    BackendInfo, ClockStart, ClockStop, Clocked, DeviceCounts, Diagnostics, ParticleState, Scene,
+    BackendInfo, ClockStart, ClockStop, Clocked, ClockedRow, ClockedRows, DeviceCounts, Diagnostics, ParticleState, Scene,
     SolverError, StepControl, Stepper,
 };
 use std::collections::HashMap;
@@ -231,60 +231,50 @@ impl GpuStepper {
         Ok(())
     }
 
-    /// The lengths of the submissions of `steps` steps from the current step:
-    /// at most [`MAX_BATCH`] each, each ending at a reordering.
+    /// The lengths of the submissions of `steps` steps: at most
+    /// [`MAX_BATCH`] each (the step slots).
     fn chunk_lengths(&self, steps: usize) -> Vec<usize> {
-        let mut out = Vec::new();
-        let (mut done, mut left) = (self.steps_done, steps);
-        while left > 0 {
-            let mut len = left.min(MAX_BATCH);
-            if self.reorder_every > 0 {
-                let to_reorder = self.reorder_every - done % self.reorder_every;
-                len = len.min(to_reorder as usize);
-            }
-            out.push(len);
-            done += len as u64;
-            left -= len;
+        let mut out = vec![MAX_BATCH; steps / MAX_BATCH];
+        if steps % MAX_BATCH > 0 {
+            out.push(steps % MAX_BATCH);
         }
         out
     }
 
     /// Encode and submit one submission of `len` steps from step `done` (the
     /// step slots written by the host, or `clock`: (dt_every, adaptive) of the
-    /// device clock, which writes them): the reordering when `done` is a
-    /// multiple of `reorder_every`, the guard on the starting state, the
+    /// device clock, which writes them): the guard on the starting state, the
+    /// reordering at each step that is a multiple of `reorder_every`, the
     /// steps (clocked: the clock at the start and at each Δt update, after the
-    /// diagnostics where adaptive), and (the last submission of a call) the
-    /// diagnostics; then the copy of the guard's record (the clock's state, the
-    /// partials) into read-back slot `slot`, mapped.
-    #[allow(clippy::too_many_arguments)]
+    /// diagnostics where adaptive), and the diagnostics after each step of
+    /// `row_ends` (counted from 1 within the submission, ascending: the ends of
+    /// the history rows it holds), each copied out before the next; then the
+    /// copy of the guard's record, the clock's state and those partials into
+    /// read-back slot `slot`, mapped.
     fn submit_chunk(
         &mut self,
         slot: usize,
         done: u64,
         len: usize,
-        last: bool,
+        row_ends: &[usize],
         clock: Option<(u64, bool)>,
         pending: &mut Pending,
     ) -> Result<(), SolverError> {
         let b = self.bufs.as_ref().ok_or_else(no_state)?;
         let partials = b.sizes.bytes(&PARTIALS);
         let clock_bytes = b.sizes.bytes(&CLOCK);
-        let bytes = if last {
-            RECORD + clock_bytes + partials
-        } else {
-            RECORD + clock_bytes
-        };
-        let staging = self
-            .ring
-            .slot(&self.ctx, slot, RECORD + clock_bytes + partials);
+        let bytes = RECORD + clock_bytes + row_ends.len() as u64 * partials;
+        let staging = self.ring.slot(&self.ctx, slot, bytes);
         let mut enc = self
             .ctx
             .device
             .create_command_encoder(&wgpu::CommandEncoderDescriptor {
                 label: Some("advance"),
             });
-        if self.reorder_every > 0 && done % self.reorder_every == 0 {
+        let reorder_at = |k: usize| {
+            self.reorder_every > 0 && (done + k as u64) % self.reorder_every == 0
+        };
+        if reorder_at(0) {
             self.encode_reorder(&mut enc, b)?;
         }
         let mut per_step = 0;
@@ -298,13 +288,33 @@ impl GpuStepper {
             // the diagnostics slot; the steps are 1..=len).
             self.dispatch_with(&mut pass, b, "guard", "main", g, 0, &b.diag_group)?;
         }
+        let mut rows = row_ends.iter().copied().enumerate().peekable();
+        // The partials hold the diagnostics of the current state (a row just
+        // ended): an adaptive Δt update needs no reduction of its own.
+        let mut fresh = false;
         let mut k = 0;
         while k < len {
-            // The steps up to the next Δt update (clock), or all of them.
+            // The steps up to the next Δt update (clock) or row end, or all.
             let mut run = len - k;
-            if let Some((every, adaptive)) = clock {
+            if let Some(&(_, end)) = rows.peek() {
+                run = run.min(end - k);
+            }
+            if self.reorder_every > 0 {
+                let to_reorder = self.reorder_every - (done + k as u64) % self.reorder_every;
+                run = run.min(to_reorder as usize);
+                if k > 0 && reorder_at(k) {
+                    self.encode_reorder(&mut enc, b)?;
+                }
+            }
+            if let Some((every, _)) = clock {
                 let step = done + k as u64;
                 run = run.min((every - step % every) as usize);
+            }
+            // The clock at the start and at each Δt update (not at a row end
+            // between them: it fills the step slots up to the next update).
+            let clock_due = clock.filter(|&(every, _)| k == 0 || (done + k as u64) % every == 0);
+            if let Some((every, adaptive)) = clock_due {
+                let step = done + k as u64;
                 // The clock in a compute pass of its own (it writes the step
                 // slots the steps' passes read as their uniform), after the
                 // diagnostics of the state reached at an adaptive Δt update.
@@ -312,7 +322,7 @@ impl GpuStepper {
                     label: Some("clock"),
                     timestamp_writes: None,
                 });
-                if adaptive && step % every == 0 {
+                if adaptive && step % every == 0 && !fresh {
                     self.dispatch_with(&mut pass, b, "diagnostics", "main", g, 0, &b.diag_group)?;
                 }
                 self.dispatch_with(
@@ -325,37 +335,44 @@ impl GpuStepper {
                     &b.diag_group,
                 )?;
             }
-            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                label: Some("steps"),
-                timestamp_writes: None,
-            });
-            for j in k..k + run {
-                let offset = (j as u64 * STEP_STRIDE) as u32;
-                per_step = self.encode_step(&mut pass, b, offset, done + j as u64 + 1)?;
-            }
-            if last && k + run == len {
-                // The diagnostics of the state reached, with the last step's
-                // boundary speed and confinement (its slot).
-                let offset = ((len - 1) as u64 * STEP_STRIDE) as u32;
-                self.dispatch_with(
-                    &mut pass,
-                    b,
-                    "diagnostics",
-                    "main",
-                    g,
-                    offset,
-                    &b.step_group,
-                )?;
+            {
+                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                    label: Some("steps"),
+                    timestamp_writes: None,
+                });
+                for j in k..k + run {
+                    let offset = (j as u64 * STEP_STRIDE) as u32;
+                    per_step = self.encode_step(&mut pass, b, offset, done + j as u64 + 1)?;
+                }
+                fresh = false;
+                if let Some(&(r, end)) = rows.peek() {
+                    if end == k + run {
+                        // The diagnostics of the state at the row's end, with
+                        // its last step's boundary speed and confinement (its
+                        // slot), kept in the row's place of the read-back.
+                        let offset = ((end - 1) as u64 * STEP_STRIDE) as u32;
+                        self.dispatch_with(
+                            &mut pass,
+                            b,
+                            "diagnostics",
+                            "main",
+                            g,
+                            offset,
+                            &b.step_group,
+                        )?;
+                        drop(pass);
+                        let at = RECORD + clock_bytes + r as u64 * partials;
+                        enc.copy_buffer_to_buffer(b.get(&PARTIALS)?, 0, &staging, at, partials);
+                        rows.next();
+                        fresh = true;
+                    }
+                }
             }
             k += run;
         }
         enc.copy_buffer_to_buffer(b.get(&GUARD)?, 0, &staging, 0, 16);
         if clock.is_some() {
             enc.copy_buffer_to_buffer(b.get(&CLOCK)?, 0, &staging, RECORD, clock_bytes);
-        }
-        if last {
-            let at = RECORD + clock_bytes;
-            enc.copy_buffer_to_buffer(b.get(&PARTIALS)?, 0, &staging, at, partials);
         }
         self.stats.dispatches_per_step = per_step;
         self.submit(enc);
@@ -513,15 +530,16 @@ impl Stepper for GpuStepper {
         self.ctx.check()
     }
 
-    /// Submissions of up to [`MAX_BATCH`] steps, each ending at a reordering
-    /// (a reordering starts the next), all queued before the host waits: each
-    /// ends with a copy of the guard's record into its slot of the read-back
-    /// ring, the last also with the diagnostics of the state it reaches (kept
-    /// for [`Stepper::diagnostics`]), and the host waits once for all of them.
-    /// A guard trip zeroes the dispatch arguments, so the submissions after
-    /// the one that tripped step nothing (a reordering at the start of one
-    /// permutes the stopped state with its permutation, which `download`
-    /// undoes: the state and the guard's record stand).
+    /// Submissions of up to [`MAX_BATCH`] steps (a reordering where a step is
+    /// a multiple of `reorder_every`, between two of its steps), all queued
+    /// before the host waits: each ends with a copy of the guard's record into
+    /// its slot of the read-back ring, the last also with the diagnostics of
+    /// the state it reaches (kept for [`Stepper::diagnostics`]), and the host
+    /// waits once for all of them. A guard trip zeroes the dispatch arguments,
+    /// so the steps after the one that tripped do nothing (a reordering after
+    /// it permutes the stopped state with its permutation, which `download`
+    /// undoes; the guard's record holds the original particle index: the state
+    /// and the record stand).
     fn advance(&mut self, steps: &[StepControl]) -> Result<(), SolverError> {
         self.ctx.check()?;
         self.diag_cache = None;
@@ -533,10 +551,11 @@ impl Stepper for GpuStepper {
             let mut first = start;
             for (j, &len) in lens.iter().enumerate() {
                 let chunk = &steps[first..first + len];
-                let last = j + 1 == lens.len();
+                let row_end = [len];
+                let row_ends: &[usize] = if j + 1 == lens.len() { &row_end } else { &[] };
                 self.write_steps(chunk)?;
                 let done = self.steps_done + (first - start) as u64;
-                self.submit_chunk(j, done, len, last, None, &mut pending)?;
+                self.submit_chunk(j, done, len, row_ends, None, &mut pending)?;
                 first += len;
             }
             let raws = self.ring.wait(&self.ctx, pending)?;
@@ -624,58 +643,105 @@ impl Stepper for GpuStepper {
     }
 
     /// [`Stepper::advance`] with the step controls made on the GPU by the
-    /// device clock (`shaders/clock.wgsl`): the host writes the clock's state
-    /// once per call (and each submission's step count), the clock fills the
-    /// step slots at each submission's start and each Δt update, and the
-    /// host, after its one wait, has each submission's guard record and the
-    /// Δt of its steps. A list overflow grows the lists and restarts the clock
-    /// from the host's schedule of the steps taken (`driver::schedule::follow`).
+    /// device clock: [`Stepper::advance_rows`] of one row.
     fn advance_clocked(&mut self, start: &ClockStart, n: u64) -> Result<Clocked, SolverError> {
+        let rows = self.advance_rows(start, &[n])?;
+        Ok(Clocked {
+            dts: rows.rows.into_iter().flat_map(|r| r.dts).collect(),
+            stop: rows.stop,
+        })
+    }
+
+    /// History rows of `lens` steps on the device clock (`shaders/clock.wgsl`):
+    /// the host writes the clock's state once per call (and each submission's
+    /// step count), the clock fills the step slots at each submission's start
+    /// and each Δt update, the diagnostics are reduced at each row's end and
+    /// copied out in the same submission, and the host, after its one wait,
+    /// has each submission's guard record, the Δt of its steps and its rows'
+    /// partials. Submissions hold up to [`MAX_BATCH`] steps, so rows of up to
+    /// that many steps in all need one submission and one read-back. A list
+    /// overflow grows the lists and restarts the clock from the host's
+    /// schedule of the steps taken (`driver::schedule::follow`); the rows
+    /// completed before it keep their diagnostics.
+    fn advance_rows(&mut self, start: &ClockStart, lens: &[u64]) -> Result<ClockedRows, SolverError> {
         self.ctx.check()?;
         self.diag_cache = None;
         let t0 = Instant::now();
-        let mut out = Clocked::default();
+        // The rows' ends, in steps from the call's start.
+        let ends: Vec<usize> = lens
+            .iter()
+            .scan(0usize, |at, &n| {
+                *at += n as usize;
+                Some(*at)
+            })
+            .collect();
+        let n = ends.last().copied().unwrap_or(0);
+        let (partials, clock_bytes) = {
+            let b = self.bufs()?;
+            (b.sizes.bytes(&PARTIALS), b.sizes.bytes(&CLOCK))
+        };
+        // One slot size for the whole call, before its first submission.
+        let most_rows = self
+            .chunk_lengths(n)
+            .iter()
+            .scan(0usize, |at, &len| {
+                let rows = ends.iter().filter(|&&e| e > *at && e <= *at + len).count();
+                *at += len;
+                Some(rows)
+            })
+            .max()
+            .unwrap_or(0)
+            .max(1);
+        self.ring.reserve(RECORD + clock_bytes + most_rows as u64 * partials);
+        let mut dts: Vec<f64> = Vec::with_capacity(n);
+        let mut diags: Vec<Diagnostics> = Vec::with_capacity(ends.len());
+        let mut stop = None;
         let mut from = start.clone();
-        let n = n as usize;
         let every = start.dt_every.max(1);
-        while out.dts.len() < n {
+        'call: while dts.len() < n {
             self.write_clock(&from)?;
-            let lens = self.chunk_lengths(n - out.dts.len());
+            let lens = self.chunk_lengths(n - dts.len());
             let mut pending = Pending::new();
-            let mut done = self.steps_done;
+            let (mut done, mut first) = (self.steps_done, dts.len());
+            let mut chunk_rows = Vec::with_capacity(lens.len());
             for (j, &len) in lens.iter().enumerate() {
                 let b = self.bufs()?;
                 let words = [0u32, len as u32];
                 let q = &self.ctx.queue;
                 q.write_buffer(b.get(&CLOCK)?, CLOCK_CURSOR, bytemuck::cast_slice(&words));
-                let last = j + 1 == lens.len();
+                let row_ends: Vec<usize> = ends
+                    .iter()
+                    .filter(|&&e| e > first && e <= first + len)
+                    .map(|&e| e - first)
+                    .collect();
                 self.submit_chunk(
                     j,
                     done,
                     len,
-                    last,
+                    &row_ends,
                     Some((every, start.adaptive)),
                     &mut pending,
                 )?;
+                chunk_rows.push(row_ends);
                 done += len as u64;
+                first += len;
             }
             let raws = self.ring.wait(&self.ctx, pending)?;
             self.io.waited();
-            let clock_bytes = self.bufs()?.sizes.bytes(&CLOCK) as usize;
-            let mut taken_all = true;
             for (j, raw) in raws.iter().enumerate() {
                 let g: Vec<u32> = bytemuck::pod_collect_to_vec(&raw[..16]);
-                let rec = &raw[RECORD as usize..RECORD as usize + clock_bytes];
+                let rec = &raw[RECORD as usize..(RECORD + clock_bytes) as usize];
                 let header: ClockHeader = bytemuck::pod_read_unaligned(&rec[..CLOCK_HEADER]);
-                let dts: Vec<f32> = bytemuck::pod_collect_to_vec(&rec[CLOCK_HEADER..]);
+                let chunk_dts: Vec<f32> = bytemuck::pod_collect_to_vec(&rec[CLOCK_HEADER..]);
+                let clear = g[0] == GUARD_CLEAR[0];
                 let taken = match g[2] {
-                    _ if g[0] == GUARD_CLEAR[0] => lens[j],
+                    _ if clear => lens[j],
                     LIST_OVERFLOW | STOP_DT | STOP_END => g[0] as usize - 1,
                     _ => g[0] as usize,
                 };
-                let begin = out.dts.len();
-                out.dts.extend(dts[..taken].iter().map(|&d| d as f64));
-                let (controls, dt) = follow(&from, &out.dts[begin..]);
+                let begin = dts.len();
+                dts.extend(chunk_dts[..taken].iter().map(|&d| d as f64));
+                let (controls, dt) = follow(&from, &dts[begin..]);
                 self.follow(&controls);
                 from = ClockStart {
                     time: controls.last().map_or(from.time, |c| c.time + c.dt),
@@ -683,15 +749,22 @@ impl Stepper for GpuStepper {
                     step: self.steps_done,
                     ..from
                 };
-                if g[0] == GUARD_CLEAR[0] {
+                // The rows that ended within the steps taken: their partials
+                // were reduced from the state at their end.
+                for (r, &end) in chunk_rows[j].iter().enumerate() {
+                    if end <= taken {
+                        let at = (RECORD + clock_bytes + r as u64 * partials) as usize;
+                        let p: Vec<f32> = bytemuck::pod_collect_to_vec(&raw[at..at + partials as usize]);
+                        diags.push(pack::diagnostics(&p));
+                    }
+                }
+                if clear {
                     continue;
                 }
-                self.stats.advance_time += t0.elapsed();
-                out.stop = match g[2] {
+                stop = match g[2] {
                     LIST_OVERFLOW => {
                         self.grow_lists()?;
-                        taken_all = false;
-                        break;
+                        continue 'call;
                     }
                     STOP_END => {
                         self.clear_guard()?;
@@ -706,15 +779,33 @@ impl Stepper for GpuStepper {
                         reason: guard_reasons(kinds),
                     }),
                 };
-                return Ok(out);
-            }
-            if taken_all {
-                self.keep_diagnostics(raws.last())?;
+                break 'call;
             }
         }
         self.stats.advance_time += t0.elapsed();
-        self.ctx.poll_check()?;
-        Ok(out)
+        if stop.is_none() {
+            self.ctx.poll_check()?;
+        }
+        // The rows taken: each complete one with its diagnostics, then the
+        // one a stop cut short (if it took a step), without.
+        let mut rows = Vec::with_capacity(ends.len());
+        let mut at = 0;
+        for (r, &end) in ends.iter().enumerate() {
+            if at >= dts.len() {
+                break;
+            }
+            let to = end.min(dts.len());
+            rows.push(ClockedRow {
+                dts: dts[at..to].to_vec(),
+                diagnostics: if to == end { diags.get(r).copied() } else { None },
+            });
+            at = to;
+        }
+        if stop.is_none() {
+            // The state the call ends in (for `diagnostics`).
+            self.diag_cache = rows.last().and_then(|r| r.diagnostics);
+        }
+        Ok(ClockedRows { rows, stop })
     }
 
     fn set_steps_done(&mut self, steps: u64) {

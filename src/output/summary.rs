@@ -100,6 +100,15 @@ pub struct Summary {
     /// (the same span as `gpu_submissions`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub gpu_blocking_readbacks: Option<u64>,
+    /// GPU runs only, where it is not 0: history rows recorded after the row at
+    /// which a stop criterion (`run.stop_after_peak_fraction`, `run.end_strain`)
+    /// was met. The device runs several rows per submission, and the rows it
+    /// had run past the stop are kept (the steps, the end time and the last
+    /// snapshot are theirs). Before the peak the stepper batches up to 128
+    /// steps; after it, one row per submission, so this is 0 unless the stress
+    /// fell past the criterion within one batch of the peak.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rows_after_stop: Option<u64>,
     /// Specimens cut from a parent block only (`heterogeneity.parent`): realised
     /// fraction of each mineral in the whole parent, by parent particle count
     #[serde(skip_serializing_if = "Option::is_none")]
