@@ -439,6 +439,25 @@ pub trait Stepper {
     fn advance_clocked(&mut self, _start: &ClockStart, _n: u64) -> Result<Clocked, SolverError> {
         Err(SolverError::Gpu("this stepper has no clock".into()))
     }
+    /// Submit the rows of [`Stepper::advance_rows`] without waiting for them,
+    /// from `start` (`None`: behind the batch in flight, where the clock goes
+    /// on from its end); [`Stepper::collect_rows`] reads them, oldest batch
+    /// first. `Ok(false)`: not submitted (the default: the stepper cannot;
+    /// the GPU where the batch would not fit its read-back ring beside the
+    /// one in flight): the caller collects first.
+    fn submit_rows(&mut self, _start: Option<&ClockStart>, _lens: &[u64]) -> Result<bool, SolverError> {
+        Ok(false)
+    }
+    /// The rows of the oldest batch [`Stepper::submit_rows`] queued. A stop
+    /// in it (the end time, a trip, a Δt collapse) drops the batches queued
+    /// behind it, which did nothing ([`Stepper::rows_in_flight`] is then 0).
+    fn collect_rows(&mut self) -> Result<ClockedRows, SolverError> {
+        Err(SolverError::Gpu("this stepper queues no rows".into()))
+    }
+    /// Batches submitted and not yet collected.
+    fn rows_in_flight(&self) -> usize {
+        0
+    }
     /// Several history rows of `lens` steps each under the stepper's clock from
     /// `start`, with the diagnostics of each row's end state, in as few
     /// submissions and read-backs as the stepper can (the GPU: one of each for

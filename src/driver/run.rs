@@ -87,6 +87,8 @@ pub struct Run<'a, S: Stepper + ?Sized> {
     draining: bool,
     /// Rows recorded after the stop criterion's row (`Summary::rows_after_stop`).
     rows_after_stop: u64,
+    /// The rows of the batch the stepper has in flight behind those ahead.
+    queued: Option<Vec<u64>>,
 }
 
 impl<'a, S: Stepper + ?Sized> Run<'a, S> {
@@ -142,6 +144,7 @@ impl<'a, S: Stepper + ?Sized> Run<'a, S> {
             row_diag: None,
             draining: false,
             rows_after_stop: 0,
+            queued: None,
         };
         match start {
             Start::Fresh(state) => run.open_outputs(&state)?,
@@ -260,19 +263,23 @@ impl<'a, S: Stepper + ?Sized> Run<'a, S> {
     }
 
     /// The next chunk of [`Run::to_end`]: up to the next event. A clocked run
-    /// takes it from the rows the stepper ran ahead, asking it for the next
-    /// batch ([`Run::plan_rows`]) when there are none; its end state's
-    /// diagnostics come with it (`row_diag`).
+    /// takes it from the rows the stepper ran ahead, reading the batch in
+    /// flight or asking for the next ([`Run::plan_rows`]) when there are none;
+    /// its end state's diagnostics come with it (`row_diag`).
     fn next_chunk(&mut self) -> Result<u64, DriverError> {
         if !self.clocked() {
             return self.advance(self.steps_to_next_event());
         }
-        if self.ahead.is_empty() && !self.draining {
-            let lens = self.plan_rows();
-            if lens.is_empty() {
-                return Ok(0);
+        if self.ahead.is_empty() {
+            if let Some(lens) = self.queued.take() {
+                self.take_rows(&lens, true)?;
+            } else if !self.draining {
+                let (lens, _) = self.plan_rows(self.tr.step);
+                if lens.is_empty() {
+                    return Ok(0);
+                }
+                self.take_rows(&lens, false)?;
             }
-            self.take_rows(&lens)?;
         }
         let Some(row) = self.ahead.pop_front() else {
             return Ok(0);
@@ -283,13 +290,15 @@ impl<'a, S: Stepper + ?Sized> Run<'a, S> {
         self.follow_steps(row.controls, fault)
     }
 
-    /// The rows of the next batch of a clocked run: from the current step,
-    /// each up to the next event, until [`BATCH_STEPS`] or [`BATCH_ROWS`] or
-    /// an event that needs the state on the host (a snapshot, a step-counted
-    /// checkpoint, the step cap). One row where a stop criterion may come
-    /// next (a post-peak stop with the last row's stress below the peak; the
-    /// end strain near), so that the stop is not overrun.
-    fn plan_rows(&self) -> Vec<u64> {
+    /// The rows of a batch of a clocked run from step `from`: each up to the
+    /// next event, until [`BATCH_STEPS`] or [`BATCH_ROWS`] or an event that
+    /// needs the state on the host (a snapshot, a step-counted checkpoint, the
+    /// step cap). One row where a stop criterion may come next (a post-peak
+    /// stop with the last row's stress below the peak; the end strain near),
+    /// so that the stop is not overrun. The flag: whether another batch may
+    /// be queued behind this one (it ends at no such event and is not
+    /// near a stop).
+    fn plan_rows(&self, from: u64) -> (Vec<u64>, bool) {
         let case = &self.scene.case;
         let o = &case.output;
         let sense = case.loading.direction().sign();
@@ -304,10 +313,11 @@ impl<'a, S: Stepper + ?Sized> Run<'a, S> {
             .run
             .end_strain
             .and_then(|e| case.time_to_strain(e))
-            .is_some_and(|t| t - self.tr.time < 2.0 * BATCH_STEPS as f64 * self.dt);
+            .is_some_and(|t| t - self.tr.time < 3.0 * BATCH_STEPS as f64 * self.dt);
         let single = falling || strain_near;
         let mut lens = Vec::new();
-        let (mut step, mut total) = (self.tr.step, 0);
+        let (mut step, mut total) = (from, 0);
+        let mut state_needed = false;
         loop {
             let n = self.steps_to_event_from(step);
             if n == 0 {
@@ -316,18 +326,22 @@ impl<'a, S: Stepper + ?Sized> Run<'a, S> {
             lens.push(n);
             step += n;
             total += n;
-            let state_needed = (o.vtk_every > 0 && step % o.vtk_every as u64 == 0)
+            state_needed = (o.vtk_every > 0 && step % o.vtk_every as u64 == 0)
                 || (o.checkpoint_every > 0 && step - self.last_checkpoint.0 >= o.checkpoint_every)
                 || step >= self.max_steps();
             if single || state_needed || total >= BATCH_STEPS || lens.len() >= BATCH_ROWS {
                 break;
             }
         }
-        lens
+        let queue_behind = !single && !state_needed && !lens.is_empty();
+        (lens, queue_behind)
     }
 
-    /// Ask the stepper for the rows `lens` on its clock and queue them.
-    fn take_rows(&mut self, lens: &[u64]) -> Result<(), DriverError> {
+    /// Read the rows `lens` from the stepper and queue them in `ahead`: the
+    /// batch in flight (`in_flight`), else submitted now from where the run
+    /// stands. Before the wait, the next batch is queued behind it where the
+    /// plan allows, so that the device runs it while the host reads these.
+    fn take_rows(&mut self, lens: &[u64], in_flight: bool) -> Result<(), DriverError> {
         let start = ClockStart::of(
             self.scene,
             self.opts.dt,
@@ -335,10 +349,37 @@ impl<'a, S: Stepper + ?Sized> Run<'a, S> {
             self.dt,
             self.tr.step,
         );
-        let rows = self
-            .stepper
-            .advance_rows(&start, lens)
-            .map_err(|error| self.step_error(error))?;
+        let rows = if !in_flight
+            && !self
+                .stepper
+                .submit_rows(Some(&start), lens)
+                .map_err(|error| self.step_error(error))?
+        {
+            // A stepper that queues nothing: one call.
+            self.stepper
+                .advance_rows(&start, lens)
+                .map_err(|error| self.step_error(error))?
+        } else {
+            let (next, queue_ok) = self.plan_rows(self.tr.step + lens.iter().sum::<u64>());
+            if queue_ok
+                && !self.draining
+                && self
+                    .stepper
+                    .submit_rows(None, &next)
+                    .map_err(|error| self.step_error(error))?
+            {
+                self.queued = Some(next);
+            }
+            let rows = self
+                .stepper
+                .collect_rows()
+                .map_err(|error| self.step_error(error))?;
+            if self.stepper.rows_in_flight() == 0 {
+                // Dropped after a stop in this batch.
+                self.queued = None;
+            }
+            rows
+        };
         let last = rows.rows.len();
         let mut from = start;
         for (k, row) in rows.rows.into_iter().enumerate() {
@@ -645,12 +686,13 @@ impl<'a, S: Stepper + ?Sized> Run<'a, S> {
                 }
                 // A wall-clock checkpoint waits for the rows ahead (the state
                 // on the device is theirs).
-                checkpoint_due = self.checkpoint_due() && self.ahead.is_empty();
+                checkpoint_due =
+                    self.checkpoint_due() && self.ahead.is_empty() && self.queued.is_none();
             }
             if step >= max_steps && !self.draining {
                 self.stop_reason = "max steps".into();
             }
-            if stop && !self.ahead.is_empty() {
+            if stop && !(self.ahead.is_empty() && self.queued.is_none()) {
                 // The device ran past the stop: its rows are recorded too,
                 // then the run stops (the snapshot is of the last of them).
                 self.draining = true;
@@ -828,6 +870,13 @@ impl<'a, S: Stepper + ?Sized> Run<'a, S> {
         particle: Option<usize>,
         reason: &str,
     ) -> Result<DriverError, DriverError> {
+        if self.queued.take().is_some() {
+            // A batch queued behind the failing row (a failure the host found
+            // in a row, not the device's guard, which drops it): read it so
+            // that the device is idle. The state is then that batch's end.
+            self.stepper.collect_rows()?;
+            self.ahead.clear();
+        }
         let (step, time) = (self.tr.step, self.tr.time);
         let s = self.stepper.download()?;
         // The last history row: of the failing step, unless it has one.

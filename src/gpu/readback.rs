@@ -47,6 +47,12 @@ impl StagingRing {
         }
     }
 
+    /// Whether the slots are at least `size` bytes (a [`StagingRing::reserve`]
+    /// of it would keep them).
+    pub fn fits(&self, size: u64) -> bool {
+        size.next_multiple_of(4) <= self.size
+    }
+
     /// Slot `k`, at least `size` bytes (a multiple of 4).
     pub fn slot(&mut self, ctx: &GpuContext, k: usize, size: u64) -> wgpu::Buffer {
         self.reserve(size);
@@ -84,8 +90,21 @@ impl StagingRing {
     /// unmapped whatever happened (a slot left mapped could not be copied
     /// into again), then a lost device or an error in the work waited for is
     /// reported before what it did to the mappings.
-    pub fn wait(&self, ctx: &GpuContext, pending: Pending) -> Result<Vec<Vec<u8>>, SolverError> {
-        let polled = ctx.device.poll(wgpu::PollType::wait_indefinitely());
+    /// `upto`: the submission to wait for (its mappings' last), where later
+    /// ones may still be running (`None`: all of them).
+    pub fn wait(
+        &self,
+        ctx: &GpuContext,
+        pending: Pending,
+        upto: Option<wgpu::SubmissionIndex>,
+    ) -> Result<Vec<Vec<u8>>, SolverError> {
+        let polled = ctx.device.poll(match upto {
+            Some(index) => wgpu::PollType::Wait {
+                submission_index: Some(index),
+                timeout: None,
+            },
+            None => wgpu::PollType::wait_indefinitely(),
+        });
         let mut out = Vec::with_capacity(pending.maps.len());
         let mut failed = None;
         for (k, len, rx) in pending.maps {

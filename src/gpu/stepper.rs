@@ -22,7 +22,7 @@ use crate::state::{
     BackendInfo, ClockStart, ClockStop, Clocked, ClockedRow, ClockedRows, DeviceCounts, Diagnostics, ParticleState, Scene,
     SolverError, StepControl, Stepper,
 };
-use std::collections::HashMap;
+use std::collections::{HashMap, VecDeque};
 use std::time::Instant;
 
 pub use super::buffers::check_limits;
@@ -58,6 +58,36 @@ pub struct GpuStepper {
     /// The diagnostics of the current state, where known (the last `advance`
     /// reduced them, or `diagnostics` did, and nothing has stepped since).
     pub(super) diag_cache: Option<Diagnostics>,
+    /// Batches of rows submitted and not yet read back, oldest first
+    /// (`Stepper::submit_rows`).
+    flight: VecDeque<InFlight>,
+    /// The host's clock at the end of the last batch read, where another is
+    /// in flight behind it (that one's start).
+    next_from: Option<ClockStart>,
+}
+
+/// A batch of rows submitted and not yet read back.
+struct InFlight {
+    /// The host's clock start where it wrote the clock (`host_start`), else
+    /// that of the batch it was queued behind (its rules: Δt updates, ramps).
+    clock: ClockStart,
+    host_start: bool,
+    /// The rows' ends, in steps from the batch's start.
+    ends: Vec<usize>,
+    /// Its first read-back slot (one per submission).
+    base: usize,
+    /// Steps of each submission, and its rows' ends within it.
+    chunks: Vec<usize>,
+    chunk_rows: Vec<Vec<usize>>,
+    pending: Pending,
+    /// The last submission's index (what the read-back waits for).
+    index: Option<wgpu::SubmissionIndex>,
+}
+
+impl InFlight {
+    fn steps(&self) -> usize {
+        self.chunks.iter().sum()
+    }
 }
 
 impl GpuStepper {
@@ -82,6 +112,8 @@ impl GpuStepper {
             io: IoCounts::default(),
             ring: StagingRing::default(),
             diag_cache: None,
+            flight: VecDeque::new(),
+            next_from: None,
         })
     }
 
@@ -135,9 +167,9 @@ impl GpuStepper {
     }
 
     /// Submit the commands of `enc` (counted).
-    pub(super) fn submit(&self, enc: wgpu::CommandEncoder) {
+    pub(super) fn submit(&self, enc: wgpu::CommandEncoder) -> wgpu::SubmissionIndex {
         self.io.submitted();
-        self.ctx.queue.submit([enc.finish()]);
+        self.ctx.queue.submit([enc.finish()])
     }
 
     /// The buffers of `s`: the table's for this variant, the constants and the
@@ -250,7 +282,7 @@ impl GpuStepper {
     /// `row_ends` (counted from 1 within the submission, ascending: the ends of
     /// the history rows it holds), each copied out before the next; then the
     /// copy of the guard's record, the clock's state and those partials into
-    /// read-back slot `slot`, mapped.
+    /// read-back slot `slot`, mapped. Returns the submission's index.
     fn submit_chunk(
         &mut self,
         slot: usize,
@@ -259,7 +291,7 @@ impl GpuStepper {
         row_ends: &[usize],
         clock: Option<(u64, bool)>,
         pending: &mut Pending,
-    ) -> Result<(), SolverError> {
+    ) -> Result<wgpu::SubmissionIndex, SolverError> {
         let b = self.bufs.as_ref().ok_or_else(no_state)?;
         let partials = b.sizes.bytes(&PARTIALS);
         let clock_bytes = b.sizes.bytes(&CLOCK);
@@ -375,8 +407,9 @@ impl GpuStepper {
             enc.copy_buffer_to_buffer(b.get(&CLOCK)?, 0, &staging, RECORD, clock_bytes);
         }
         self.stats.dispatches_per_step = per_step;
-        self.submit(enc);
-        self.ring.map(pending, slot, bytes)
+        let index = self.submit(enc);
+        self.ring.map(pending, slot, bytes)?;
+        Ok(index)
     }
 
     /// The driver's state after `taken` steps ran.
@@ -465,6 +498,30 @@ impl GpuStepper {
         Ok(())
     }
 
+    /// Wait for every batch in flight and drop what it read (after a stop
+    /// of the clock, a trip or an overflow in the batch before it, which left
+    /// it nothing to do).
+    fn drop_flight(&mut self) -> Result<(), SolverError> {
+        self.next_from = None;
+        while let Some(f) = self.flight.pop_front() {
+            self.ring.wait(&self.ctx, f.pending, f.index)?;
+            self.io.waited();
+        }
+        Ok(())
+    }
+
+    /// An error where a batch of rows is in flight (the state on the device
+    /// is ahead of what the host has read).
+    fn idle(&self) -> Result<(), SolverError> {
+        if self.flight.is_empty() {
+            Ok(())
+        } else {
+            Err(SolverError::Gpu(
+                "a batch of rows is in flight: collect it before using the state".into(),
+            ))
+        }
+    }
+
     /// Keep the diagnostics partials at the end of a call's last read-back.
     fn keep_diagnostics(&mut self, raw: Option<&Vec<u8>>) -> Result<(), SolverError> {
         let at = (RECORD + self.bufs()?.sizes.bytes(&CLOCK)) as usize;
@@ -506,6 +563,7 @@ impl Stepper for GpuStepper {
     }
 
     fn upload(&mut self, s: &ParticleState) -> Result<(), SolverError> {
+        self.idle()?;
         self.ctx.check()?;
         self.check_limits(s.len())?;
         let b = self.create_buffers(s)?;
@@ -541,6 +599,7 @@ impl Stepper for GpuStepper {
     /// undoes; the guard's record holds the original particle index: the state
     /// and the record stand).
     fn advance(&mut self, steps: &[StepControl]) -> Result<(), SolverError> {
+        self.idle()?;
         self.ctx.check()?;
         self.diag_cache = None;
         let t0 = Instant::now();
@@ -558,7 +617,7 @@ impl Stepper for GpuStepper {
                 self.submit_chunk(j, done, len, row_ends, None, &mut pending)?;
                 first += len;
             }
-            let raws = self.ring.wait(&self.ctx, pending)?;
+            let raws = self.ring.wait(&self.ctx, pending, None)?;
             self.io.waited();
             let mut first = start;
             for (j, raw) in raws.iter().enumerate() {
@@ -598,6 +657,7 @@ impl Stepper for GpuStepper {
     }
 
     fn diagnostics(&mut self) -> Result<Diagnostics, SolverError> {
+        self.idle()?;
         if let Some(d) = &self.diag_cache {
             return Ok(*d);
         }
@@ -630,7 +690,7 @@ impl Stepper for GpuStepper {
         self.submit(enc);
         let mut pending = Pending::new();
         self.ring.map(&mut pending, 0, partials)?;
-        let raw = self.ring.wait(&self.ctx, pending)?.remove(0);
+        let raw = self.ring.wait(&self.ctx, pending, None)?.remove(0);
         self.io.waited();
         let partials: Vec<f32> = bytemuck::pod_collect_to_vec(&raw);
         let d = pack::diagnostics(&partials);
@@ -652,22 +712,33 @@ impl Stepper for GpuStepper {
         })
     }
 
-    /// History rows of `lens` steps on the device clock (`shaders/clock.wgsl`):
-    /// the host writes the clock's state once per call (and each submission's
-    /// step count), the clock fills the step slots at each submission's start
-    /// and each Δt update, the diagnostics are reduced at each row's end and
-    /// copied out in the same submission, and the host, after its one wait,
-    /// has each submission's guard record, the Δt of its steps and its rows'
-    /// partials. Submissions hold up to [`MAX_BATCH`] steps, so rows of up to
-    /// that many steps in all need one submission and one read-back. A list
-    /// overflow grows the lists and restarts the clock from the host's
-    /// schedule of the steps taken (`driver::schedule::follow`); the rows
-    /// completed before it keep their diagnostics.
+    /// History rows of `lens` steps on the device clock: [`Stepper::submit_rows`]
+    /// from `start`, then [`Stepper::collect_rows`].
     fn advance_rows(&mut self, start: &ClockStart, lens: &[u64]) -> Result<ClockedRows, SolverError> {
+        self.submit_rows(Some(start), lens)?;
+        self.collect_rows()
+    }
+
+    /// Submit history rows of `lens` steps on the device clock
+    /// (`shaders/clock.wgsl`) without waiting: the host writes the clock's
+    /// state from `start` (`None`: the clock goes on from the batch in flight,
+    /// on the device) and each submission's step count; the clock fills the
+    /// step slots at each submission's start and each Δt update; the
+    /// diagnostics are reduced at each row's end and copied out in the same
+    /// submission. Submissions hold up to [`MAX_BATCH`] steps, so a batch of
+    /// rows of up to that many steps in all is one submission and, at
+    /// [`Stepper::collect_rows`], one read-back. A batch queued behind
+    /// another (`None`) runs while the host reads the first one's rows.
+    fn submit_rows(&mut self, start: Option<&ClockStart>, lens: &[u64]) -> Result<bool, SolverError> {
         self.ctx.check()?;
+        let Some(clock) = start.or(self.flight.back().map(|f| &f.clock)).cloned() else {
+            return Err(SolverError::Gpu("no batch in flight to queue behind".into()));
+        };
+        if start.is_some() && !self.flight.is_empty() {
+            return Err(SolverError::Gpu("a batch is in flight: collect it first".into()));
+        }
         self.diag_cache = None;
-        let t0 = Instant::now();
-        // The rows' ends, in steps from the call's start.
+        // The rows' ends, in steps from the batch's start.
         let ends: Vec<usize> = lens
             .iter()
             .scan(0usize, |at, &n| {
@@ -680,53 +751,107 @@ impl Stepper for GpuStepper {
             let b = self.bufs()?;
             (b.sizes.bytes(&PARTIALS), b.sizes.bytes(&CLOCK))
         };
-        // One slot size for the whole call, before its first submission.
-        let most_rows = self
-            .chunk_lengths(n)
+        let chunks = self.chunk_lengths(n);
+        let chunk_rows: Vec<Vec<usize>> = chunks
             .iter()
             .scan(0usize, |at, &len| {
-                let rows = ends.iter().filter(|&&e| e > *at && e <= *at + len).count();
+                let rows = ends
+                    .iter()
+                    .filter(|&&e| e > *at && e <= *at + len)
+                    .map(|&e| e - *at)
+                    .collect();
                 *at += len;
                 Some(rows)
             })
-            .max()
-            .unwrap_or(0)
-            .max(1);
-        self.ring.reserve(RECORD + clock_bytes + most_rows as u64 * partials);
+            .collect();
+        let most_rows = chunk_rows.iter().map(Vec::len).max().unwrap_or(0).max(1);
+        let size = RECORD + clock_bytes + most_rows as u64 * partials;
+        if !self.flight.is_empty() && !self.ring.fits(size) {
+            // The ring would be remade under the batch in flight.
+            return Ok(false);
+        }
+        self.ring.reserve(size);
+        if start.is_some() {
+            self.write_clock(&clock)?;
+        }
+        let every = clock.dt_every.max(1);
+        // The read-back slots of this batch: from 0 where no batch in flight
+        // holds any of them, else after the last of those.
+        let busy = |from: usize| {
+            self.flight
+                .iter()
+                .any(|f| f.base < from + chunks.len() && from < f.base + f.chunks.len())
+        };
+        let base = if busy(0) {
+            self.flight.iter().map(|f| f.base + f.chunks.len()).max().unwrap_or(0)
+        } else {
+            0
+        };
+        let mut done = self.steps_done + self.flight.iter().map(|f| f.steps() as u64).sum::<u64>();
+        let mut pending = Pending::new();
+        let mut index = None;
+        for (j, &len) in chunks.iter().enumerate() {
+            let b = self.bufs()?;
+            let words = [0u32, len as u32];
+            let q = &self.ctx.queue;
+            q.write_buffer(b.get(&CLOCK)?, CLOCK_CURSOR, bytemuck::cast_slice(&words));
+            index = Some(self.submit_chunk(
+                base + j,
+                done,
+                len,
+                &chunk_rows[j],
+                Some((every, clock.adaptive)),
+                &mut pending,
+            )?);
+            done += len as u64;
+        }
+        self.flight.push_back(InFlight {
+            base,
+            clock,
+            host_start: start.is_some(),
+            ends,
+            chunks,
+            chunk_rows,
+            pending,
+            index,
+        });
+        Ok(true)
+    }
+
+    /// The rows of the oldest batch in flight (see [`Stepper::submit_rows`]):
+    /// after one wait for its submissions, each submission's guard record,
+    /// the Δt of its steps and its rows' partials. A list overflow grows the
+    /// lists and takes the rest of the batch again from the host's schedule
+    /// of the steps taken (`driver::schedule::follow`); the rows completed
+    /// before it keep their diagnostics. A stop of the clock, a trip of the
+    /// guard or an overflow leaves any batch queued behind this one with
+    /// nothing done: it is waited for and dropped ([`Stepper::rows_in_flight`]
+    /// tells the caller).
+    fn collect_rows(&mut self) -> Result<ClockedRows, SolverError> {
+        let Some(f) = self.flight.pop_front() else {
+            return Err(SolverError::Gpu("no batch in flight".into()));
+        };
+        let t0 = Instant::now();
+        let (partials, clock_bytes) = {
+            let b = self.bufs()?;
+            (b.sizes.bytes(&PARTIALS), b.sizes.bytes(&CLOCK))
+        };
+        // Where the host's schedule starts this batch: its own start, or the
+        // end of the batch before it (read before this one).
+        let mut from = match (f.host_start, self.next_from.take()) {
+            (true, _) => f.clock.clone(),
+            (false, Some(c)) => c,
+            (false, None) => return Err(SolverError::Gpu("a queued batch lost its start".into())),
+        };
+        let ends = f.ends;
+        let n = ends.last().copied().unwrap_or(0);
         let mut dts: Vec<f64> = Vec::with_capacity(n);
         let mut diags: Vec<Diagnostics> = Vec::with_capacity(ends.len());
         let mut stop = None;
-        let mut from = start.clone();
-        let every = start.dt_every.max(1);
-        'call: while dts.len() < n {
-            self.write_clock(&from)?;
-            let lens = self.chunk_lengths(n - dts.len());
-            let mut pending = Pending::new();
-            let (mut done, mut first) = (self.steps_done, dts.len());
-            let mut chunk_rows = Vec::with_capacity(lens.len());
-            for (j, &len) in lens.iter().enumerate() {
-                let b = self.bufs()?;
-                let words = [0u32, len as u32];
-                let q = &self.ctx.queue;
-                q.write_buffer(b.get(&CLOCK)?, CLOCK_CURSOR, bytemuck::cast_slice(&words));
-                let row_ends: Vec<usize> = ends
-                    .iter()
-                    .filter(|&&e| e > first && e <= first + len)
-                    .map(|&e| e - first)
-                    .collect();
-                self.submit_chunk(
-                    j,
-                    done,
-                    len,
-                    &row_ends,
-                    Some((every, start.adaptive)),
-                    &mut pending,
-                )?;
-                chunk_rows.push(row_ends);
-                done += len as u64;
-                first += len;
-            }
-            let raws = self.ring.wait(&self.ctx, pending)?;
+        let (mut chunks, mut chunk_rows, mut pending, mut index) =
+            (f.chunks, f.chunk_rows, f.pending, f.index);
+        'batch: loop {
+            let raws = self.ring.wait(&self.ctx, pending, index)?;
             self.io.waited();
             for (j, raw) in raws.iter().enumerate() {
                 let g: Vec<u32> = bytemuck::pod_collect_to_vec(&raw[..16]);
@@ -735,7 +860,7 @@ impl Stepper for GpuStepper {
                 let chunk_dts: Vec<f32> = bytemuck::pod_collect_to_vec(&rec[CLOCK_HEADER..]);
                 let clear = g[0] == GUARD_CLEAR[0];
                 let taken = match g[2] {
-                    _ if clear => lens[j],
+                    _ if clear => chunks[j],
                     LIST_OVERFLOW | STOP_DT | STOP_END => g[0] as usize - 1,
                     _ => g[0] as usize,
                 };
@@ -754,17 +879,21 @@ impl Stepper for GpuStepper {
                 for (r, &end) in chunk_rows[j].iter().enumerate() {
                     if end <= taken {
                         let at = (RECORD + clock_bytes + r as u64 * partials) as usize;
-                        let p: Vec<f32> = bytemuck::pod_collect_to_vec(&raw[at..at + partials as usize]);
+                        let p: Vec<f32> =
+                            bytemuck::pod_collect_to_vec(&raw[at..at + partials as usize]);
                         diags.push(pack::diagnostics(&p));
                     }
                 }
                 if clear {
                     continue;
                 }
+                // Whatever is queued behind did nothing (the dispatch
+                // arguments are zeroed): drop it before the device is used again.
+                self.drop_flight()?;
                 stop = match g[2] {
                     LIST_OVERFLOW => {
                         self.grow_lists()?;
-                        continue 'call;
+                        None
                     }
                     STOP_END => {
                         self.clear_guard()?;
@@ -779,8 +908,30 @@ impl Stepper for GpuStepper {
                         reason: guard_reasons(kinds),
                     }),
                 };
-                break 'call;
+                if stop.is_some() {
+                    break 'batch;
+                }
+                // The rest of the batch again, after the overflow.
+                let first = dts.len();
+                let rest: Vec<u64> = ends
+                    .iter()
+                    .filter(|&&e| e > first)
+                    .scan(first, |at, &e| {
+                        let len = (e - *at) as u64;
+                        *at = e;
+                        Some(len)
+                    })
+                    .collect();
+                self.submit_rows(Some(&from), &rest)?;
+                let g = self.flight.pop_back().ok_or_else(no_state)?;
+                // Keep the rows' ends counted from this batch's start.
+                chunks = g.chunks;
+                chunk_rows = g.chunk_rows;
+                pending = g.pending;
+                index = g.index;
+                continue 'batch;
             }
+            break;
         }
         self.stats.advance_time += t0.elapsed();
         if stop.is_none() {
@@ -802,10 +953,19 @@ impl Stepper for GpuStepper {
             at = to;
         }
         if stop.is_none() {
-            // The state the call ends in (for `diagnostics`).
+            // The state the batch ends in (for `diagnostics`), and where the
+            // next batch in flight starts.
             self.diag_cache = rows.last().and_then(|r| r.diagnostics);
+            if !self.flight.is_empty() {
+                self.next_from = Some(from);
+                self.diag_cache = None;
+            }
         }
         Ok(ClockedRows { rows, stop })
+    }
+
+    fn rows_in_flight(&self) -> usize {
+        self.flight.len()
     }
 
     fn set_steps_done(&mut self, steps: u64) {
@@ -817,6 +977,7 @@ impl Stepper for GpuStepper {
     }
 
     fn download(&mut self) -> Result<ParticleState, SolverError> {
+        self.idle()?;
         let b = self.bufs()?;
         let host = self
             .host

@@ -279,6 +279,32 @@ pub fn parity(
         (at_peak(&rc).0 > 0 || !peak_damage) && last(&rc).0 > 0 && last(&rg).0 > 0,
         "the runs damage particles"
     );
+    if post_peak {
+        // The GPU takes its rows in batches before the peak and one at a time
+        // after it: it stops at the CPU's row, and any row it ran past the
+        // stop is counted in the summary (f32 against f64 may move the stop
+        // by a row where the stress crosses the criterion within rounding).
+        let past = rg.summary.rows_after_stop.unwrap_or(0) as usize;
+        eprintln!(
+            "{}: rows CPU {}, GPU {} ({past} after the stop)",
+            c.name,
+            rc.history.len(),
+            rg.history.len()
+        );
+        assert!(
+            rg.summary.stop_reason.contains("of the peak"),
+            "{}: the GPU run stopped on '{}'",
+            c.name,
+            rg.summary.stop_reason
+        );
+        let stop_row = rg.history.len() - past;
+        assert!(
+            stop_row.abs_diff(rc.history.len()) <= 1,
+            "{}: the GPU met the stop at row {stop_row}, the CPU at row {}",
+            c.name,
+            rc.history.len()
+        );
+    }
     assert!(
         peak_rel.abs() < 0.02,
         "{}: GPU/CPU peak stress differ by {peak_rel:+.3e} (> 2 %)",
