@@ -42,6 +42,7 @@ fn law(update: DamageUpdate, scale: f64, time: f64) -> DamageLaw {
         update,
         fracture_strain_scale: scale,
         damage_rate_time: time,
+                damage_rate_tension_only: false,
         tension_softening: false,
     }
 }
@@ -152,6 +153,17 @@ fn law_paths(keep: impl Fn(&str) -> bool) {
             law(DamageUpdate::Explicit, 1.0, 40.5 * dt),
             6.7,
         ),
+        // The limit in tension only (`scope: "tension"`): on the shear path
+        // σ1 = σeff/√3 > 0, so the cap binds as above (the uniaxial path's
+        // σ1 is 0 to rounding, a knife edge no twin test can hold: not run).
+        (
+            "implicit damage rate 40.5 dt, tension only",
+            DamageLaw {
+                damage_rate_tension_only: true,
+                ..law(DamageUpdate::Implicit, 1.0, 40.5 * dt)
+            },
+            6.7,
+        ),
     ];
     let mut paths = Vec::new();
     let mut labels = Vec::new();
@@ -173,6 +185,9 @@ fn law_paths(keep: impl Fn(&str) -> bool) {
                 1.0,
             ),
         ] {
+            if name.ends_with("tension only") && what != "shear" {
+                continue;
+            }
             paths.push(from_rest(dim, el, particle_strength(&m, ww), lg, dt));
             labels.push(format!("{name}, {what}, w {ww}"));
         }

@@ -149,6 +149,9 @@ struct Strength {
     /// εtf of the tension softening (material.tensile_failure = "softening"); 0:
     /// the outright cutoff.
     tensile_fracture_strain: f32,
+    /// 1: the damage-rate limit acts only on a trial state with a tensile major
+    /// principal stress (DamageRateScope::Tension); 0: on every return.
+    rate_tension_only: f32,
 }
 
 /// What the return did (Rust: `physics::strength::Returned`).
@@ -415,6 +418,11 @@ fn utss_return_map(st_in: Strength, bulk: f32, shear: f32, mean_in: f32, dev_d: 
     }
     let sigma_eff = big * sqrt(3.0 * utss_j2(dev_d / big, dev_o / big));
     let theta = utss_lode_angle(dev_d, dev_o);
+    // The rate limit's scope: none on an all-compressive trial state, σ1 =
+    // σm + (2/3) σeff cos θ ≤ 0 (physics::strength::major_principal).
+    if st.rate_tension_only > 0.5 && mean + 2.0 / 3.0 * sigma_eff * cos(theta) <= 0.0 {
+        st.damage_cap = 2.0;
+    }
     let shape = utss_shape(st, theta);
     let merid = utss_meridians(st, mean / st.p_t);
     // sqrt(3/2) rc(D) r/rc = σc (r/rc) σD*: the radius in σeff units.

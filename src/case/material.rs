@@ -119,22 +119,47 @@ pub enum Regularisation {
     DamageRate {
         /// Characteristic time τc, s, in (0, 1].
         time: f64,
+        /// Where the limit acts (default `all`); see [`DamageRateScope`].
+        #[serde(default)]
+        scope: DamageRateScope,
     },
+}
+
+/// Where the damage-rate limit of `material.regularisation` acts.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum DamageRateScope {
+    /// Every return.
+    #[default]
+    All,
+    /// Only returns whose trial state has a tensile major principal stress,
+    /// `σ1 = σm + (2/3) σeff cos θ > 0` (θ the Lode angle, 0 on the tensile
+    /// meridian), and the hydrostatic tension branch: damage by tensile
+    /// cracking is delayed, damage under all-compressive stress is not. The
+    /// reading behind it: a tensile crack grows at a bounded speed, so its
+    /// damage takes a time (the delay-damage models' τc; Denoual & Hild 2000,
+    /// "A damage model for the dynamic fragmentation of brittle solids",
+    /// Comput. Methods Appl. Mech. Engrg. 183, 247-258, make the tensile
+    /// damage rate follow from the crack speed), while the compressive rate
+    /// effect at these rates is carried by inertia and confinement, as the
+    /// thesis' rate-independent law shows for its compressive DIF.
+    Tension,
 }
 
 impl MaterialSpec {
     /// The resolved damage law at lattice spacing `dx` (what `particle_strength`
     /// reads from [`MaterialProperties`]).
     pub fn damage_law(&self, dx: f64) -> presets::DamageLaw {
-        let (scale, time) = match self.regularisation {
-            Regularisation::None => (1.0, 0.0),
-            Regularisation::CrackBand { length } => (length / dx, 0.0),
-            Regularisation::DamageRate { time } => (1.0, time),
+        let (scale, time, scope) = match self.regularisation {
+            Regularisation::None => (1.0, 0.0, DamageRateScope::All),
+            Regularisation::CrackBand { length } => (length / dx, 0.0, DamageRateScope::All),
+            Regularisation::DamageRate { time, scope } => (1.0, time, scope),
         };
         presets::DamageLaw {
             update: self.damage_update,
             fracture_strain_scale: scale,
             damage_rate_time: time,
+            damage_rate_tension_only: scope == DamageRateScope::Tension,
             tension_softening: self.tensile_failure == TensileFailure::Softening,
         }
     }

@@ -179,6 +179,9 @@ pub struct DamageLaw {
     pub fracture_strain_scale: f64,
     /// Characteristic time τc of the damage-rate limit ΔD ≤ Δt/τc, s; 0: none.
     pub damage_rate_time: f64,
+    /// The limit acts only where the trial state's major principal stress is
+    /// tensile (`case::DamageRateScope::Tension`).
+    pub damage_rate_tension_only: bool,
     /// `material.tensile_failure = "softening"`: tension softening of the
     /// hydrostatic limit over εtf = D1 × `fracture_strain_scale`, instead of the
     /// outright cutoff.
@@ -192,6 +195,7 @@ impl Default for DamageLaw {
             update: super::DamageUpdate::Implicit,
             fracture_strain_scale: 1.0,
             damage_rate_time: 0.0,
+            damage_rate_tension_only: false,
             tension_softening: false,
         }
     }

@@ -288,7 +288,7 @@ impl Case {
             super::Regularisation::CrackBand { length } => {
                 check_range("material.regularisation.length", length, 0.0, 10.0, true)?
             }
-            super::Regularisation::DamageRate { time } => {
+            super::Regularisation::DamageRate { time, .. } => {
                 check_range("material.regularisation.time", time, 0.0, 1.0, true)?
             }
         }

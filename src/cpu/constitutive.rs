@@ -146,6 +146,7 @@ mod law_tests {
             },
             fracture_strain_scale: scale,
             damage_rate_time: time,
+                damage_rate_tension_only: false,
             tension_softening: false,
         }
     }
@@ -349,6 +350,7 @@ mod tension_tests {
                 update: DamageUpdate::Implicit,
                 fracture_strain_scale: scale,
                 damage_rate_time: time,
+                damage_rate_tension_only: false,
                 tension_softening: softening,
             },
         )

@@ -68,6 +68,8 @@ pub struct StrengthGpu {
     pub damage_cap: f32,
     /// εtf of the tension softening (`material.tensile_failure`); 0: the cutoff.
     pub tensile_fracture_strain: f32,
+    /// 1: the damage-rate limit only on a tensile major principal stress.
+    pub rate_tension_only: f32,
 }
 
 impl StrengthGpu {
@@ -102,6 +104,7 @@ impl StrengthGpu {
             },
             damage_cap: s.damage_cap.min(2.0) as f32,
             tensile_fracture_strain: s.tensile_fracture_strain as f32,
+            rate_tension_only: if s.rate_tension_only { 1.0 } else { 0.0 },
         }
     }
 }
@@ -171,6 +174,7 @@ pub fn host_layouts() -> Vec<crate::gpu::layout::HostLayout> {
                     "tensile_fracture_strain",
                     offset_of!(StrengthGpu, tensile_fracture_strain),
                 ),
+                ("rate_tension_only", offset_of!(StrengthGpu, rate_tension_only)),
             ],
         ),
         (

@@ -44,6 +44,9 @@ pub struct Strength {
     pub damage_cap: f64,
     /// τc of the damage-rate limit, s; 0: none.
     pub damage_rate_time: f64,
+    /// The damage-rate limit acts only on a trial state with a tensile major
+    /// principal stress (`case::DamageRateScope::Tension`).
+    pub rate_tension_only: bool,
     /// Tensile fracture strain εtf of `material.tensile_failure = "softening"`
     /// (`d1`, the crack band's scale included); 0: the outright cutoff.
     pub tensile_fracture_strain: f64,
@@ -97,6 +100,7 @@ pub fn particle_strength(m: &MaterialProperties, w: f64) -> Strength {
         explicit: law.update == DamageUpdate::Explicit,
         damage_cap: f64::INFINITY,
         damage_rate_time: law.damage_rate_time,
+        rate_tension_only: law.damage_rate_tension_only,
         tensile_fracture_strain: if law.tension_softening {
             m.damage_d1 * law.fracture_strain_scale
         } else {
@@ -127,6 +131,13 @@ pub fn lode_angle(s: &Sym6) -> f64 {
     let k = 1.0 / j2.sqrt();
     let c = 1.5 * 3f64.sqrt() * j3(&s.map(|x| x * k));
     c.clamp(-1.0, 1.0).acos() / 3.0
+}
+
+/// The major principal stress `σ1 = σm + (2/3) σeff cos θ` of a state with mean
+/// stress `mean`, `σeff = sqrt(3 J2)` and Lode angle θ ∈ [0, π/3] (0 on the
+/// tensile meridian, where `S = diag(2s, −s, −s)`), Pa.
+pub fn major_principal(mean: f64, sigma_eff: f64, theta: f64) -> f64 {
+    mean + 2.0 / 3.0 * sigma_eff * theta.cos()
 }
 
 impl Strength {
@@ -292,6 +303,15 @@ impl Strength {
             };
         }
         let theta = lode_angle(dev);
+        // The rate limit's scope: none on an all-compressive trial state.
+        let st = if st.rate_tension_only && major_principal(mean, sigma_eff, theta) <= 0.0 {
+            Strength {
+                damage_cap: f64::INFINITY,
+                ..st
+            }
+        } else {
+            st
+        };
         let shape = st.shape(theta);
         let rc_of = |d: f64| st.rc(mean, d.min(1.0));
         if SQRT_2_3 * sigma_eff <= rc_of(damage) * shape {
@@ -370,6 +390,7 @@ mod tests {
             explicit: false,
             damage_cap: f64::INFINITY,
             damage_rate_time: 0.0,
+            rate_tension_only: false,
             tensile_fracture_strain: 0.0,
         }
     }
@@ -532,6 +553,63 @@ mod tests {
         };
         assert_eq!(brittle.tension_return(K, trial, 0.5), None);
         assert!(brittle.return_map(K, G, trial, &[0.0; 6], 0.5, 60).failed);
+    }
+
+    /// `major_principal` against principal states: σ1 of diag(s1, s2, s3) for
+    /// states on the tensile meridian, the compressive meridian and between.
+    #[test]
+    fn major_principal_of_principal_states() {
+        for (a, b, c) in [
+            (5e6, -1e6, -1e6),
+            (-1e6, -1e6, -9e6),
+            (3e6, -2e6, -7e6),
+            (-2e6, -4e6, -30e6),
+        ] {
+            let (m, dev) = principal(a, b, c);
+            let se = (3.0 * j2(&dev)).sqrt();
+            let s1 = major_principal(m, se, lode_angle(&dev));
+            assert!((s1 - a).abs() < 1e-9 * c.abs(), "{s1} against {a}");
+        }
+    }
+
+    /// The damage-rate limit in tension only (`DamageRateScope::Tension`): on a
+    /// trial state with a tensile major principal stress the return is capped
+    /// at ΔD = Δt/τc, as with the limit everywhere; on an all-compressive one
+    /// (σ1 < 0, confined compression beyond the surface) it is the unlimited
+    /// return. Calibrated-feldspar strength (w = 6.7 on granite's σc and σt,
+    /// snap-back: unlimited, the return goes to D = 1 in one step).
+    #[test]
+    fn damage_rate_in_tension_only() {
+        let base = Strength {
+            sigma_c: 6.7 * 157.0e6,
+            sigma_t: 6.7 * 16.1e6,
+            ..granite(0.6)
+        };
+        let capped = Strength {
+            damage_cap: 0.02,
+            damage_rate_time: 1e-5,
+            ..base
+        };
+        let tension_only = Strength {
+            rate_tension_only: true,
+            ..capped
+        };
+        // Shear with a tensile σ1 (σm = 0), well beyond the surface.
+        let (m, dev) = principal(0.9e9, 0.0, -0.9e9);
+        let free = base.return_map(K, G, m, &dev, 0.0, 60);
+        let all = capped.return_map(K, G, m, &dev, 0.0, 60);
+        let t = tension_only.return_map(K, G, m, &dev, 0.0, 60);
+        assert_eq!(free.damage, 1.0, "the local law fails in one step");
+        assert!((all.damage - 0.02).abs() < 1e-12);
+        assert_eq!(t, all, "σ1 > 0: capped");
+        // Confined compression: σ1 = −20 MPa, beyond the surface.
+        let (m, dev) = principal(-20e6, -20e6, -1.6e9);
+        let free = base.return_map(K, G, m, &dev, 0.0, 60);
+        let all = capped.return_map(K, G, m, &dev, 0.0, 60);
+        let t = tension_only.return_map(K, G, m, &dev, 0.0, 60);
+        assert!(free.plastic_increment > 0.0 && free.damage > 0.02, "{free:?}");
+        assert!((all.damage - 0.02).abs() < 1e-12);
+        assert_eq!(t, free, "σ1 < 0: not capped");
     }
 
     /// Uniaxial compression path of a homogeneous stress point (elastic trial,
