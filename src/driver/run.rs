@@ -342,13 +342,7 @@ impl<'a, S: Stepper + ?Sized> Run<'a, S> {
     /// stands. Before the wait, the next batch is queued behind it where the
     /// plan allows, so that the device runs it while the host reads these.
     fn take_rows(&mut self, lens: &[u64], in_flight: bool) -> Result<(), DriverError> {
-        let start = ClockStart::of(
-            self.scene,
-            self.opts.dt,
-            self.tr.time,
-            self.dt,
-            self.tr.step,
-        );
+        let start = self.clock_start();
         let rows = if !in_flight
             && !self
                 .stepper
@@ -410,6 +404,17 @@ impl<'a, S: Stepper + ?Sized> Run<'a, S> {
         Ok(())
     }
 
+    /// The stepper clock's start where the run stands.
+    fn clock_start(&self) -> ClockStart {
+        ClockStart::of(
+            self.scene,
+            self.opts.dt,
+            self.tr.time,
+            self.dt,
+            self.tr.step,
+        )
+    }
+
     /// What a stop of the stepper's clock means for the driver: the end time
     /// or a Δt collapse noted, a guard trip returned as the fault.
     fn clock_stop(&mut self, stop: Option<ClockStop>) -> Option<(usize, String)> {
@@ -432,13 +437,7 @@ impl<'a, S: Stepper + ?Sized> Run<'a, S> {
         if n == 0 {
             return Ok(0);
         }
-        let start = ClockStart::of(
-            self.scene,
-            self.opts.dt,
-            self.tr.time,
-            self.dt,
-            self.tr.step,
-        );
+        let start = self.clock_start();
         let clocked = self
             .stepper
             .advance_clocked(&start, n)
