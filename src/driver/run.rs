@@ -296,8 +296,8 @@ impl<'a, S: Stepper + ?Sized> Run<'a, S> {
     /// step cap). One row where a stop criterion may come next (a post-peak
     /// stop with the last row's stress below the peak; the end strain near),
     /// so that the stop is not overrun. The flag: whether another batch may
-    /// be queued behind this one (it ends at no such event and is not
-    /// near a stop).
+    /// be queued behind this one (it ends at no such event, is not near a
+    /// stop, and no wall-clock checkpoint is due).
     fn plan_rows(&self, from: u64) -> (Vec<u64>, bool) {
         let case = &self.scene.case;
         let o = &case.output;
@@ -333,7 +333,9 @@ impl<'a, S: Stepper + ?Sized> Run<'a, S> {
                 break;
             }
         }
-        let queue_behind = !single && !state_needed && !lens.is_empty();
+        // A wall-clock checkpoint due: none behind, so that it finds the
+        // device idle at this batch's end.
+        let queue_behind = !single && !state_needed && !lens.is_empty() && !self.checkpoint_due();
         (lens, queue_behind)
     }
 
