@@ -6,6 +6,11 @@
 // submission (0: the check of the state the submission starts from), the lowest original index of a bad particle and the kinds found are
 // recorded, and every indirect dispatch argument is zeroed, so the remaining
 // steps of the submission do nothing and the state stays that of the bad step.
+// A submission queued behind the one that tripped does nothing either: its
+// check of the starting state (step 0) finds the record set and makes its step
+// word 0, so that every step of it is stopped before (`stopped_before`, which
+// compares the word with the step number within the submission); the host has
+// kept the first submission's record, and clears it before stepping again.
 // Dispatched directly (it writes the arguments the other passes read).
 
 @group(0) @binding(26) var<storage, read> perm: array<u32>;
@@ -79,5 +84,9 @@ fn guard_particle(i: u32) {
 @compute @workgroup_size(WG)
 fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
     let i = linear_id(gid, nwg);
+    if i == 0u && S.step == 0u && atomicLoad(&guard[0]) != GUARD_CLEAR {
+        // A trip or stop in an earlier submission: all of this one is after it.
+        atomicStore(&guard[0], 0u);
+    }
     if i < P.n { guard_particle(i); }
 }

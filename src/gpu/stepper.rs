@@ -594,10 +594,10 @@ impl Stepper for GpuStepper {
     /// its slot of the read-back ring, the last also with the diagnostics of
     /// the state it reaches (kept for [`Stepper::diagnostics`]), and the host
     /// waits once for all of them. A guard trip zeroes the dispatch arguments,
-    /// so the steps after the one that tripped do nothing (a reordering after
-    /// it permutes the stopped state with its permutation, which `download`
-    /// undoes; the guard's record holds the original particle index: the state
-    /// and the record stand).
+    /// so the steps after the one that tripped do nothing, in this submission
+    /// and in any queued behind it (`shaders/guard.wgsl`); a reordering after
+    /// it is the identity (`shaders/reorder.wgsl`): the state and the guard's
+    /// record (which holds the original particle index) stand.
     fn advance(&mut self, steps: &[StepControl]) -> Result<(), SolverError> {
         self.idle()?;
         self.ctx.check()?;
