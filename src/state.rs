@@ -445,7 +445,11 @@ pub trait Stepper {
     /// first. `Ok(false)`: not submitted (the default: the stepper cannot;
     /// the GPU where the batch would not fit its read-back ring beside the
     /// one in flight): the caller collects first.
-    fn submit_rows(&mut self, _start: Option<&ClockStart>, _lens: &[u64]) -> Result<bool, SolverError> {
+    fn submit_rows(
+        &mut self,
+        _start: Option<&ClockStart>,
+        _lens: &[u64],
+    ) -> Result<bool, SolverError> {
         Ok(false)
     }
     /// The rows of the oldest batch [`Stepper::submit_rows`] queued. A stop
@@ -464,7 +468,11 @@ pub trait Stepper {
     /// up to `gpu::buffers::MAX_BATCH` steps). This default takes them one
     /// row at a time through [`Stepper::advance_clocked`] and
     /// [`Stepper::diagnostics`].
-    fn advance_rows(&mut self, start: &ClockStart, lens: &[u64]) -> Result<ClockedRows, SolverError> {
+    fn advance_rows(
+        &mut self,
+        start: &ClockStart,
+        lens: &[u64],
+    ) -> Result<ClockedRows, SolverError> {
         let mut out = ClockedRows::default();
         let mut from = start.clone();
         for &n in lens {
@@ -481,7 +489,10 @@ pub trait Stepper {
                 Some(_) => None,
             };
             if !c.dts.is_empty() || c.stop.is_none() {
-                out.rows.push(ClockedRow { dts: c.dts, diagnostics });
+                out.rows.push(ClockedRow {
+                    dts: c.dts,
+                    diagnostics,
+                });
             }
             if c.stop.is_some() {
                 out.stop = c.stop;

@@ -42,7 +42,7 @@ fn law(update: DamageUpdate, scale: f64, time: f64) -> DamageLaw {
         update,
         fracture_strain_scale: scale,
         damage_rate_time: time,
-                damage_rate_tension_only: false,
+        damage_rate_tension_only: false,
         tension_softening: false,
     }
 }

@@ -180,8 +180,16 @@ fn device_counts_in_the_summary() {
     let per_batch = rocksph::driver::BATCH_STEPS.div_ceil(20);
     let batches = (rows - 1).div_ceil(per_batch);
     assert_eq!(batches, 3);
-    assert_eq!(waits, batches + 2, "{waits} read-backs for {batches} batches");
-    assert_eq!(subs, batches + 2, "{subs} submissions for {batches} batches");
+    assert_eq!(
+        waits,
+        batches + 2,
+        "{waits} read-backs for {batches} batches"
+    );
+    assert_eq!(
+        subs,
+        batches + 2,
+        "{subs} submissions for {batches} batches"
+    );
     assert!(
         rg.summary.steps / batches >= 100,
         "at least 100 steps per stepping submission"

@@ -146,7 +146,7 @@ mod law_tests {
             },
             fracture_strain_scale: scale,
             damage_rate_time: time,
-                damage_rate_tension_only: false,
+            damage_rate_tension_only: false,
             tension_softening: false,
         }
     }

@@ -307,7 +307,7 @@ impl<'a, S: Stepper + ?Sized> Run<'a, S> {
                 .history
                 .last()
                 .is_some_and(|r| sense * r.stress_avg < self.tr.peak_stress);
-        // The end strain within two batches at the Δt in force (an end time
+        // The end strain within three batches at the Δt in force (an end time
         // the device clock stops at itself).
         let strain_near = case
             .run
@@ -390,7 +390,11 @@ impl<'a, S: Stepper + ?Sized> Run<'a, S> {
                 controls,
                 dt,
                 diagnostics: row.diagnostics,
-                stop: if k + 1 == last { rows.stop.clone() } else { None },
+                stop: if k + 1 == last {
+                    rows.stop.clone()
+                } else {
+                    None
+                },
             });
         }
         if last == 0 {

@@ -19,8 +19,8 @@ use super::shaders::{Variant, LIST_OVERFLOW, STOP_DT, STOP_END};
 use crate::driver::schedule::follow;
 use crate::passes::PassList;
 use crate::state::{
-    BackendInfo, ClockStart, ClockStop, Clocked, ClockedRow, ClockedRows, DeviceCounts, Diagnostics, ParticleState, Scene,
-    SolverError, StepControl, Stepper,
+    BackendInfo, ClockStart, ClockStop, Clocked, ClockedRow, ClockedRows, DeviceCounts,
+    Diagnostics, ParticleState, Scene, SolverError, StepControl, Stepper,
 };
 use std::collections::{HashMap, VecDeque};
 use std::time::Instant;
@@ -303,9 +303,8 @@ impl GpuStepper {
             .create_command_encoder(&wgpu::CommandEncoderDescriptor {
                 label: Some("advance"),
             });
-        let reorder_at = |k: usize| {
-            self.reorder_every > 0 && (done + k as u64) % self.reorder_every == 0
-        };
+        let reorder_at =
+            |k: usize| self.reorder_every > 0 && (done + k as u64) % self.reorder_every == 0;
         if reorder_at(0) {
             self.encode_reorder(&mut enc, b)?;
         }
@@ -714,7 +713,11 @@ impl Stepper for GpuStepper {
 
     /// History rows of `lens` steps on the device clock: [`Stepper::submit_rows`]
     /// from `start`, then [`Stepper::collect_rows`].
-    fn advance_rows(&mut self, start: &ClockStart, lens: &[u64]) -> Result<ClockedRows, SolverError> {
+    fn advance_rows(
+        &mut self,
+        start: &ClockStart,
+        lens: &[u64],
+    ) -> Result<ClockedRows, SolverError> {
         self.submit_rows(Some(start), lens)?;
         self.collect_rows()
     }
@@ -729,13 +732,21 @@ impl Stepper for GpuStepper {
     /// rows of up to that many steps in all is one submission and, at
     /// [`Stepper::collect_rows`], one read-back. A batch queued behind
     /// another (`None`) runs while the host reads the first one's rows.
-    fn submit_rows(&mut self, start: Option<&ClockStart>, lens: &[u64]) -> Result<bool, SolverError> {
+    fn submit_rows(
+        &mut self,
+        start: Option<&ClockStart>,
+        lens: &[u64],
+    ) -> Result<bool, SolverError> {
         self.ctx.check()?;
         let Some(clock) = start.or(self.flight.back().map(|f| &f.clock)).cloned() else {
-            return Err(SolverError::Gpu("no batch in flight to queue behind".into()));
+            return Err(SolverError::Gpu(
+                "no batch in flight to queue behind".into(),
+            ));
         };
         if start.is_some() && !self.flight.is_empty() {
-            return Err(SolverError::Gpu("a batch is in flight: collect it first".into()));
+            return Err(SolverError::Gpu(
+                "a batch is in flight: collect it first".into(),
+            ));
         }
         self.diag_cache = None;
         // The rows' ends, in steps from the batch's start.
@@ -783,7 +794,11 @@ impl Stepper for GpuStepper {
                 .any(|f| f.base < from + chunks.len() && from < f.base + f.chunks.len())
         };
         let base = if busy(0) {
-            self.flight.iter().map(|f| f.base + f.chunks.len()).max().unwrap_or(0)
+            self.flight
+                .iter()
+                .map(|f| f.base + f.chunks.len())
+                .max()
+                .unwrap_or(0)
         } else {
             0
         };
@@ -948,7 +963,11 @@ impl Stepper for GpuStepper {
             let to = end.min(dts.len());
             rows.push(ClockedRow {
                 dts: dts[at..to].to_vec(),
-                diagnostics: if to == end { diags.get(r).copied() } else { None },
+                diagnostics: if to == end {
+                    diags.get(r).copied()
+                } else {
+                    None
+                },
             });
             at = to;
         }

@@ -174,7 +174,10 @@ pub fn host_layouts() -> Vec<crate::gpu::layout::HostLayout> {
                     "tensile_fracture_strain",
                     offset_of!(StrengthGpu, tensile_fracture_strain),
                 ),
-                ("rate_tension_only", offset_of!(StrengthGpu, rate_tension_only)),
+                (
+                    "rate_tension_only",
+                    offset_of!(StrengthGpu, rate_tension_only),
+                ),
             ],
         ),
         (

@@ -607,7 +607,10 @@ mod tests {
         let free = base.return_map(K, G, m, &dev, 0.0, 60);
         let all = capped.return_map(K, G, m, &dev, 0.0, 60);
         let t = tension_only.return_map(K, G, m, &dev, 0.0, 60);
-        assert!(free.plastic_increment > 0.0 && free.damage > 0.02, "{free:?}");
+        assert!(
+            free.plastic_increment > 0.0 && free.damage > 0.02,
+            "{free:?}"
+        );
         assert!((all.damage - 0.02).abs() < 1e-12);
         assert_eq!(t, free, "σ1 < 0: not capped");
     }
