@@ -157,3 +157,78 @@ fn cpu_checkpoint_resumes_on_the_gpu() {
     println!("GPU resume from step {at}: max |Δ stress_avg| / peak = {worst:.2e}");
     assert!(worst < 1e-3, "{worst}");
 }
+
+/// Wall-clock checkpoints on the GPU (`output.checkpoint_minutes`), where the
+/// driver queues a batch of rows behind the one it reads: a checkpoint waits
+/// for a batch with nothing queued behind it (`Run::plan_rows`), so the state
+/// it saves is that of its step. A GPU run with a checkpoint due at every
+/// batch (6 ms) ends with its last checkpoint at a history row before the end;
+/// resumed on the CPU from it, the history after it agrees with the GPU run's
+/// within 1e-3 of the peak (f32 against f64: the bound of the GPU resume
+/// above). A checkpoint whose state were a batch ahead of its step (140
+/// steps, about 5 % of this run's loading) would be off by some 5e-2.
+#[test]
+fn gpu_wall_clock_checkpoint_holds_its_step() {
+    std::env::set_var("NODEVICE_SELECT", "1");
+    let required = std::env::var("ROCKSPH_REQUIRE_GPU").is_ok_and(|v| v == "1");
+    match rocksph::gpu::GpuContext::new() {
+        Ok(Some(_)) => {}
+        _ => {
+            assert!(!required, "ROCKSPH_REQUIRE_GPU=1 but no GPU adapter");
+            eprintln!("\n*** SKIPPED: no GPU adapter ***\n");
+            return;
+        }
+    }
+    let sets = [
+        "--set",
+        "output.checkpoint_every=0",
+        "--set",
+        "output.checkpoint_minutes=0.0001",
+        "--set",
+        "output.vtk_every=0",
+        "--set",
+        "run.end_time=8e-5",
+    ];
+    let full = scratch("gpu-minutes");
+    let o = Command::new(BIN)
+        .args(["run", ELASTIC_DISC, "--backend", "gpu", "--out"])
+        .arg(&full)
+        .args(sets)
+        .output()
+        .expect("run");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let a = history::read(&full.join("history.csv")).expect("rows");
+    let at = rocksph::driver::checkpoint::read_header(&full)
+        .expect("a checkpoint")
+        .driver
+        .step;
+    let last = a.last().expect("rows").step;
+    let every = a[1].step - a[0].step;
+    println!(
+        "GPU run of {last} steps, rows every {every}: last wall-clock checkpoint at step {at}"
+    );
+    assert!(at > 0 && at < last, "checkpoint at {at} of {last}");
+    assert_eq!(at % every, 0, "a checkpoint at a history row");
+    let cut = scratch("gpu-minutes-resumed");
+    std::fs::create_dir_all(&cut).expect("dir");
+    for f in ["history.csv", "summary.json"] {
+        std::fs::copy(full.join(f), cut.join(f)).expect("copy");
+    }
+    let ck = rocksph::driver::checkpoint::path(&full);
+    std::fs::copy(&ck, rocksph::driver::checkpoint::path(&cut)).expect("copy checkpoint");
+    resume(&cut, "cpu");
+    let b = history::read(&cut.join("history.csv")).expect("rows");
+    assert_eq!(a.len(), b.len());
+    let peak = a.iter().map(|r| r.stress_avg.abs()).fold(0.0, f64::max);
+    let worst = a
+        .iter()
+        .zip(&b)
+        .filter(|(r, _)| r.step > at)
+        .map(|(r, s)| {
+            assert_eq!(r.step, s.step);
+            (r.stress_avg - s.stress_avg).abs() / peak
+        })
+        .fold(0.0, f64::max);
+    println!("CPU resume from the GPU's step {at}: max |Δ stress_avg| / peak = {worst:.2e}");
+    assert!(worst < 1e-3, "{worst}");
+}
