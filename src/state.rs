@@ -465,40 +465,17 @@ pub trait Stepper {
     /// Several history rows of `lens` steps each under the stepper's clock from
     /// `start`, with the diagnostics of each row's end state, in as few
     /// submissions and read-backs as the stepper can (the GPU: one of each for
-    /// up to `gpu::buffers::MAX_BATCH` steps). This default takes them one
-    /// row at a time through [`Stepper::advance_clocked`] and
-    /// [`Stepper::diagnostics`].
+    /// up to `gpu::buffers::MAX_BATCH` steps): [`Stepper::submit_rows`], then
+    /// [`Stepper::collect_rows`]. An error where nothing is in flight and the
+    /// stepper takes no rows (one without a clock).
     fn advance_rows(
         &mut self,
         start: &ClockStart,
         lens: &[u64],
     ) -> Result<ClockedRows, SolverError> {
-        let mut out = ClockedRows::default();
-        let mut from = start.clone();
-        for &n in lens {
-            let c = self.advance_clocked(&from, n)?;
-            let (controls, dt) = crate::driver::schedule::follow(&from, &c.dts);
-            from = ClockStart {
-                time: controls.last().map_or(from.time, |s| s.time + s.dt),
-                dt,
-                step: from.step + controls.len() as u64,
-                ..from
-            };
-            let diagnostics = match c.stop {
-                None => Some(self.diagnostics()?),
-                Some(_) => None,
-            };
-            if !c.dts.is_empty() || c.stop.is_none() {
-                out.rows.push(ClockedRow {
-                    dts: c.dts,
-                    diagnostics,
-                });
-            }
-            if c.stop.is_some() {
-                out.stop = c.stop;
-                break;
-            }
+        if !self.submit_rows(Some(start), lens)? {
+            return Err(SolverError::Gpu("this stepper takes no rows".into()));
         }
-        Ok(out)
+        self.collect_rows()
     }
 }

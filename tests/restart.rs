@@ -86,6 +86,35 @@ fn resume(out: &Path, backend: &str) {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
 }
 
+/// Whether a GPU adapter is there (`NODEVICE_SELECT` set); none fails where
+/// `ROCKSPH_REQUIRE_GPU=1`, else the caller skips.
+fn gpu_adapter() -> bool {
+    std::env::set_var("NODEVICE_SELECT", "1");
+    let required = std::env::var("ROCKSPH_REQUIRE_GPU").is_ok_and(|v| v == "1");
+    match rocksph::gpu::GpuContext::new() {
+        Ok(Some(_)) => true,
+        _ => {
+            assert!(!required, "ROCKSPH_REQUIRE_GPU=1 but no GPU adapter");
+            eprintln!("\n*** SKIPPED: no GPU adapter ***\n");
+            false
+        }
+    }
+}
+
+/// The largest |Δ stress_avg| between the rows of `a` and `b` after step `at`,
+/// over the peak |stress_avg| of `a` (the rows must name the same steps).
+fn worst_after(a: &[history::HistoryRow], b: &[history::HistoryRow], at: u64) -> f64 {
+    let peak = a.iter().map(|r| r.stress_avg.abs()).fold(0.0, f64::max);
+    a.iter()
+        .zip(b)
+        .filter(|(r, _)| r.step > at)
+        .map(|(r, s)| {
+            assert_eq!(r.step, s.step);
+            (r.stress_avg - s.stress_avg).abs() / peak
+        })
+        .fold(0.0, f64::max)
+}
+
 #[test]
 fn killed_run_resumes_identically_on_the_cpu() {
     let full = scratch("full");
@@ -126,15 +155,8 @@ fn killed_run_resumes_identically_on_the_cpu() {
 /// sums; the same bound as a whole-run GPU/CPU comparison of this length).
 #[test]
 fn cpu_checkpoint_resumes_on_the_gpu() {
-    std::env::set_var("NODEVICE_SELECT", "1");
-    let required = std::env::var("ROCKSPH_REQUIRE_GPU").is_ok_and(|v| v == "1");
-    match rocksph::gpu::GpuContext::new() {
-        Ok(Some(_)) => {}
-        _ => {
-            assert!(!required, "ROCKSPH_REQUIRE_GPU=1 but no GPU adapter");
-            eprintln!("\n*** SKIPPED: no GPU adapter ***\n");
-            return;
-        }
+    if !gpu_adapter() {
+        return;
     }
     let full = scratch("full-for-gpu");
     run_to_end(&full, "cpu");
@@ -144,16 +166,7 @@ fn cpu_checkpoint_resumes_on_the_gpu() {
     let a = history::read(&full.join("history.csv")).expect("rows");
     let b = history::read(&cut.join("history.csv")).expect("rows");
     assert_eq!(a.len(), b.len());
-    let peak = a.iter().map(|r| r.stress_avg.abs()).fold(0.0, f64::max);
-    let worst = a
-        .iter()
-        .zip(&b)
-        .filter(|(r, _)| r.step > at)
-        .map(|(r, s)| {
-            assert_eq!(r.step, s.step);
-            (r.stress_avg - s.stress_avg).abs() / peak
-        })
-        .fold(0.0, f64::max);
+    let worst = worst_after(&a, &b, at);
     println!("GPU resume from step {at}: max |Δ stress_avg| / peak = {worst:.2e}");
     assert!(worst < 1e-3, "{worst}");
 }
@@ -169,15 +182,8 @@ fn cpu_checkpoint_resumes_on_the_gpu() {
 /// steps, about 5 % of this run's loading) would be off by some 5e-2.
 #[test]
 fn gpu_wall_clock_checkpoint_holds_its_step() {
-    std::env::set_var("NODEVICE_SELECT", "1");
-    let required = std::env::var("ROCKSPH_REQUIRE_GPU").is_ok_and(|v| v == "1");
-    match rocksph::gpu::GpuContext::new() {
-        Ok(Some(_)) => {}
-        _ => {
-            assert!(!required, "ROCKSPH_REQUIRE_GPU=1 but no GPU adapter");
-            eprintln!("\n*** SKIPPED: no GPU adapter ***\n");
-            return;
-        }
+    if !gpu_adapter() {
+        return;
     }
     let sets = [
         "--set",
@@ -219,16 +225,7 @@ fn gpu_wall_clock_checkpoint_holds_its_step() {
     resume(&cut, "cpu");
     let b = history::read(&cut.join("history.csv")).expect("rows");
     assert_eq!(a.len(), b.len());
-    let peak = a.iter().map(|r| r.stress_avg.abs()).fold(0.0, f64::max);
-    let worst = a
-        .iter()
-        .zip(&b)
-        .filter(|(r, _)| r.step > at)
-        .map(|(r, s)| {
-            assert_eq!(r.step, s.step);
-            (r.stress_avg - s.stress_avg).abs() / peak
-        })
-        .fold(0.0, f64::max);
+    let worst = worst_after(&a, &b, at);
     println!("CPU resume from the GPU's step {at}: max |Δ stress_avg| / peak = {worst:.2e}");
     assert!(worst < 1e-3, "{worst}");
 }

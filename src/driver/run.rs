@@ -345,47 +345,40 @@ impl<'a, S: Stepper + ?Sized> Run<'a, S> {
     /// plan allows, so that the device runs it while the host reads these.
     fn take_rows(&mut self, lens: &[u64], in_flight: bool) -> Result<(), DriverError> {
         let start = self.clock_start();
-        let rows = if !in_flight
+        if !in_flight
             && !self
                 .stepper
                 .submit_rows(Some(&start), lens)
                 .map_err(|error| self.step_error(error))?
         {
-            // A stepper that queues nothing: one call.
-            self.stepper
-                .advance_rows(&start, lens)
-                .map_err(|error| self.step_error(error))?
-        } else {
-            let (next, queue_ok) = self.plan_rows(self.tr.step + lens.iter().sum::<u64>());
-            if queue_ok
-                && !self.draining
-                && self
-                    .stepper
-                    .submit_rows(None, &next)
-                    .map_err(|error| self.step_error(error))?
-            {
-                self.queued = Some(next);
-            }
-            let rows = self
+            return Err(
+                self.step_error(SolverError::Gpu("the stepper took no batch of rows".into()))
+            );
+        }
+        let (next, queue_ok) = self.plan_rows(self.tr.step + lens.iter().sum::<u64>());
+        if queue_ok
+            && !self.draining
+            && self
                 .stepper
-                .collect_rows()
-                .map_err(|error| self.step_error(error))?;
-            if self.stepper.rows_in_flight() == 0 {
-                // Dropped after a stop in this batch.
-                self.queued = None;
-            }
-            rows
-        };
+                .submit_rows(None, &next)
+                .map_err(|error| self.step_error(error))?
+        {
+            self.queued = Some(next);
+        }
+        let rows = self
+            .stepper
+            .collect_rows()
+            .map_err(|error| self.step_error(error))?;
+        if self.stepper.rows_in_flight() == 0 {
+            // Dropped after a stop in this batch.
+            self.queued = None;
+        }
         let last = rows.rows.len();
         let mut from = start;
         for (k, row) in rows.rows.into_iter().enumerate() {
-            let (controls, dt) = schedule::follow(&from, &row.dts);
-            from = ClockStart {
-                time: controls.last().map_or(from.time, |c| c.time + c.dt),
-                dt,
-                step: from.step + controls.len() as u64,
-                ..from
-            };
+            let (controls, next) = schedule::follow_on(&from, &row.dts);
+            let dt = next.dt;
+            from = next;
             self.ahead.push_back(AheadRow {
                 controls,
                 dt,

@@ -102,6 +102,19 @@ pub fn follow(start: &ClockStart, dts: &[f64]) -> (Vec<StepControl>, f64) {
     (out, dt)
 }
 
+/// [`follow`], and the clock's start after those steps: their end time, the Δt
+/// in force, the step count (where the next batch of a stepper's clock starts).
+pub fn follow_on(start: &ClockStart, dts: &[f64]) -> (Vec<StepControl>, ClockStart) {
+    let (controls, dt) = follow(start, dts);
+    let next = ClockStart {
+        time: controls.last().map_or(start.time, |c| c.time + c.dt),
+        dt,
+        step: start.step + controls.len() as u64,
+        ..start.clone()
+    };
+    (controls, next)
+}
+
 /// The adaptive Δt: `Δt = ξ / max_i ((c_i + |v_i|)/h)` (MODEL.md 7) from the
 /// stepper's diagnostics; the at-rest Δt where they report no signal speed.
 pub fn time_step(scene: &Scene, d: &Diagnostics) -> f64 {

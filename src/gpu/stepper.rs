@@ -16,7 +16,7 @@ use super::pack::{self, HostCopy};
 use super::pipelines::Pipelines;
 use super::readback::{Pending, StagingRing};
 use super::shaders::{Variant, LIST_OVERFLOW, STOP_DT, STOP_END};
-use crate::driver::schedule::follow;
+use crate::driver::schedule::follow_on;
 use crate::passes::PassList;
 use crate::state::{
     BackendInfo, ClockStart, ClockStop, Clocked, ClockedRow, ClockedRows, DeviceCounts,
@@ -711,17 +711,6 @@ impl Stepper for GpuStepper {
         })
     }
 
-    /// History rows of `lens` steps on the device clock: [`Stepper::submit_rows`]
-    /// from `start`, then [`Stepper::collect_rows`].
-    fn advance_rows(
-        &mut self,
-        start: &ClockStart,
-        lens: &[u64],
-    ) -> Result<ClockedRows, SolverError> {
-        self.submit_rows(Some(start), lens)?;
-        self.collect_rows()
-    }
-
     /// Submit history rows of `lens` steps on the device clock
     /// (`shaders/clock.wgsl`) without waiting: the host writes the clock's
     /// state from `start` (`None`: the clock goes on from the batch in flight,
@@ -881,14 +870,9 @@ impl Stepper for GpuStepper {
                 };
                 let begin = dts.len();
                 dts.extend(chunk_dts[..taken].iter().map(|&d| d as f64));
-                let (controls, dt) = follow(&from, &dts[begin..]);
+                let (controls, next) = follow_on(&from, &dts[begin..]);
                 self.follow(&controls);
-                from = ClockStart {
-                    time: controls.last().map_or(from.time, |c| c.time + c.dt),
-                    dt,
-                    step: self.steps_done,
-                    ..from
-                };
+                from = next;
                 // The rows that ended within the steps taken: their partials
                 // were reduced from the state at their end.
                 for (r, &end) in chunk_rows[j].iter().enumerate() {
@@ -972,12 +956,12 @@ impl Stepper for GpuStepper {
             at = to;
         }
         if stop.is_none() {
-            // The state the batch ends in (for `diagnostics`), and where the
-            // next batch in flight starts.
-            self.diag_cache = rows.last().and_then(|r| r.diagnostics);
-            if !self.flight.is_empty() {
+            // The state the batch ends in (for `diagnostics`), or, with another
+            // batch in flight, where that one starts.
+            if self.flight.is_empty() {
+                self.diag_cache = rows.last().and_then(|r| r.diagnostics);
+            } else {
                 self.next_from = Some(from);
-                self.diag_cache = None;
             }
         }
         Ok(ClockedRows { rows, stop })
