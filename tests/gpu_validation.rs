@@ -7,7 +7,7 @@
 mod common;
 mod gpu_common;
 
-use common::elastic::{disc_centre, modulus, wave};
+use common::elastic::{assert_profile_bounds, disc_profile, modulus, wave};
 use common::{case, case_file};
 use rocksph::gpu::{GpuContext, GpuStepper};
 use rocksph::state::{Scene, Stepper};
@@ -57,18 +57,22 @@ fn gpu_elastic_modulus_2d() {
 }
 
 /// Brazilian disc centre stress: σ_xx within 3 % of 0.990 · 2P/(πDt), σ_yy/σ_xx
-/// within 2 % of −3.020 (Hondros, 2α = 10°).
+/// within 2 % of −3.020 (Hondros, 2α = 10°); and the profile along the loaded
+/// diameter within the CPU test's bounds (`PROFILE_RMS_BOUNDS`, from the same
+/// run).
 #[test]
 fn gpu_brazilian_disc_hondros() {
     let Some(ctx) = gpu_common::gpu() else { return };
     let json = include_str!("../cases/brazilian-2d-elastic.json");
-    let c = case(json, &[]);
-    let d = match c.geometry {
-        rocksph::case::Geometry::Disc { diameter } => diameter,
-        _ => unreachable!(),
-    };
-    let (p, sxx, syy) = disc_centre(&make(&ctx), json, &[]);
-    let hondros = 0.990 * 2.0 * p / (std::f64::consts::PI * d * c.thickness);
+    let profile = disc_profile(&make(&ctx), json, &[]);
+    let centre = profile
+        .points
+        .iter()
+        .min_by(|a, b| a.rho.abs().total_cmp(&b.rho.abs()))
+        .expect("a particle on the diameter");
+    assert!(centre.rho.abs() < 1e-9, "no particle at the centre: ρ = {}", centre.rho);
+    let (p, sxx, syy) = (profile.force, centre.sxx, centre.syy);
+    let hondros = 0.990 * profile.nominal;
     println!(
         "GPU: P {p:.4e} N, sxx {:.4} x Hondros, syy/sxx {:.4}",
         sxx / hondros,
@@ -76,4 +80,5 @@ fn gpu_brazilian_disc_hondros() {
     );
     assert!((sxx / hondros - 1.0).abs() < 0.03);
     assert!((syy / sxx / -3.020 - 1.0).abs() < 0.02);
+    assert_profile_bounds(&profile, "GPU, dx 0.5 mm");
 }

@@ -4,7 +4,7 @@
 //! tests run the same checks.
 
 mod common;
-use common::elastic::{disc_centre, modulus, wave};
+use common::elastic::{assert_profile_bounds, disc_centre, disc_profile, modulus, wave};
 use common::*;
 use rocksph::cpu::CpuStepper;
 use rocksph::state::{Scene, Stepper};
@@ -123,4 +123,21 @@ fn brazilian_disc_hondros() {
             assert!((syy / sxx / -3.020 - 1.0).abs() < 0.02);
         }
     }
+}
+
+/// σ_xx and σ_yy along the loaded diameter of the elastic disc against Hondros'
+/// solution for the measured force (thesis §4.3.1; `rocksph study
+/// hondros-profile`): the RMS differences over |y| ≤ R/2 within
+/// `PROFILE_RMS_BOUNDS` at the case's dx = 0.5 mm (see there for the measured
+/// values and why), and both smaller at 0.5 mm than at 0.707 mm (measured
+/// 0.063 / 0.197 there): refining the lattice brings the profile to Hondros.
+#[test]
+fn brazilian_disc_hondros_profile() {
+    let json = include_str!("../cases/brazilian-2d-elastic.json");
+    let fine = disc_profile(&cpu, json, &[]);
+    let (fx, fy) = assert_profile_bounds(&fine, "dx 0.5 mm");
+    let coarse = disc_profile(&cpu, json, &["particles.spacing=7.07e-4"]);
+    let (cx, cy, _) = coarse.rms_over_nominal(0.5);
+    println!("dx 0.707 mm: σxx {cx:.4}, σyy {cy:.4}");
+    assert!(fx < cx && fy < cy, "no convergence: {fx} {fy} at 0.5 mm, {cx} {cy} at 0.707 mm");
 }

@@ -41,6 +41,7 @@ mod mineral_map;
 mod render;
 mod snapshots;
 mod units;
+pub mod xy;
 
 pub use damage_map::damage_color;
 pub use histogram::weibull_pdf;

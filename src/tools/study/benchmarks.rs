@@ -371,18 +371,65 @@ pub struct DiscCentre {
     pub cost: Measurement,
 }
 
-/// Centre stress of an elastic Brazilian disc at the end of its run, against
-/// Hondros' solution for a load spread over arcs of 2α (Hondros 1959; MODEL.md 8;
-/// for 2α = 10°, σ_xx = 0.990 · 2P/(πDt) and σ_yy/σ_xx = −3.020), with P the
-/// measured arc force at the same time.
-pub fn disc_centre(make: Make, case: &Case) -> Result<DiscCentre> {
+/// Hondros' stresses on the loaded diameter of a disc loaded by a uniform
+/// pressure over two opposite arcs of 2α (Hondros 1959; MODEL.md 8), at
+/// ρ = r/R from the centre along the load axis, each over the nominal stress
+/// 2P/(πDt) (P the force on one arc):
+///
+/// `σ_xx = (1/α) [ (1 − ρ²) sin 2α / (1 − 2ρ² cos 2α + ρ⁴) − atan((1 + ρ²)/(1 − ρ²) tan α) ]`,
+/// `σ_yy = −(1/α) [ (1 − ρ²) sin 2α / (1 − 2ρ² cos 2α + ρ⁴) + atan((1 + ρ²)/(1 − ρ²) tan α) ]`,
+///
+/// tension positive, x across the load, y along it. At the centre they are
+/// sin 2α/α ∓ 1; as α → 0 they tend to the point-load values 1 and
+/// −(3 + ρ²)/(1 − ρ²). Returns `(σ_xx, σ_yy)` over the nominal stress, for
+/// |ρ| < 1.
+pub fn hondros_loaded_diameter(rho: f64, alpha: f64) -> (f64, f64) {
+    let r2 = rho * rho;
+    let first = (1.0 - r2) * (2.0 * alpha).sin() / (1.0 - 2.0 * r2 * (2.0 * alpha).cos() + r2 * r2);
+    let second = ((1.0 + r2) / (1.0 - r2) * alpha.tan()).atan();
+    ((first - second) / alpha, -(first + second) / alpha)
+}
+
+/// An elastic Brazilian disc run to its end time: the final state, the run's
+/// cost and what Hondros' solution needs.
+struct DiscRun {
+    result: RunResult,
+    cost: Measurement,
+    /// Mean of the two loaded arcs' forces in the last history row, N.
+    force: f64,
+    /// 2P/(πDt), Pa.
+    nominal: f64,
+    /// Half the loaded arc, rad.
+    alpha: f64,
+    diameter: f64,
+}
+
+fn disc_run(make: Make, case: &Case) -> Result<DiscRun> {
     let (Geometry::Disc { diameter }, Loading::Diametral { arc_degrees, .. }) =
         (&case.geometry, &case.loading)
     else {
         bail!("the Hondros benchmark needs a diametrally loaded disc");
     };
-    let (r, cost) = run_with(make, case)?;
-    let s = &r.final_state;
+    let (result, cost) = run_with(make, case)?;
+    let last = result.history.last().context("empty history")?;
+    let force = 0.5 * (last.force_top + last.force_bottom);
+    Ok(DiscRun {
+        force,
+        nominal: 2.0 * force / (std::f64::consts::PI * diameter * case.thickness),
+        alpha: 0.5 * arc_degrees.to_radians(),
+        diameter: *diameter,
+        result,
+        cost,
+    })
+}
+
+/// Centre stress of an elastic Brazilian disc at the end of its run, against
+/// Hondros' solution for a load spread over arcs of 2α (Hondros 1959; MODEL.md 8;
+/// for 2α = 10°, σ_xx = 0.990 · 2P/(πDt) and σ_yy/σ_xx = −3.020), with P the
+/// measured arc force at the same time.
+pub fn disc_centre(make: Make, case: &Case) -> Result<DiscCentre> {
+    let d = disc_run(make, case)?;
+    let s = &d.result.final_state;
     let i = (0..s.len())
         .min_by(|&a, &b| {
             let ra = s.x0[a][0].hypot(s.x0[a][1]);
@@ -390,19 +437,106 @@ pub fn disc_centre(make: Make, case: &Case) -> Result<DiscCentre> {
             ra.total_cmp(&rb)
         })
         .context("no particles")?;
-    let last = r.history.last().context("empty history")?;
-    let p = 0.5 * (last.force_top + last.force_bottom);
     let st = s.stress(i);
-    let alpha = 0.5 * arc_degrees.to_radians();
-    let nominal = 2.0 * p / (std::f64::consts::PI * diameter * case.thickness);
-    let a = (2.0 * alpha).sin() / alpha;
+    let (hxx, hyy) = hondros_loaded_diameter(0.0, d.alpha);
     Ok(DiscCentre {
-        force: p,
+        force: d.force,
         sxx: st[0],
         syy: st[1],
-        hondros_sxx: nominal * (a - 1.0),
-        hondros_syy: -nominal * (a + 1.0),
-        cost,
+        hondros_sxx: d.nominal * hxx,
+        hondros_syy: d.nominal * hyy,
+        cost: d.cost,
+    })
+}
+
+/// One particle on the loaded diameter: where it started and its stresses
+/// beside Hondros' at the same place, Pa.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ProfilePoint {
+    /// Initial position along the load axis, m (x0 within half a spacing of the axis).
+    pub y: f64,
+    /// y / R.
+    pub rho: f64,
+    pub sxx: f64,
+    pub syy: f64,
+    pub hondros_sxx: f64,
+    pub hondros_syy: f64,
+    /// The particle is on a loaded arc (its motion prescribed).
+    pub loaded: bool,
+}
+
+/// σ_xx and σ_yy along the loaded diameter of an elastic disc against Hondros.
+pub struct DiameterProfile {
+    /// Mean arc force P at the end, N.
+    pub force: f64,
+    /// 2P/(πDt), Pa.
+    pub nominal: f64,
+    /// Loaded arc 2α, degrees.
+    pub arc_degrees: f64,
+    pub diameter: f64,
+    /// The particles of the column through the centre, by y.
+    pub points: Vec<ProfilePoint>,
+    pub cost: Measurement,
+}
+
+impl DiameterProfile {
+    /// Root-mean-square differences of σ_xx and σ_yy from Hondros over the
+    /// specimen particles with |ρ| ≤ `rho_max`, each over the nominal stress,
+    /// and the number of particles they cover.
+    pub fn rms_over_nominal(&self, rho_max: f64) -> (f64, f64, usize) {
+        let pts: Vec<&ProfilePoint> = self
+            .points
+            .iter()
+            .filter(|p| !p.loaded && p.rho.abs() <= rho_max)
+            .collect();
+        let n = pts.len().max(1) as f64;
+        let rms = |f: &dyn Fn(&ProfilePoint) -> f64| {
+            (pts.iter().map(|p| f(p).powi(2)).sum::<f64>() / n).sqrt() / self.nominal.abs()
+        };
+        (
+            rms(&|p| p.sxx - p.hondros_sxx),
+            rms(&|p| p.syy - p.hondros_syy),
+            pts.len(),
+        )
+    }
+}
+
+/// Run the elastic disc and take σ_xx, σ_yy of the particles that start within
+/// half a spacing of the loaded diameter (x0 ≈ 0), with Hondros' values at
+/// their ρ = y0/R for the measured force (Hondros 1959, [`hondros_loaded_diameter`]).
+pub fn diameter_profile(make: Make, case: &Case) -> Result<DiameterProfile> {
+    let d = disc_run(make, case)?;
+    let s = &d.result.final_state;
+    let radius = 0.5 * d.diameter;
+    let half = 0.5 * case.particles.spacing * (1.0 + 1e-6);
+    let mut points: Vec<ProfilePoint> = (0..s.len())
+        .filter(|&i| s.x0[i][0].abs() <= half && s.x0[i][1].abs() < radius)
+        .map(|i| {
+            let st = s.stress(i);
+            let rho = s.x0[i][1] / radius;
+            let (hxx, hyy) = hondros_loaded_diameter(rho, d.alpha);
+            ProfilePoint {
+                y: s.x0[i][1],
+                rho,
+                sxx: st[0],
+                syy: st[1],
+                hondros_sxx: d.nominal * hxx,
+                hondros_syy: d.nominal * hyy,
+                loaded: s.group[i].is_prescribed(),
+            }
+        })
+        .collect();
+    if points.is_empty() {
+        bail!("no particle starts within half a spacing of the loaded diameter");
+    }
+    points.sort_by(|a, b| a.y.total_cmp(&b.y));
+    Ok(DiameterProfile {
+        force: d.force,
+        nominal: d.nominal,
+        arc_degrees: (2.0 * d.alpha).to_degrees(),
+        diameter: d.diameter,
+        points,
+        cost: d.cost,
     })
 }
 
@@ -496,4 +630,33 @@ pub fn plate(make: Make, case: &Case) -> Result<Plate> {
         tip_amplitude: amplitude,
         cost: cost(start, particles, steps),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::hondros_loaded_diameter;
+
+    /// Hondros' loaded-diameter stresses: at the centre the MODEL.md 8 values for
+    /// 2α = 10° (σ_xx = 0.990 and σ_yy/σ_xx = −3.020, to their digits); under the
+    /// arc (ρ → 1) both tend to −p, the arc pressure p = P/(αDt), i.e. −π/(2α)
+    /// over 2P/(πDt); and for a narrow arc they tend to the point-load solution
+    /// (σ_xx = 1, σ_yy = −(3 + ρ²)/(1 − ρ²); Timoshenko & Goodier's diametral
+    /// compression of a disc) away from the load.
+    #[test]
+    fn hondros_loaded_diameter_limits() {
+        let alpha = 5f64.to_radians();
+        let (sxx, syy) = hondros_loaded_diameter(0.0, alpha);
+        assert!((sxx - 0.990).abs() < 5e-4, "{sxx}");
+        assert!((syy / sxx + 3.020).abs() < 5e-4, "{}", syy / sxx);
+        let (sxx, syy) = hondros_loaded_diameter(1.0 - 1e-9, alpha);
+        let p = -std::f64::consts::FRAC_PI_2 / alpha;
+        assert!((sxx / p - 1.0).abs() < 1e-6 && (syy / p - 1.0).abs() < 1e-6, "{sxx} {syy} {p}");
+        let narrow = 1e-5;
+        for rho in [0.0, 0.3, 0.6, 0.9] {
+            let (sxx, syy) = hondros_loaded_diameter(rho, narrow);
+            let point = -(3.0 + rho * rho) / (1.0 - rho * rho);
+            assert!((sxx - 1.0).abs() < 1e-6, "ρ {rho}: {sxx}");
+            assert!((syy / point - 1.0).abs() < 1e-6, "ρ {rho}: {syy} against {point}");
+        }
+    }
 }

@@ -4,6 +4,7 @@
 
 pub mod benchmarks;
 pub mod convergence;
+pub mod hondros_profile;
 
 use crate::case::{Case, KernelCorrection};
 use crate::state::{Scene, SolverError, Stepper};
@@ -19,37 +20,58 @@ pub enum Command {
     /// oscillating plate's period) at several spacings, h/dx and kernel
     /// corrections: error against the analytic value, wall time, the observed
     /// order and the Pareto front; writes convergence.csv, .md and .png.
-    Convergence {
+    Convergence(ConvergenceArgs),
+    /// σxx and σyy along the loaded diameter of an elastic Brazilian disc at
+    /// the end of its run, against Hondros' solution for the measured arc force
+    /// (thesis §4.3.1); writes hondros-profile-<backend>.csv, .md and .png.
+    HondrosProfile {
         case: PathBuf,
-        /// wave, modulus, hondros or plate (default: inferred from the case).
-        #[arg(long)]
-        benchmark: Option<Benchmark>,
         /// cpu, gpu or both.
         #[arg(long, value_enum, default_value = "cpu")]
         backend: StudyBackendArg,
-        /// Number of spacings, from the case's spacing times 2^((N-1)/2) down to
-        /// the case's spacing in steps of sqrt(2).
-        #[arg(long, default_value = "3", conflicts_with = "spacings")]
-        resolutions: usize,
-        /// Explicit spacings, m.
-        #[arg(long, value_delimiter = ',')]
-        spacings: Option<Vec<f64>>,
-        /// Smoothing ratios h/dx.
-        #[arg(
-            long = "h-over-dx",
-            value_delimiter = ',',
-            default_value = "1.0,1.2,1.5"
-        )]
-        h_over_dx: Vec<f64>,
-        /// Kernel correction: on, off or both.
-        #[arg(long, value_enum, default_value = "both")]
-        correction: CorrectionArg,
-        /// Output folder (default out/study-<case name>).
+        /// Output folder (default out/hondros-profile-<case name>).
         #[arg(long)]
         out: Option<PathBuf>,
+        /// png, svg or both.
+        #[arg(long, default_value = "png")]
+        format: crate::tools::plot::Format,
         #[arg(long = "set", value_name = "PATH=VALUE")]
         sets: Vec<String>,
     },
+}
+
+/// `rocksph study convergence`.
+#[derive(clap::Args)]
+pub struct ConvergenceArgs {
+    case: PathBuf,
+    /// wave, modulus, hondros or plate (default: inferred from the case).
+    #[arg(long)]
+    benchmark: Option<Benchmark>,
+    /// cpu, gpu or both.
+    #[arg(long, value_enum, default_value = "cpu")]
+    backend: StudyBackendArg,
+    /// Number of spacings, from the case's spacing times 2^((N-1)/2) down to
+    /// the case's spacing in steps of sqrt(2).
+    #[arg(long, default_value = "3", conflicts_with = "spacings")]
+    resolutions: usize,
+    /// Explicit spacings, m.
+    #[arg(long, value_delimiter = ',')]
+    spacings: Option<Vec<f64>>,
+    /// Smoothing ratios h/dx.
+    #[arg(
+        long = "h-over-dx",
+        value_delimiter = ',',
+        default_value = "1.0,1.2,1.5"
+    )]
+    h_over_dx: Vec<f64>,
+    /// Kernel correction: on, off or both.
+    #[arg(long, value_enum, default_value = "both")]
+    correction: CorrectionArg,
+    /// Output folder (default out/study-<case name>).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    #[arg(long = "set", value_name = "PATH=VALUE")]
+    sets: Vec<String>,
 }
 
 /// `--backend` of a study: each path, or both in one study.
@@ -68,41 +90,26 @@ pub enum CorrectionArg {
     Both,
 }
 
-/// `rocksph study convergence`: run the study, print each run, the orders and
-/// the Pareto front, write the files.
+/// `rocksph study ...`.
 pub fn execute(cmd: Command) -> Result<()> {
-    let Command::Convergence {
-        case,
-        benchmark,
-        backend,
-        resolutions,
-        spacings,
-        h_over_dx,
-        correction,
-        out,
-        sets,
-    } = cmd;
-    let case = Case::from_file(&case, &sets)?;
-    let benchmark = match benchmark {
-        Some(b) => b,
-        None => Benchmark::infer(&case).context(
-            "cannot tell the benchmark from the case; pass --benchmark wave|modulus|hondros|plate",
-        )?,
-    };
-    if resolutions < 2 && spacings.is_none() {
-        anyhow::bail!("--resolutions {resolutions}: an order needs at least 2");
+    match cmd {
+        Command::Convergence(args) => convergence_study(args),
+        Command::HondrosProfile {
+            case,
+            backend,
+            out,
+            format,
+            sets,
+        } => hondros_profile_study(&case, backend, out, format, &sets),
     }
-    let opts = cv::StudyOptions {
-        benchmark,
-        spacings: spacings
-            .unwrap_or_else(|| cv::spacings_down_to(case.particles.spacing, resolutions)),
-        h_over_dx,
-        corrections: match correction {
-            CorrectionArg::On => vec![KernelCorrection::Full],
-            CorrectionArg::Off => vec![KernelCorrection::None],
-            CorrectionArg::Both => vec![KernelCorrection::Full, KernelCorrection::None],
-        },
-    };
+}
+
+/// The steppers a study's `--backend` asks for, each by name; the GPU's
+/// context is made once and shared.
+fn with_backends<T>(
+    backend: StudyBackendArg,
+    mut body: impl FnMut(&[cv::StudyBackend]) -> Result<T>,
+) -> Result<T> {
     let cpu = |s: &Scene| -> std::result::Result<Box<dyn Stepper>, SolverError> {
         Ok(Box::new(crate::cpu::CpuStepper::new(s)))
     };
@@ -132,6 +139,88 @@ pub fn execute(cmd: Command) -> Result<()> {
             make: &gpu,
         });
     }
+    body(&backends)
+}
+
+/// `rocksph study hondros-profile`: run the disc on each backend, print the
+/// summary, write the files.
+fn hondros_profile_study(
+    case: &std::path::Path,
+    backend: StudyBackendArg,
+    out: Option<PathBuf>,
+    format: crate::tools::plot::Format,
+    sets: &[String],
+) -> Result<()> {
+    let case = Case::from_file(case, sets)?;
+    let profiles = with_backends(backend, |backends| {
+        backends
+            .iter()
+            .map(|b| {
+                eprintln!("{}: running on {}", case.name, b.name);
+                let profile = benchmarks::diameter_profile(b.make, &case)
+                    .with_context(|| format!("the {} run", b.name))?;
+                Ok(hondros_profile::BackendProfile {
+                    backend: b.name.clone(),
+                    profile,
+                })
+            })
+            .collect::<Result<Vec<_>>>()
+    })?;
+    let out = out.unwrap_or_else(|| PathBuf::from("out").join(format!("hondros-profile-{}", case.name)));
+    let files = hondros_profile::write_outputs(&out, &case.name, &profiles, format)?;
+    print!("{}", hondros_profile::summary_md(&case.name, &profiles));
+    for f in files {
+        println!("wrote {}", f.display());
+    }
+    Ok(())
+}
+
+/// `rocksph study convergence`: run the study, print each run, the orders and
+/// the Pareto front, write the files.
+fn convergence_study(args: ConvergenceArgs) -> Result<()> {
+    let ConvergenceArgs {
+        case,
+        benchmark,
+        backend,
+        resolutions,
+        spacings,
+        h_over_dx,
+        correction,
+        out,
+        sets,
+    } = args;
+    let case = Case::from_file(&case, &sets)?;
+    let benchmark = match benchmark {
+        Some(b) => b,
+        None => Benchmark::infer(&case).context(
+            "cannot tell the benchmark from the case; pass --benchmark wave|modulus|hondros|plate",
+        )?,
+    };
+    if resolutions < 2 && spacings.is_none() {
+        anyhow::bail!("--resolutions {resolutions}: an order needs at least 2");
+    }
+    let opts = cv::StudyOptions {
+        benchmark,
+        spacings: spacings
+            .unwrap_or_else(|| cv::spacings_down_to(case.particles.spacing, resolutions)),
+        h_over_dx,
+        corrections: match correction {
+            CorrectionArg::On => vec![KernelCorrection::Full],
+            CorrectionArg::Off => vec![KernelCorrection::None],
+            CorrectionArg::Both => vec![KernelCorrection::Full, KernelCorrection::None],
+        },
+    };
+    let out = out.unwrap_or_else(|| PathBuf::from("out").join(format!("study-{}", case.name)));
+    with_backends(backend, |backends| convergence_report(&case, &opts, backends, &out))
+}
+
+fn convergence_report(
+    case: &Case,
+    opts: &cv::StudyOptions,
+    backends: &[cv::StudyBackend],
+    out: &std::path::Path,
+) -> Result<()> {
+    let benchmark = opts.benchmark;
     let (q, unit) = benchmark.quantity();
     println!(
         "{}: benchmark {} ({q} [{unit}]), {} runs",
@@ -175,8 +264,7 @@ pub fn execute(cmd: Command) -> Result<()> {
             r.wall()
         );
     }
-    let out = out.unwrap_or_else(|| PathBuf::from("out").join(format!("study-{}", case.name)));
-    for f in cv::write_outputs(&out, benchmark, &case.name, &rows)? {
+    for f in cv::write_outputs(out, benchmark, &case.name, &rows)? {
         println!("wrote {}", f.display());
     }
     Ok(())
