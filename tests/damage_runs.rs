@@ -146,3 +146,37 @@ fn more_homogeneous_specimen_is_stronger() {
     );
     assert!(m10 > 1.2 * m3, "{m10} vs {m3}");
 }
+
+/// The UTSS weighting b (thesis §4.5.5, the b = 0 / 0.6 / 1 series; MODEL.md 5.2):
+/// the surface of a larger b encloses that of a smaller one (b = 0 is the
+/// inner, single-shear-like bound, b = 1 the outer twin-shear one, and r(θ) is
+/// linear in b with both bounds meeting on the meridians), so at the same seed
+/// and rate the specimen with b = 1 is at least as strong as with 0.6, and
+/// that one at least as strong as with b = 0, in the UCS and the Brazilian test.
+/// Measured at dx = 2 mm, 10 /s, m = 5, seed 1: UCS 46.19 / 54.20 / 59.19 MPa,
+/// Brazilian σt 4.41 / 4.78 / 5.10 MPa for b = 0 / 0.6 / 1; the test asserts the
+/// order only (the thesis states no amount).
+#[test]
+fn larger_twin_shear_weight_is_at_least_as_strong() {
+    for (name, json, length) in [("UCS", UCS, 0.03), ("Brazilian", BRAZILIAN, 0.05)] {
+        let strengths: Vec<f64> = [0.0, 0.6, 1.0]
+            .iter()
+            .map(|b| {
+                let mut sets = coarse(10.0, length, Some(5));
+                sets.push(format!("material.b={b}"));
+                let s = run(json, &sets).summary;
+                s.tensile_strength.unwrap_or(s.peak_stress)
+            })
+            .collect();
+        eprintln!(
+            "{name} 10 /s, dx = 2 mm, m = 5: b = 0 / 0.6 / 1: {:.2} / {:.2} / {:.2} MPa",
+            strengths[0] / 1e6,
+            strengths[1] / 1e6,
+            strengths[2] / 1e6
+        );
+        assert!(
+            strengths[0] <= strengths[1] && strengths[1] <= strengths[2],
+            "{name}: {strengths:?}"
+        );
+    }
+}

@@ -211,3 +211,123 @@ fn study_convergence_cli() {
     assert!(!o.status.success());
     assert!(stderr.contains("--benchmark"), "{stderr}");
 }
+
+fn rocksph(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_rocksph"))
+        .args(args)
+        .env("NODEVICE_SELECT", "1")
+        .output()
+        .expect("start rocksph")
+}
+
+fn case_path(name: &str) -> String {
+    format!("{}/cases/{name}", env!("CARGO_MANIFEST_DIR"))
+}
+
+/// `rocksph study hondros-profile` from the command line on the elastic disc at
+/// dx = 1 mm (697 particles): exit 0, the CSV with its units header and one row
+/// per particle of the diameter column, the summary and the chart; a case that
+/// is not a diametrally loaded disc is refused naming what it needs. (The
+/// profile's accuracy is asserted in tests/validation_elastic.rs.)
+#[test]
+fn study_hondros_profile_cli() {
+    let out = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("study-hondros");
+    let _ = std::fs::remove_dir_all(&out);
+    let o = rocksph(&[
+        "study",
+        "hondros-profile",
+        &case_path("brazilian-2d-elastic.json"),
+        "--set",
+        "particles.spacing=1e-3",
+        "--out",
+        &out.to_string_lossy(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let csv = std::fs::read_to_string(out.join("hondros-profile-cpu.csv")).expect("csv");
+    assert!(csv.contains("# y m, rho 1 (y/R), sxx Pa, syy Pa"), "{csv}");
+    let rows = csv.lines().filter(|l| !l.starts_with('#')).count() - 1;
+    assert!((25..=31).contains(&rows), "{rows} rows on a 30 mm diameter at 1 mm");
+    for f in ["hondros-profile.md", "hondros-profile.png"] {
+        assert!(out.join(f).exists(), "{f}");
+    }
+    let o = rocksph(&["study", "hondros-profile", &case_path("ucs-2d.json")]);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success());
+    assert!(stderr.contains("diametrally loaded disc"), "{stderr}");
+}
+
+/// `rocksph study envelope` at CI size: the biaxial plane-strain block
+/// (cases/biaxial-2d.json) at dx = 2 mm (800 particles), Weibull m = 5 (the
+/// thesis' H05-02 series uses m = 5, §6.4), 10 /s, σ3 = 0, 10 and 20 MPa.
+/// Compared with Zhao's triaxial tests on granite (thesis Table 3-1, 0-60 MPa,
+/// all seven compression tests: slope dσ1/dσ3 = 7.675): σ1 at the peak rises
+/// with every step of confinement, and the least-squares slope is within 25 %
+/// of Zhao's (the bound the issue sets). Measured here 92.73 / 164.93 / 214.18
+/// MPa, slope 6.07 (−20.9 %); at dx = 1.25 mm 5.76 (−25.0 %), and at the
+/// case's 0.5 mm VALIDATION.md "Confinement: the strength envelope against
+/// Zhao" gives the figures the index cites: the slope sits at the bound, and
+/// the CI-size figure is not a claim about the fine one. A second call reads
+/// the finished runs back; a disc is refused.
+#[test]
+fn study_envelope_cli_and_trend() {
+    let out = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("study-envelope");
+    let _ = std::fs::remove_dir_all(&out);
+    let args = [
+        "study",
+        "envelope",
+        &case_path("biaxial-2d.json"),
+        "--confinements",
+        "0,1e7,2e7",
+        "--backend",
+        "cpu",
+        "--set",
+        "particles.spacing=2e-3",
+        "--set",
+        "heterogeneity.shape=5",
+        "--set",
+        "output.vtk_every=0",
+        "--out",
+        &out.to_string_lossy(),
+    ];
+    let o = rocksph(&args);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let csv = std::fs::read_to_string(out.join("envelope.csv")).expect("csv");
+    assert!(csv.starts_with("# confinement Pa (sigma3, compression positive), sigma1 Pa"), "{csv}");
+    let rows: Vec<(f64, f64)> = csv
+        .lines()
+        .filter(|l| !l.starts_with('#'))
+        .skip(1)
+        .map(|l| {
+            let v: Vec<&str> = l.split(',').collect();
+            (v[0].parse().expect("σ3"), v[1].parse().expect("σ1"))
+        })
+        .collect();
+    assert_eq!(rows.len(), 3, "{csv}");
+    eprintln!("σ3, σ1 (Pa): {rows:?}");
+    assert!(rows.windows(2).all(|w| w[1].1 > w[0].1), "σ1 does not rise with σ3: {rows:?}");
+    let line = rocksph::tools::study::envelope::fit_line(&rows).expect("line");
+    let zhao = rocksph::tools::study::envelope::fit_line(
+        &rocksph::tools::study::envelope::zhao_points(),
+    )
+    .expect("Zhao's line");
+    let ratio = line.slope / zhao.slope;
+    eprintln!("slope {:.3} against Zhao's {:.3}: {:+.1} %", line.slope, zhao.slope, 100.0 * (ratio - 1.0));
+    assert!((ratio - 1.0).abs() < 0.25, "slope {} against Zhao's {}", line.slope, zhao.slope);
+    for f in ["envelope.md", "envelope.png"] {
+        assert!(out.join(f).exists(), "{f}");
+    }
+    let again = rocksph(&args);
+    assert!(again.status.success());
+    let stderr = String::from_utf8_lossy(&again.stderr);
+    assert_eq!(stderr.matches("done earlier, read back").count(), 3, "{stderr}");
+    let o = rocksph(&[
+        "study",
+        "envelope",
+        &case_path("brazilian-2d-elastic.json"),
+        "--confinements",
+        "0",
+    ]);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success());
+    assert!(stderr.contains("loading.kind = \"platens\""), "{stderr}");
+}

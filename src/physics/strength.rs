@@ -185,6 +185,37 @@ impl Strength {
         self.rc(mean, damage) * self.shape(theta)
     }
 
+    /// The major principal stress at which an undamaged stress point reaches
+    /// the surface (3.49-3.57, D = 0) under a confinement `s3` ≥ 0, compression
+    /// positive (Pa): the principal state is (−σ1, −σ2, −s3) in the code's
+    /// tension-positive convention, with σ2 = s3 (triaxial compression, the
+    /// compressive meridian θ = π/3, as Zhao's tests) when `plane_strain_nu` is
+    /// `None`, or σ2 = ν (σ1 + s3) (elastic plane strain, ε_zz = 0) with
+    /// `Some(ν)`. Found by bisection of the deviatoric radius √(2 J2) − r(σm, θ, 0) on σ1 ∈ [s3, s3 + 10⁴ σc]
+    /// to 1e-10 of σc; NaN if the surface is not crossed there.
+    pub fn failure_major_stress(&self, s3: f64, plane_strain_nu: Option<f64>) -> f64 {
+        let excess = |s1: f64| {
+            let s2 = plane_strain_nu.map_or(s3, |nu| nu * (s1 + s3));
+            let (a, b, c) = (-s1, -s2, -s3);
+            let mean = (a + b + c) / 3.0;
+            let dev: Sym6 = [a - mean, b - mean, c - mean, 0.0, 0.0, 0.0];
+            (2.0 * j2(&dev)).sqrt() - self.radius(mean, lode_angle(&dev), 0.0)
+        };
+        let (mut lo, mut hi) = (s3, s3 + 1e4 * self.sigma_c);
+        if excess(lo) > 0.0 || excess(hi) < 0.0 {
+            return f64::NAN;
+        }
+        while hi - lo > 1e-10 * self.sigma_c {
+            let mid = 0.5 * (lo + hi);
+            if excess(mid) < 0.0 {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        0.5 * (lo + hi)
+    }
+
     /// Plastic strain to fracture `εpf = D1 (1 - p*)^D2` (3.59), floored at 1e-12.
     pub fn fracture_strain(&self, mean: f64) -> f64 {
         let p = mean / self.p_t();
@@ -672,5 +703,30 @@ mod tests {
             n += 1;
         }
         assert!(n >= 3);
+    }
+
+    /// The surface's own envelope: in uniaxial compression it fails at the
+    /// uniaxial strength the surface gives (`uniaxial_compression_reaches_166_mpa`:
+    /// 166.3 MPa for σc = 157 MPa, within 0.5 %); under triaxial compression it
+    /// passes Zhao's points (Table 3-1 as σ1 at σ3, σ1 − σ3 = σ* · 157 MPa and
+    /// σ1 + 2σ3 = −3p): measured +6.3 % and −7.1 % at the two tests near
+    /// σ3 = 15-16 MPa, which are themselves 11 % apart (298.65 and 332.08 MPa;
+    /// bound 8 %), and +1.8 / +0.9 / −0.1 % at 30 / 45 / 60 MPa (bound 2.5 %); and
+    /// plane strain's
+    /// intermediate stress raises it (σ2 > σ3 moves θ off the compressive
+    /// meridian onto a larger radius).
+    #[test]
+    fn failure_envelope_of_the_surface() {
+        let s = granite(0.6);
+        let uniaxial = s.failure_major_stress(0.0, None);
+        assert!((uniaxial / 166.3e6 - 1.0).abs() < 0.005, "{uniaxial}");
+        for (s3, s1) in [(16.17e6, 298.65e6), (15.08e6, 332.08e6), (30.0e6, 414.5e6), (45.0e6, 520.0e6), (60.14e6, 621.13e6)] {
+            let model = s.failure_major_stress(s3, None);
+            println!("σ3 {s3:.4e}: model {model:.4e}, Zhao {s1:.4e}, {:+.2} %, plane strain {:.4e}", 100.0 * (model / s1 - 1.0), s.failure_major_stress(s3, Some(0.2)));
+            let tol = if s3 < 2e7 { 0.08 } else { 0.025 };
+            assert!((model / s1 - 1.0).abs() < tol, "σ3 {s3}: {model} against {s1}");
+            let plane = s.failure_major_stress(s3, Some(0.2));
+            assert!(plane > model, "σ3 {s3}: plane strain {plane}, triaxial {model}");
+        }
     }
 }

@@ -4,6 +4,7 @@
 
 pub mod benchmarks;
 pub mod convergence;
+pub mod envelope;
 pub mod hondros_profile;
 
 use crate::case::{Case, KernelCorrection};
@@ -32,6 +33,30 @@ pub enum Command {
         /// Output folder (default out/hondros-profile-<case name>).
         #[arg(long)]
         out: Option<PathBuf>,
+        /// png, svg or both.
+        #[arg(long, default_value = "png")]
+        format: crate::tools::plot::Format,
+        #[arg(long = "set", value_name = "PATH=VALUE")]
+        sets: Vec<String>,
+    },
+    /// The strength envelope of a platen-loaded case under lateral confinement
+    /// (thesis §6.4): one run per confinement, the peak σ1 against σ3, its line
+    /// against Zhao's triaxial tests (thesis Table 3-1) and the strength
+    /// surface's own envelope; writes envelope.csv, .md and .png. Resumable.
+    Envelope {
+        case: PathBuf,
+        /// Confining stresses σ3, Pa, compression positive, comma-separated
+        /// (e.g. 0,5e6,1e7,2e7).
+        #[arg(long, value_delimiter = ',', required = true)]
+        confinements: Vec<f64>,
+        #[arg(long, value_enum, default_value = "auto")]
+        backend: crate::tools::backend::Backend,
+        /// Output folder (default out/<case name>-envelope).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Run every confinement again, ignoring earlier results in the folder.
+        #[arg(long)]
+        force: bool,
         /// png, svg or both.
         #[arg(long, default_value = "png")]
         format: crate::tools::plot::Format,
@@ -101,6 +126,25 @@ pub fn execute(cmd: Command) -> Result<()> {
             format,
             sets,
         } => hondros_profile_study(&case, backend, out, format, &sets),
+        Command::Envelope {
+            case,
+            confinements,
+            backend,
+            out,
+            force,
+            format,
+            sets,
+        } => {
+            let case = Case::from_file(&case, &sets)?;
+            let out = out.unwrap_or_else(|| PathBuf::from("out").join(format!("{}-envelope", case.name)));
+            let rows = envelope::run_series(&case, &confinements, backend, &out, force)?;
+            let files = envelope::write_outputs(&out, &case, &rows, format)?;
+            print!("{}", envelope::envelope_md(&case, &rows));
+            for f in files {
+                println!("wrote {}", f.display());
+            }
+            Ok(())
+        }
     }
 }
 
