@@ -70,7 +70,11 @@ fn gpu_brazilian_disc_hondros() {
         .iter()
         .min_by(|a, b| a.rho.abs().total_cmp(&b.rho.abs()))
         .expect("a particle on the diameter");
-    assert!(centre.rho.abs() < 1e-9, "no particle at the centre: ρ = {}", centre.rho);
+    assert!(
+        centre.rho.abs() < 1e-9,
+        "no particle at the centre: ρ = {}",
+        centre.rho
+    );
     let (p, sxx, syy) = (profile.force, centre.sxx, centre.syy);
     let hondros = 0.990 * profile.nominal;
     println!(

@@ -246,7 +246,10 @@ fn study_hondros_profile_cli() {
     let csv = std::fs::read_to_string(out.join("hondros-profile-cpu.csv")).expect("csv");
     assert!(csv.contains("# y m, rho 1 (y/R), sxx Pa, syy Pa"), "{csv}");
     let rows = csv.lines().filter(|l| !l.starts_with('#')).count() - 1;
-    assert!((25..=31).contains(&rows), "{rows} rows on a 30 mm diameter at 1 mm");
+    assert!(
+        (25..=31).contains(&rows),
+        "{rows} rows on a 30 mm diameter at 1 mm"
+    );
     for f in ["hondros-profile.md", "hondros-profile.png"] {
         assert!(out.join(f).exists(), "{f}");
     }
@@ -292,7 +295,10 @@ fn study_envelope_cli_and_trend() {
     let o = rocksph(&args);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let csv = std::fs::read_to_string(out.join("envelope.csv")).expect("csv");
-    assert!(csv.starts_with("# confinement Pa (sigma3, compression positive), sigma1 Pa"), "{csv}");
+    assert!(
+        csv.starts_with("# confinement Pa (sigma3, compression positive), sigma1 Pa"),
+        "{csv}"
+    );
     let rows: Vec<(f64, f64)> = csv
         .lines()
         .filter(|l| !l.starts_with('#'))
@@ -304,22 +310,38 @@ fn study_envelope_cli_and_trend() {
         .collect();
     assert_eq!(rows.len(), 3, "{csv}");
     eprintln!("σ3, σ1 (Pa): {rows:?}");
-    assert!(rows.windows(2).all(|w| w[1].1 > w[0].1), "σ1 does not rise with σ3: {rows:?}");
+    assert!(
+        rows.windows(2).all(|w| w[1].1 > w[0].1),
+        "σ1 does not rise with σ3: {rows:?}"
+    );
     let line = rocksph::tools::study::envelope::fit_line(&rows).expect("line");
-    let zhao = rocksph::tools::study::envelope::fit_line(
-        &rocksph::tools::study::envelope::zhao_points(),
-    )
-    .expect("Zhao's line");
+    let zhao =
+        rocksph::tools::study::envelope::fit_line(&rocksph::tools::study::envelope::zhao_points())
+            .expect("Zhao's line");
     let ratio = line.slope / zhao.slope;
-    eprintln!("slope {:.3} against Zhao's {:.3}: {:+.1} %", line.slope, zhao.slope, 100.0 * (ratio - 1.0));
-    assert!((ratio - 1.0).abs() < 0.25, "slope {} against Zhao's {}", line.slope, zhao.slope);
+    eprintln!(
+        "slope {:.3} against Zhao's {:.3}: {:+.1} %",
+        line.slope,
+        zhao.slope,
+        100.0 * (ratio - 1.0)
+    );
+    assert!(
+        (ratio - 1.0).abs() < 0.25,
+        "slope {} against Zhao's {}",
+        line.slope,
+        zhao.slope
+    );
     for f in ["envelope.md", "envelope.png"] {
         assert!(out.join(f).exists(), "{f}");
     }
     let again = rocksph(&args);
     assert!(again.status.success());
     let stderr = String::from_utf8_lossy(&again.stderr);
-    assert_eq!(stderr.matches("done earlier, read back").count(), 3, "{stderr}");
+    assert_eq!(
+        stderr.matches("done earlier, read back").count(),
+        3,
+        "{stderr}"
+    );
     let o = rocksph(&[
         "study",
         "envelope",

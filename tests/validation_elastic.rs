@@ -139,5 +139,8 @@ fn brazilian_disc_hondros_profile() {
     let coarse = disc_profile(&cpu, json, &["particles.spacing=7.07e-4"]);
     let (cx, cy, _) = coarse.rms_over_nominal(0.5);
     println!("dx 0.707 mm: σxx {cx:.4}, σyy {cy:.4}");
-    assert!(fx < cx && fy < cy, "no convergence: {fx} {fy} at 0.5 mm, {cx} {cy} at 0.707 mm");
+    assert!(
+        fx < cx && fy < cy,
+        "no convergence: {fx} {fy} at 0.5 mm, {cx} {cy} at 0.707 mm"
+    );
 }

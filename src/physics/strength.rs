@@ -720,13 +720,29 @@ mod tests {
         let s = granite(0.6);
         let uniaxial = s.failure_major_stress(0.0, None);
         assert!((uniaxial / 166.3e6 - 1.0).abs() < 0.005, "{uniaxial}");
-        for (s3, s1) in [(16.17e6, 298.65e6), (15.08e6, 332.08e6), (30.0e6, 414.5e6), (45.0e6, 520.0e6), (60.14e6, 621.13e6)] {
+        for (s3, s1) in [
+            (16.17e6, 298.65e6),
+            (15.08e6, 332.08e6),
+            (30.0e6, 414.5e6),
+            (45.0e6, 520.0e6),
+            (60.14e6, 621.13e6),
+        ] {
             let model = s.failure_major_stress(s3, None);
-            println!("σ3 {s3:.4e}: model {model:.4e}, Zhao {s1:.4e}, {:+.2} %, plane strain {:.4e}", 100.0 * (model / s1 - 1.0), s.failure_major_stress(s3, Some(0.2)));
+            println!(
+                "σ3 {s3:.4e}: model {model:.4e}, Zhao {s1:.4e}, {:+.2} %, plane strain {:.4e}",
+                100.0 * (model / s1 - 1.0),
+                s.failure_major_stress(s3, Some(0.2))
+            );
             let tol = if s3 < 2e7 { 0.08 } else { 0.025 };
-            assert!((model / s1 - 1.0).abs() < tol, "σ3 {s3}: {model} against {s1}");
+            assert!(
+                (model / s1 - 1.0).abs() < tol,
+                "σ3 {s3}: {model} against {s1}"
+            );
             let plane = s.failure_major_stress(s3, Some(0.2));
-            assert!(plane > model, "σ3 {s3}: plane strain {plane}, triaxial {model}");
+            assert!(
+                plane > model,
+                "σ3 {s3}: plane strain {plane}, triaxial {model}"
+            );
         }
     }
 }

@@ -58,7 +58,10 @@ pub const PROFILE_RMS_BOUNDS: (f64, f64) = (0.06, 0.25);
 pub fn assert_profile_bounds(p: &benchmarks::DiameterProfile, what: &str) -> (f64, f64) {
     let (rx, ry, n) = p.rms_over_nominal(0.5);
     println!("{what}: P {:.4e} N, RMS over 2P/(πDt) for |ρ| ≤ 0.5 ({n} particles): σxx {rx:.4}, σyy {ry:.4}", p.force);
-    assert!(n >= 20, "{what}: only {n} particles on the centre half of the diameter");
+    assert!(
+        n >= 20,
+        "{what}: only {n} particles on the centre half of the diameter"
+    );
     assert!(rx < PROFILE_RMS_BOUNDS.0, "{what}: σxx RMS {rx}");
     assert!(ry < PROFILE_RMS_BOUNDS.1, "{what}: σyy RMS {ry}");
     (rx, ry)

@@ -83,7 +83,11 @@ impl Picture for XyChart {
         .map_err(de)?;
         for s in &self.series {
             let color = s.color;
-            let pts = s.points.iter().copied().filter(|p| p.0.is_finite() && p.1.is_finite());
+            let pts = s
+                .points
+                .iter()
+                .copied()
+                .filter(|p| p.0.is_finite() && p.1.is_finite());
             match s.mark {
                 Mark::Line | Mark::Dashed => {
                     let style = color.stroke_width(2);
@@ -120,7 +124,12 @@ impl Picture for XyChart {
 }
 
 /// Draw `chart` as `OUT/<stem>.png` (and/or `.svg`); returns the files.
-pub fn write_chart(out: &Path, stem: &str, chart: &XyChart, format: Format) -> Result<Vec<PathBuf>> {
+pub fn write_chart(
+    out: &Path,
+    stem: &str,
+    chart: &XyChart,
+    format: Format,
+) -> Result<Vec<PathBuf>> {
     register_fonts()?;
     let mut files = Vec::new();
     for ext in format.extensions() {

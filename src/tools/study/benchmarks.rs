@@ -650,13 +650,19 @@ mod tests {
         assert!((syy / sxx + 3.020).abs() < 5e-4, "{}", syy / sxx);
         let (sxx, syy) = hondros_loaded_diameter(1.0 - 1e-9, alpha);
         let p = -std::f64::consts::FRAC_PI_2 / alpha;
-        assert!((sxx / p - 1.0).abs() < 1e-6 && (syy / p - 1.0).abs() < 1e-6, "{sxx} {syy} {p}");
+        assert!(
+            (sxx / p - 1.0).abs() < 1e-6 && (syy / p - 1.0).abs() < 1e-6,
+            "{sxx} {syy} {p}"
+        );
         let narrow = 1e-5;
         for rho in [0.0, 0.3, 0.6, 0.9] {
             let (sxx, syy) = hondros_loaded_diameter(rho, narrow);
             let point = -(3.0 + rho * rho) / (1.0 - rho * rho);
             assert!((sxx - 1.0).abs() < 1e-6, "ρ {rho}: {sxx}");
-            assert!((syy / point - 1.0).abs() < 1e-6, "ρ {rho}: {syy} against {point}");
+            assert!(
+                (syy / point - 1.0).abs() < 1e-6,
+                "ρ {rho}: {syy} against {point}"
+            );
         }
     }
 }

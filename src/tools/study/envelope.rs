@@ -56,7 +56,10 @@ pub struct Line {
 /// The least-squares line through `points`; `None` with fewer than two
 /// distinct x.
 pub fn fit_line(points: &[(f64, f64)]) -> Option<Line> {
-    let pts: Vec<&(f64, f64)> = points.iter().filter(|p| p.0.is_finite() && p.1.is_finite()).collect();
+    let pts: Vec<&(f64, f64)> = points
+        .iter()
+        .filter(|p| p.0.is_finite() && p.1.is_finite())
+        .collect();
     let n = pts.len() as f64;
     if pts.len() < 2 {
         return None;
@@ -80,17 +83,27 @@ pub fn fit_line(points: &[(f64, f64)]) -> Option<Line> {
 /// σ1 − σ3 = σ* σc and σ1 + 2 σ3 = −3p (triaxial, σ2 = σ3). The uniaxial
 /// tension row is left out.
 pub fn zhao_points() -> Vec<(f64, f64)> {
-    let mut lines = ZHAO.lines().filter(|l| !l.starts_with('#') && !l.trim().is_empty());
-    let header: Vec<&str> = lines.next().unwrap_or("").split(',').map(str::trim).collect();
+    let mut lines = ZHAO
+        .lines()
+        .filter(|l| !l.starts_with('#') && !l.trim().is_empty());
+    let header: Vec<&str> = lines
+        .next()
+        .unwrap_or("")
+        .split(',')
+        .map(str::trim)
+        .collect();
     let col = |name: &str| header.iter().position(|h| *h == name);
     let (Some(ip), Some(is)) = (col("p_MPa"), col("sigma_star")) else {
         return Vec::new();
     };
     lines
         .filter_map(|l| {
-            let v: Vec<f64> = l.split(',').map(|x| x.trim().parse().unwrap_or(f64::NAN)).collect();
+            let v: Vec<f64> = l
+                .split(',')
+                .map(|x| x.trim().parse().unwrap_or(f64::NAN))
+                .collect();
             let (p, star) = (*v.get(ip)? * 1e6, *v.get(is)?);
-            if !(p < 0.0) || !star.is_finite() {
+            if p >= 0.0 || p.is_nan() || !star.is_finite() {
                 return None;
             }
             let seff = star * ZHAO_SIGMA_C;
@@ -103,7 +116,9 @@ pub fn zhao_points() -> Vec<(f64, f64)> {
 /// The case at confinement `s3`: platen loading only, the name suffixed.
 pub fn confinement_case(base: &Case, s3: f64) -> Result<Case> {
     if !s3.is_finite() || s3 < 0.0 {
-        bail!("--confinements: value {s3} is not a confining stress ≥ 0 (Pa, compression positive)");
+        bail!(
+            "--confinements: value {s3} is not a confining stress ≥ 0 (Pa, compression positive)"
+        );
     }
     let mut c = base.clone();
     match &mut c.loading {
@@ -166,7 +181,10 @@ pub fn surface_envelopes(case: &Case, confinements: &[f64]) -> Vec<(String, Vec<
     let mut out = vec![("surface, triaxial (σ2 = σ3)".to_string(), line(None))];
     if matches!(case.dimension, crate::case::Dimension::PlaneStrain) {
         out.push((
-            format!("surface, plane strain (σ2 = ν(σ1 + σ3), ν = {})", m.poisson_ratio),
+            format!(
+                "surface, plane strain (σ2 = ν(σ1 + σ3), ν = {})",
+                m.poisson_ratio
+            ),
             line(Some(m.poisson_ratio)),
         ));
     }
@@ -187,7 +205,11 @@ pub fn fit(rows: &[EnvelopeRow]) -> EnvelopeFit {
     let pts: Vec<(f64, f64)> = rows.iter().map(|r| (r.confinement, r.sigma1)).collect();
     let top = rows.iter().map(|r| r.confinement).fold(0.0, f64::max);
     let zhao = zhao_points();
-    let in_range: Vec<(f64, f64)> = zhao.iter().copied().filter(|p| p.0 <= top * (1.0 + 1e-9)).collect();
+    let in_range: Vec<(f64, f64)> = zhao
+        .iter()
+        .copied()
+        .filter(|p| p.0 <= top * (1.0 + 1e-9))
+        .collect();
     EnvelopeFit {
         runs: fit_line(&pts),
         zhao_all: fit_line(&zhao),
@@ -220,7 +242,10 @@ pub fn envelope_csv(rows: &[EnvelopeRow]) -> String {
 pub fn envelope_md(case: &Case, rows: &[EnvelopeRow]) -> String {
     let confinements: Vec<f64> = rows.iter().map(|r| r.confinement).collect();
     let surfaces = surface_envelopes(case, &confinements);
-    let heads: String = surfaces.iter().map(|(w, _)| format!(" {w}: σ1 (MPa) |")).collect();
+    let heads: String = surfaces
+        .iter()
+        .map(|(w, _)| format!(" {w}: σ1 (MPa) |"))
+        .collect();
     let rules = "---|".repeat(surfaces.len());
     let mut s = format!(
         "# {}: strength envelope\n\n| σ3 (MPa) | σ1 at the peak (MPa) |{heads} strain at peak | steps | wall (s) | backend | stop |\n|---|---|{rules}---|---|---|---|---|\n",
@@ -278,7 +303,9 @@ const SURFACE: [RGBColor; 2] = [RGBColor(31, 119, 180), RGBColor(44, 160, 44)];
 /// The chart: the runs (markers and their line), Zhao's tests (triangles) and
 /// the surface's envelope (dashed), σ1 against σ3 in MPa.
 pub fn chart(case: &Case, rows: &[EnvelopeRow]) -> XyChart {
-    let mpa = |p: &[(f64, f64)]| -> Vec<(f64, f64)> { p.iter().map(|q| (q.0 / 1e6, q.1 / 1e6)).collect() };
+    let mpa = |p: &[(f64, f64)]| -> Vec<(f64, f64)> {
+        p.iter().map(|q| (q.0 / 1e6, q.1 / 1e6)).collect()
+    };
     let runs: Vec<(f64, f64)> = rows.iter().map(|r| (r.confinement, r.sigma1)).collect();
     let zhao = zhao_points();
     let mut series = vec![XySeries {
@@ -287,7 +314,11 @@ pub fn chart(case: &Case, rows: &[EnvelopeRow]) -> XyChart {
         mark: Mark::Dots,
         points: mpa(&runs),
     }];
-    let top = zhao.iter().map(|p| p.0).chain(runs.iter().map(|p| p.0)).fold(0.0, f64::max);
+    let top = zhao
+        .iter()
+        .map(|p| p.0)
+        .chain(runs.iter().map(|p| p.0))
+        .fold(0.0, f64::max);
     if let Some(l) = fit_line(&runs) {
         series.push(XySeries {
             name: format!("runs' line, slope {:.2}", l.slope),
@@ -348,7 +379,12 @@ pub fn run_series(
             RateState::Resume => "continuing from its checkpoint",
             RateState::Fresh => "running",
         };
-        eprintln!("[{}/{total}] σ3 = {} MPa in {}: {what}", k + 1, s3 / 1e6, dir.display());
+        eprintln!(
+            "[{}/{total}] σ3 = {} MPa in {}: {what}",
+            k + 1,
+            s3 / 1e6,
+            dir.display()
+        );
         let s = run_in(&c, &dir, state, backend)
             .with_context(|| format!("σ3 = {s3} Pa in {}", dir.display()))?;
         let r = row(s3, &s);
@@ -363,7 +399,12 @@ pub fn run_series(
 }
 
 /// Write envelope.csv, .md and the chart; returns the files.
-pub fn write_outputs(out: &Path, case: &Case, rows: &[EnvelopeRow], format: Format) -> Result<Vec<PathBuf>> {
+pub fn write_outputs(
+    out: &Path,
+    case: &Case,
+    rows: &[EnvelopeRow],
+    format: Format,
+) -> Result<Vec<PathBuf>> {
     let mut files = vec![out.join("envelope.csv"), out.join("envelope.md")];
     crate::output::write_atomic(&files[0], envelope_csv(rows).as_bytes())?;
     crate::output::write_atomic(&files[1], envelope_md(case, rows).as_bytes())?;
@@ -383,8 +424,16 @@ mod tests {
     fn zhao_pairs_and_the_fit() {
         let z = zhao_points();
         assert_eq!(z.len(), 7);
-        assert!(z[0].0.abs() < 1e3 && (z[0].1 / 147.5e6 - 1.0).abs() < 1e-3, "{:?}", z[0]);
-        assert!((z[2].0 / 16.17e6 - 1.0).abs() < 1e-3 && (z[2].1 / 298.65e6 - 1.0).abs() < 1e-3, "{:?}", z[2]);
+        assert!(
+            z[0].0.abs() < 1e3 && (z[0].1 / 147.5e6 - 1.0).abs() < 1e-3,
+            "{:?}",
+            z[0]
+        );
+        assert!(
+            (z[2].0 / 16.17e6 - 1.0).abs() < 1e-3 && (z[2].1 / 298.65e6 - 1.0).abs() < 1e-3,
+            "{:?}",
+            z[2]
+        );
         let l = fit_line(&[(0.0, 1.0), (1.0, 3.0), (2.0, 5.0)]).expect("a line");
         assert!((l.slope - 2.0).abs() < 1e-12 && (l.intercept - 1.0).abs() < 1e-12);
         assert!(fit_line(&[(1.0, 1.0), (1.0, 2.0)]).is_none());

@@ -125,7 +125,11 @@ pub fn chart(case_name: &str, profiles: &[BackendProfile]) -> XyChart {
     }
     for (k, b) in profiles.iter().enumerate() {
         let p = &b.profile;
-        let (cx, cy) = if k == 0 { (SXX, SYY) } else { (SECOND[0], SECOND[1]) };
+        let (cx, cy) = if k == 0 {
+            (SXX, SYY)
+        } else {
+            (SECOND[0], SECOND[1])
+        };
         let mark = if k == 0 { Mark::Dots } else { Mark::Triangles };
         let pts = |f: &dyn Fn(&benchmarks::ProfilePoint) -> f64| -> Vec<(f64, f64)> {
             p.points.iter().map(|q| (q.rho, f(q) / p.nominal)).collect()
@@ -143,7 +147,10 @@ pub fn chart(case_name: &str, profiles: &[BackendProfile]) -> XyChart {
             points: pts(&|q| q.syy),
         });
     }
-    let arc = profiles.first().map(|b| b.profile.arc_degrees).unwrap_or(f64::NAN);
+    let arc = profiles
+        .first()
+        .map(|b| b.profile.arc_degrees)
+        .unwrap_or(f64::NAN);
     XyChart {
         title: format!("{case_name}: stresses on the loaded diameter, 2α = {arc}°"),
         x_desc: "y / R along the loaded diameter (1)".into(),
@@ -170,6 +177,11 @@ pub fn write_outputs(
     let md = out.join("hondros-profile.md");
     crate::output::write_atomic(&md, summary_md(case_name, profiles).as_bytes())?;
     files.push(md);
-    files.extend(write_chart(out, "hondros-profile", &chart(case_name, profiles), format)?);
+    files.extend(write_chart(
+        out,
+        "hondros-profile",
+        &chart(case_name, profiles),
+        format,
+    )?);
     Ok(files)
 }

@@ -136,7 +136,8 @@ pub fn execute(cmd: Command) -> Result<()> {
             sets,
         } => {
             let case = Case::from_file(&case, &sets)?;
-            let out = out.unwrap_or_else(|| PathBuf::from("out").join(format!("{}-envelope", case.name)));
+            let out =
+                out.unwrap_or_else(|| PathBuf::from("out").join(format!("{}-envelope", case.name)));
             let rows = envelope::run_series(&case, &confinements, backend, &out, force)?;
             let files = envelope::write_outputs(&out, &case, &rows, format)?;
             print!("{}", envelope::envelope_md(&case, &rows));
@@ -210,7 +211,8 @@ fn hondros_profile_study(
             })
             .collect::<Result<Vec<_>>>()
     })?;
-    let out = out.unwrap_or_else(|| PathBuf::from("out").join(format!("hondros-profile-{}", case.name)));
+    let out =
+        out.unwrap_or_else(|| PathBuf::from("out").join(format!("hondros-profile-{}", case.name)));
     let files = hondros_profile::write_outputs(&out, &case.name, &profiles, format)?;
     print!("{}", hondros_profile::summary_md(&case.name, &profiles));
     for f in files {
@@ -255,7 +257,9 @@ fn convergence_study(args: ConvergenceArgs) -> Result<()> {
         },
     };
     let out = out.unwrap_or_else(|| PathBuf::from("out").join(format!("study-{}", case.name)));
-    with_backends(backend, |backends| convergence_report(&case, &opts, backends, &out))
+    with_backends(backend, |backends| {
+        convergence_report(&case, &opts, backends, &out)
+    })
 }
 
 fn convergence_report(
@@ -272,7 +276,7 @@ fn convergence_report(
         benchmark.name(),
         backends.len() * opts.h_over_dx.len() * opts.corrections.len() * opts.spacings.len()
     );
-    let rows = cv::run_study(&case, &opts, &backends, |r| {
+    let rows = cv::run_study(case, opts, backends, |r| {
         match &r.result {
         Ok(m) => println!(
             "  {} h/dx {} correction {} dx {:.4e} m: {} particles, {} steps, {q} {:.5e} (analytic {:.5e}), error {:.3} %, {:.2} s",
