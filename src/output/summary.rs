@@ -215,6 +215,15 @@ const UNREACHED_NAMES: [(&str, &str); 4] = [
 ];
 
 impl Summary {
+    /// The backend as the study tables show it: `cpu`, or `gpu (<adapter>)`.
+    pub fn backend_label(&self) -> String {
+        if self.adapter.is_empty() {
+            self.backend.clone()
+        } else {
+            format!("{} ({})", self.backend, self.adapter)
+        }
+    }
+
     /// A damage run that stopped before its post-peak criterion
     /// (`strength_reached: false`) has no strength: no Brazilian
     /// `tensile_strength`, no direct-tension `peak_tensile_stress`; its largest

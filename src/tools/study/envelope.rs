@@ -20,7 +20,7 @@ use crate::state::Scene;
 use crate::tools::backend::Backend;
 use crate::tools::plot::xy::{write_chart, Mark, XyChart, XySeries};
 use crate::tools::plot::Format;
-use crate::tools::sweep::{rate_state, run_in, RateState};
+use crate::tools::sweep::{rate_state, run_in, StrengthKind};
 use anyhow::{bail, Context, Result};
 use plotters::prelude::{RGBColor, SeriesLabelPosition};
 use std::path::{Path, PathBuf};
@@ -143,19 +143,11 @@ pub fn confinement_dir(out: &Path, s3: f64) -> PathBuf {
 pub fn row(s3: f64, s: &Summary) -> EnvelopeRow {
     EnvelopeRow {
         confinement: s3,
-        sigma1: if s.strength_reached == Some(false) {
-            f64::NAN
-        } else {
-            s.peak_stress
-        },
+        sigma1: StrengthKind::Compressive.strength(s),
         strain_at_peak: s.strain_at_peak,
         steps: s.steps,
         wall_seconds: s.wall_seconds,
-        backend: if s.adapter.is_empty() {
-            s.backend.clone()
-        } else {
-            format!("{} ({})", s.backend, s.adapter)
-        },
+        backend: s.backend_label(),
         stop_reason: s.stop_reason.clone(),
     }
 }
@@ -374,11 +366,7 @@ pub fn run_series(
         let c = confinement_case(base, s3)?;
         let dir = confinement_dir(out, s3);
         let state = rate_state(&dir, &c, force)?;
-        let what = match state {
-            RateState::Done(_) => "done earlier, read back",
-            RateState::Resume => "continuing from its checkpoint",
-            RateState::Fresh => "running",
-        };
+        let what = state.describe();
         eprintln!(
             "[{}/{total}] σ3 = {} MPa in {}: {what}",
             k + 1,

@@ -123,6 +123,17 @@ pub enum RateState {
     Fresh,
 }
 
+impl RateState {
+    /// What the run of a folder in this state does, as the progress lines say.
+    pub fn describe(&self) -> &'static str {
+        match self {
+            RateState::Done(_) => "done earlier, read back",
+            RateState::Resume => "continuing from its checkpoint",
+            RateState::Fresh => "running",
+        }
+    }
+}
+
 /// The state of the rate folder `dir` for `case`: an error when the folder
 /// holds another case's run.
 pub fn rate_state(dir: &Path, case: &Case, force: bool) -> Result<RateState> {
@@ -288,11 +299,7 @@ pub fn rows(runs: &[(f64, f64, Summary)], reference_rate: f64) -> Result<Vec<Swe
             strain_at_peak: s.strain_at_peak,
             steps: s.steps,
             wall_seconds: s.wall_seconds,
-            backend: if s.adapter.is_empty() {
-                s.backend.clone()
-            } else {
-                format!("{} ({})", s.backend, s.adapter)
-            },
+            backend: s.backend_label(),
             stop_reason: s.stop_reason.clone(),
         })
         .collect();
@@ -495,11 +502,7 @@ fn sweep(
         let dir = rate_dir(out, rate);
         let v0 = c.loading.v0();
         let state = rate_state(&dir, &c, force)?;
-        let what = match state {
-            RateState::Done(_) => "done earlier, read back",
-            RateState::Resume => "continuing from its checkpoint",
-            RateState::Fresh => "running",
-        };
+        let what = state.describe();
         eprintln!(
             "[{}/{total}] {rate} /s (v0 = {v0:.4e} m/s, end time {:.4e} s) in {}: {what}",
             k + 1,
