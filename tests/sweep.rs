@@ -237,3 +237,57 @@ fn direct_tension_sweep_reports_the_peak_tensile_stress() {
     assert!(svg.contains("tension positive"), "stress axis");
     assert!(svg.contains("nominal axial extension"), "strain axis");
 }
+
+/// `--seeds 1,2`: each seed's sweep in its own folder, and seeds.csv (units in
+/// its header) holding, per rate, the mean and sample standard deviation of
+/// the seeds' strengths and DIFs as their own sweep.csv files give them (the
+/// fold checked against the runs it folds, not against a stored number); the
+/// two seeds draw different specimens (different strengths). A homogeneous case
+/// is refused: every seed would run the same specimen.
+#[test]
+fn sweep_over_seeds_reports_the_mean_and_spread() {
+    let out = scratch("seeds");
+    let o = sweep(&out, &["--seeds", "1,2"]);
+    assert!(o.status.success(), "{}", text(&o));
+    let s1 = csv_rows(&out.join("seed-1"));
+    let s2 = csv_rows(&out.join("seed-2"));
+    let t = std::fs::read_to_string(out.join("seeds.csv")).expect("seeds.csv");
+    assert!(t.starts_with("# rate 1/s, n 1"), "{t}");
+    let mut lines = t.lines().filter(|l| !l.starts_with('#'));
+    let head: Vec<&str> = lines.next().expect("header").split(',').collect();
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse().expect("number")).collect())
+        .collect();
+    assert_eq!(rows.len(), 2, "{t}");
+    let col = |name: &str| head.iter().position(|h| *h == name).expect(name);
+    for (k, r) in rows.iter().enumerate() {
+        let (a, b) = (num(&s1[k], "strength"), num(&s2[k], "strength"));
+        assert!(a != b, "seeds 1 and 2 gave the same strength {a}");
+        let mean = 0.5 * (a + b);
+        let sd = (a - b).abs() / 2f64.sqrt();
+        assert!(
+            (r[col("strength_mean")] / mean - 1.0).abs() < 1e-5,
+            "{r:?} against {a}, {b}"
+        );
+        assert!(
+            (r[col("strength_sd")] / sd - 1.0).abs() < 1e-5,
+            "{r:?} against {a}, {b}"
+        );
+        let (da, db) = (num(&s1[k], "dif_strength"), num(&s2[k], "dif_strength"));
+        assert!((r[col("dif_mean")] - 0.5 * (da + db)).abs() < 1e-5, "{r:?}");
+        assert_eq!(r[col("n")], 2.0);
+    }
+    assert!(out.join("seeds.md").exists());
+    let o = sweep_of(
+        &case_file("brazilian-2d.json"),
+        "120",
+        &scratch("seeds-homogeneous"),
+        &["--seeds", "1,2"],
+    );
+    assert!(!o.status.success());
+    assert!(
+        text(&o).contains("heterogeneity.kind \"none\""),
+        "{}",
+        text(&o)
+    );
+}

@@ -22,6 +22,7 @@
 //! 0.1 /s in 2-D and 1 /s in 3-D, MODEL.md 12).
 
 pub mod plot;
+pub mod seeds;
 
 use super::backend::{resolve_output_defaults, resume_output_defaults, sized_stepper, Backend};
 use super::run::{prepare, summary_extras};
@@ -473,17 +474,59 @@ pub struct Args {
     /// png, svg or both.
     #[arg(long, default_value = "png")]
     format: Format,
+    /// Run the sweep once per microstructure seed (`heterogeneity.seed`),
+    /// comma-separated, each in OUT/seed-<S>/, and write the mean and spread per
+    /// rate (seeds.csv, seeds.md).
+    #[arg(long, value_delimiter = ',')]
+    seeds: Vec<u64>,
 }
 
 /// `rocksph sweep`: run (or read back, or resume) each rate, then write the
 /// table and the picture.
 pub fn execute(args: Args) -> Result<()> {
-    let base = super::load_case(&Some(args.case), &args.sets)?;
+    let base = super::load_case(&Some(args.case.clone()), &args.sets)?;
     let plan = SweepPlan::new(args.rates, args.reference_rate, args.max_strain)?;
     let out = args
         .out
         .unwrap_or_else(|| PathBuf::from("out").join(format!("{}-sweep", base.name)));
-    sweep(&base, &plan, args.backend, &out, args.force, args.format)
+    if args.seeds.is_empty() {
+        sweep(&base, &plan, args.backend, &out, args.force, args.format)?;
+        return Ok(());
+    }
+    seeds::check_seeds(&args.seeds)?;
+    if matches!(base.heterogeneity, crate::case::Heterogeneity::None) {
+        bail!(
+            "--seeds: case '{}' has heterogeneity.kind \"none\": every seed would run the same specimen",
+            base.name
+        );
+    }
+    let mut per_seed = Vec::new();
+    let mut kind = StrengthKind::Compressive;
+    for (k, seed) in args.seeds.iter().enumerate() {
+        eprintln!("seed {seed} ({} of {})", k + 1, args.seeds.len());
+        let mut sets = args.sets.clone();
+        sets.push(format!("heterogeneity.seed={seed}"));
+        let case = super::load_case(&Some(args.case.clone()), &sets)?;
+        let (k_seed, rows) = sweep(
+            &case,
+            &plan,
+            args.backend,
+            &out.join(format!("seed-{seed}")),
+            args.force,
+            args.format,
+        )?;
+        kind = k_seed;
+        per_seed.push(rows);
+    }
+    let folded = seeds::fold(&per_seed);
+    seeds::write_tables(&out, kind, plan.reference_rate, &args.seeds, &folded)?;
+    print!("{}", std::fs::read_to_string(out.join("seeds.md"))?);
+    println!(
+        "wrote {}, {}",
+        out.join("seeds.csv").display(),
+        out.join("seeds.md").display()
+    );
+    Ok(())
 }
 
 fn sweep(
@@ -493,7 +536,7 @@ fn sweep(
     out: &Path,
     force: bool,
     format: Format,
-) -> Result<()> {
+) -> Result<(StrengthKind, Vec<SweepRow>)> {
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
     let mut runs = Vec::new();
     let total = plan.rates.len();
@@ -543,7 +586,10 @@ fn sweep(
     for f in files {
         println!("wrote {}", f.display());
     }
-    Ok(())
+    Ok((
+        StrengthKind::of(&runs[0].2),
+        rows(&runs, plan.reference_rate)?,
+    ))
 }
 
 /// Write sweep.csv, sweep.md and the picture of the finished `runs`.
