@@ -476,6 +476,9 @@ pub struct DiameterProfile {
     pub diameter: f64,
     /// The particles of the column through the centre, by y.
     pub points: Vec<ProfilePoint>,
+    /// Particles of the whole disc with D > 0 at the end: Hondros' solution is
+    /// elastic, so a profile with damage is not a comparison.
+    pub damaged: usize,
     pub cost: Measurement,
 }
 
@@ -536,6 +539,7 @@ pub fn diameter_profile(make: Make, case: &Case) -> Result<DiameterProfile> {
         arc_degrees: (2.0 * d.alpha).to_degrees(),
         diameter: d.diameter,
         points,
+        damaged: s.damage.iter().filter(|&&x| x > 0.0).count(),
         cost: d.cost,
     })
 }

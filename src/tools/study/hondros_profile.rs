@@ -88,6 +88,14 @@ pub fn summary_md(case_name: &str, profiles: &[BackendProfile]) -> String {
             p.cost.wall_seconds
         ));
     }
+    for b in profiles.iter().filter(|b| b.profile.damaged > 0) {
+        s.push_str(&format!(
+            "\n**Warning** ({}): {} particles are damaged at the end of the run; Hondros' solution is elastic, so \
+             this profile is not a comparison with it. End the run before the first damage (`run.end_time`) \
+             or use an elastic material.\n",
+            b.backend, b.profile.damaged
+        ));
+    }
     s
 }
 
