@@ -50,7 +50,7 @@ pub use snapshots::{list_snapshots, read_snapshot};
 
 pub(crate) use render::{de, draw_legend, house_mesh, register_fonts, render, Picture};
 
-use crate::output::history;
+use crate::output::history::{self, HistoryRow};
 use crate::output::summary::MaterialEntry;
 use anyhow::{anyhow, bail, Context, Result};
 use curves::{curves_of, grid, has_loading, Overview, CURVES_SIZE};
@@ -89,12 +89,17 @@ impl Format {
 }
 
 /// Which snapshots get a damage map.
-#[derive(Debug, Clone, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq)]
 pub enum Snapshots {
     All,
     Last,
     /// These steps (each must have a snapshot).
     Steps(Vec<u64>),
+    /// The snapshots nearest to these points of the load curve (thesis chapter 8's
+    /// fracture sequences): f in (0, 1] where the mean boundary force first
+    /// reaches f times its peak (1: the peak), f in [−1, 0) where it has fallen
+    /// to |f| times the peak after it.
+    Load(Vec<f64>),
 }
 
 impl FromStr for Snapshots {
@@ -103,6 +108,27 @@ impl FromStr for Snapshots {
         match s.trim().to_ascii_lowercase().as_str() {
             "all" => Ok(Snapshots::All),
             "last" => Ok(Snapshots::Last),
+            load if load.starts_with("load:") => {
+                let fractions = load["load:".len()..]
+                    .split(',')
+                    .filter(|t| !t.trim().is_empty())
+                    .map(|t| {
+                        let f: f64 = t.trim().parse().map_err(|_| {
+                            format!("'{}' is not a fraction of the peak load", t.trim())
+                        })?;
+                        if !f.is_finite() || f == 0.0 || !(-1.0..=1.0).contains(&f) {
+                            return Err(format!(
+                                "load fraction {f}: allowed (0, 1] before the peak, [-1, 0) after it"
+                            ));
+                        }
+                        Ok(f)
+                    })
+                    .collect::<std::result::Result<Vec<f64>, String>>()?;
+                if fractions.is_empty() {
+                    return Err("no load fractions given (e.g. load:0.6,0.8,1,-0.7)".into());
+                }
+                Ok(Snapshots::Load(fractions))
+            }
             list => {
                 let steps = list
                     .split(',')
@@ -110,7 +136,7 @@ impl FromStr for Snapshots {
                     .map(|t| {
                         t.trim().parse::<u64>().map_err(|_| {
                             format!(
-                                "'{}' is not a step number (use all, last or STEP,STEP,...)",
+                                "'{}' is not a step number (use all, last, STEP,STEP,... or load:F,F,...)",
                                 t.trim()
                             )
                         })
@@ -318,6 +344,23 @@ pub fn plot(out_dir: &Path, opts: &PlotOptions) -> Result<Vec<PathBuf>> {
             }
             v
         }
+        Snapshots::Load(fractions) => {
+            let mut v: Vec<&SnapshotEntry> = Vec::new();
+            for (f, step) in fractions.iter().zip(load_points(&rows, fractions)?) {
+                let e = all
+                    .iter()
+                    .min_by_key(|e| e.step.abs_diff(step))
+                    .ok_or_else(|| anyhow!("no snapshots in {}", vtk_dir.display()))?;
+                println!(
+                    "load {f}: the curve reaches it at step {step}; nearest snapshot at step {}",
+                    e.step
+                );
+                if !v.iter().any(|x| x.step == e.step) {
+                    v.push(e);
+                }
+            }
+            v
+        }
     };
     // The initial microstructure, from the first snapshot.
     if let Some(first) = all.first() {
@@ -346,6 +389,40 @@ pub fn plot(out_dir: &Path, opts: &PlotOptions) -> Result<Vec<PathBuf>> {
         }
     }
     Ok(written)
+}
+
+/// The steps of the history rows at the load fractions of [`Snapshots::Load`]:
+/// the load is the mean of the two boundary forces' magnitudes; f > 0 takes the
+/// first row at or past f times the peak (before it), f < 0 the first row after
+/// the peak at or below |f| times it (an error when the run stopped above it).
+pub fn load_points(rows: &[HistoryRow], fractions: &[f64]) -> Result<Vec<u64>> {
+    let load = |r: &HistoryRow| 0.5 * (r.force_top.abs() + r.force_bottom.abs());
+    let (peak_at, peak) = rows
+        .iter()
+        .enumerate()
+        .map(|(k, r)| (k, load(r)))
+        .filter(|(_, l)| l.is_finite())
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+        .ok_or_else(|| anyhow!("the history has no finite boundary force"))?;
+    if peak <= 0.0 {
+        bail!("the boundary forces are zero throughout: a load fraction needs loading");
+    }
+    fractions
+        .iter()
+        .map(|&f| {
+            let hit = if f > 0.0 {
+                rows[..=peak_at].iter().find(|r| load(r) >= f * peak)
+            } else {
+                rows[peak_at..].iter().find(|r| load(r) <= -f * peak)
+            };
+            hit.map(|r| r.step).ok_or_else(|| {
+                anyhow!(
+                    "load {f}: the run stopped before its force fell to {} of the peak",
+                    -f
+                )
+            })
+        })
+        .collect()
 }
 
 /// `minerals.*` and `strength_histogram.*` (with its `.csv`) of the first
@@ -396,7 +473,9 @@ fn initial_state_pictures(
 #[derive(clap::Args)]
 pub struct Args {
     out_dir: PathBuf,
-    /// Snapshots to map: all, last, or STEP,STEP,...
+    /// Snapshots to map: all, last, STEP,STEP,..., or load:F,F,... (the snapshots
+    /// nearest to F times the peak force before the peak, F in (0, 1], or to
+    /// |F| times it after the peak, F in [-1, 0): e.g. load:0.6,0.8,1,-0.7).
     #[arg(long, default_value = "all")]
     snapshots: Snapshots,
     /// png, svg or both.
@@ -431,8 +510,37 @@ mod tests {
         );
         assert!("10,x".parse::<Snapshots>().is_err());
         assert!(",".parse::<Snapshots>().is_err());
+        assert_eq!(
+            "load:0.6, 1,-0.7".parse::<Snapshots>(),
+            Ok(Snapshots::Load(vec![0.6, 1.0, -0.7]))
+        );
+        for bad in ["load:", "load:0", "load:1.5", "load:-2", "load:x"] {
+            assert!(bad.parse::<Snapshots>().is_err(), "{bad}");
+        }
         assert_eq!("both".parse::<Format>(), Ok(Format::Both));
         assert!("jpg".parse::<Format>().is_err());
+    }
+
+    /// The load points of a rise to 10 and a fall to 4 (forces 0, 3, 6, 10, 7, 4
+    /// at steps 0-50): 0.6 → the first row at ≥ 6 (step 20), 1 → the peak (30),
+    /// −0.7 → the first row after the peak at ≤ 7 (40); −0.3 is never reached.
+    #[test]
+    fn load_points_on_a_curve() {
+        let rows: Vec<HistoryRow> = [0.0, 3.0, 6.0, 10.0, 7.0, 4.0]
+            .iter()
+            .enumerate()
+            .map(|(k, f)| HistoryRow {
+                step: 10 * k as u64,
+                force_top: *f,
+                force_bottom: -*f,
+                ..HistoryRow::default()
+            })
+            .collect();
+        assert_eq!(
+            load_points(&rows, &[0.6, 1.0, -0.7]).expect("points"),
+            [20, 30, 40]
+        );
+        assert!(load_points(&rows, &[-0.3]).is_err());
     }
 
     #[test]
