@@ -13,15 +13,17 @@
 //! is fitted the same way, once over all of Zhao's compression tests (σ3 = 0-60
 //! MPa) and once over those within the series' confinements.
 
-use crate::case::{Case, Loading};
+use crate::case::{Case, Dimension, Loading, MaterialProperties};
 use crate::output::summary::Summary;
 use crate::physics::strength::particle_strength;
+use crate::physics::tensor::Sym6;
 use crate::state::Scene;
 use crate::tools::backend::Backend;
 use crate::tools::plot::xy::{write_chart, Mark, XyChart, XySeries};
 use crate::tools::plot::Format;
 use crate::tools::sweep::{rate_state, run_in, StrengthKind};
 use anyhow::{bail, Context, Result};
+use glam::{DMat3, DVec3};
 use plotters::prelude::{RGBColor, SeriesLabelPosition};
 use std::path::{Path, PathBuf};
 
@@ -152,11 +154,13 @@ pub fn row(s3: f64, s: &Summary) -> EnvelopeRow {
     }
 }
 
-/// The strength surface's envelopes of the case's material at strength factor
-/// 1 (`Strength::failure_major_stress`): triaxial (σ2 = σ3, Zhao's tests, to
-/// which the surface was fitted), and for a plane-strain case also plane strain
-/// (σ2 = ν(σ1 + σ3), ν the material's). Empty when the case has several
-/// materials (a Voronoi specimen: no one surface).
+/// The single-point envelopes of the case's material at strength factor 1:
+/// the surface under triaxial compression (σ2 = σ3, Zhao's tests, to which the
+/// surface was fitted; `Strength::failure_major_stress`), and for a
+/// plane-strain case the peak of one stress point driven through the runs' own
+/// update in a plane-strain biaxial test ([`stress_point_plane_strain_peak`]).
+/// Empty when the case has several materials (a Voronoi specimen: no one
+/// surface).
 pub fn surface_envelopes(case: &Case, confinements: &[f64]) -> Vec<(String, Vec<(f64, f64)>)> {
     let scene = Scene::new(case);
     if scene.materials.len() != 1 {
@@ -164,23 +168,82 @@ pub fn surface_envelopes(case: &Case, confinements: &[f64]) -> Vec<(String, Vec<
     }
     let m = &scene.materials[0];
     let s = particle_strength(m, 1.0);
-    let line = |nu: Option<f64>| -> Vec<(f64, f64)> {
+    let mut out = vec![(
+        "surface, triaxial (σ2 = σ3)".to_string(),
         confinements
             .iter()
-            .map(|&s3| (s3, s.failure_major_stress(s3, nu)))
-            .collect()
-    };
-    let mut out = vec![("surface, triaxial (σ2 = σ3)".to_string(), line(None))];
-    if matches!(case.dimension, crate::case::Dimension::PlaneStrain) {
+            .map(|&s3| (s3, s.failure_major_stress(s3, None)))
+            .collect(),
+    )];
+    if matches!(case.dimension, Dimension::PlaneStrain) {
         out.push((
-            format!(
-                "surface, plane strain (σ2 = ν(σ1 + σ3), ν = {})",
-                m.poisson_ratio
-            ),
-            line(Some(m.poisson_ratio)),
+            "one stress point, plane strain".to_string(),
+            confinements
+                .iter()
+                .map(|&s3| (s3, stress_point_plane_strain_peak(m, s3)))
+                .collect(),
         ));
     }
     out
+}
+
+/// The peak axial stress σ1 (Pa, compression positive) of one undamaged
+/// stress point of material `m` at strength factor 1, driven through the
+/// constitutive update of the runs (`physics::stress_update::update_particle`,
+/// plane strain, the implicit damage return) as a biaxial test: started at
+/// σxx = σyy = −s3 with σzz = −2ν s3 (elastic ε_zz = 0), then compressed along y
+/// by Δε_yy = −2e-6 a step while ε̇_xx is solved each step (bisection) so that
+/// σxx stays at −s3; σzz is whatever plane strain makes it, elastic or
+/// plastic. Runs until the point has fallen to 0.7 of its peak or failed. The
+/// difference from [`surface_envelopes`]' plane-strain line is σ2 once the
+/// point flows.
+pub fn stress_point_plane_strain_peak(m: &MaterialProperties, s3: f64) -> f64 {
+    use crate::physics::elastic::Elastic;
+    use crate::physics::stress_update::update_particle;
+    let mat = Elastic::of(m);
+    let strength = particle_strength(m, 1.0);
+    let dt = 1e-7;
+    let eyy = -2e-6 / dt;
+    let (sxx, syy, szz) = (-s3, -s3, -2.0 * m.poisson_ratio * s3);
+    let mut mean = (sxx + syy + szz) / 3.0;
+    let mut dev: Sym6 = [sxx - mean, syy - mean, szz - mean, 0.0, 0.0, 0.0];
+    let mut damage = 0.0;
+    let mut peak = 0.0f64;
+    for _ in 0..50_000 {
+        let step = |exx: f64| {
+            let l = DMat3::from_diagonal(DVec3::new(exx, eyy, 0.0));
+            update_particle(
+                Dimension::PlaneStrain,
+                mat,
+                Some(&strength),
+                mean,
+                &dev,
+                damage,
+                &l,
+                dt,
+                false,
+            )
+        };
+        // σxx after the step falls as ε̇_xx falls (more lateral compression).
+        let (mut lo, mut hi) = (-10.0 * eyy.abs(), 10.0 * eyy.abs());
+        for _ in 0..80 {
+            let mid = 0.5 * (lo + hi);
+            let r = step(mid);
+            if r.mean + r.dev[0] > -s3 {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+        }
+        let r = step(0.5 * (lo + hi));
+        (mean, dev, damage) = (r.mean, r.dev, r.damage);
+        let sigma1 = -(mean + dev[1]);
+        peak = peak.max(sigma1);
+        if r.failed || damage >= 1.0 || sigma1 < 0.7 * peak {
+            break;
+        }
+    }
+    peak
 }
 
 /// The comparison the summary states: the runs' line and Zhao's two.
@@ -280,11 +343,11 @@ pub fn envelope_md(case: &Case, rows: &[EnvelopeRow]) -> String {
     ));
     for (what, pts) in &surfaces {
         s.push_str(&format!(
-            "- the material's {what}, one undamaged stress point at strength factor 1: {}\n",
+            "- {what} (the material, undamaged, strength factor 1): {}\n",
             line(fit_line(pts))
         ));
     }
-    s.push_str("\nZhao's tests are triaxial (σ2 = σ3); a 2-D plane-strain specimen carries σ2 = ν(σ1 + σ3) in its elastic range.\n");
+    s.push_str("\nZhao's tests are triaxial (σ2 = σ3); a 2-D plane-strain specimen carries the σ2 that ε_zz = 0 gives it.\n");
     s
 }
 
@@ -311,12 +374,14 @@ pub fn chart(case: &Case, rows: &[EnvelopeRow]) -> XyChart {
         .map(|p| p.0)
         .chain(runs.iter().map(|p| p.0))
         .fold(0.0, f64::max);
+    // The runs' line over the runs' own confinements (no extrapolation).
+    let end = runs.iter().map(|p| p.0).fold(0.0, f64::max);
     if let Some(l) = fit_line(&runs) {
         series.push(XySeries {
             name: format!("runs' line, slope {:.2}", l.slope),
             color: RUNS,
             mark: Mark::Line,
-            points: mpa(&[(0.0, l.intercept), (top, l.intercept + l.slope * top)]),
+            points: mpa(&[(0.0, l.intercept), (end, l.intercept + l.slope * end)]),
         });
     }
     series.push(XySeries {
@@ -427,5 +492,38 @@ mod tests {
         assert!(fit_line(&[(1.0, 1.0), (1.0, 2.0)]).is_none());
         let all = fit_line(&z).expect("Zhao's line");
         assert!((all.slope - 7.675).abs() < 0.01, "{}", all.slope);
+    }
+
+    /// One stress point in a plane-strain biaxial test (the runs' update, σ2
+    /// free to flow) peaks within 3 % of the surface point with the elastic
+    /// σ2 = ν(σ1 + σ3) (`Strength::failure_major_stress(s3, Some(ν))`; measured
+    /// −2.1 / −1.4 / −1.1 / −0.8 % at 0 / 5 / 10 / 20 MPa): the intermediate
+    /// stress hardly relaxes before the point fails. And it is the envelope the
+    /// specimen's bulk should follow: the homogeneous plane-strain block gives
+    /// 238.0 MPa at 0 MPa (VALIDATION.md "Confinement: the strength envelope
+    /// against Zhao"), within 2 % of this point's value.
+    #[test]
+    fn stress_point_plane_strain_envelope() {
+        let c = Case::from_file(
+            std::path::Path::new(concat!(
+                env!("CARGO_MANIFEST_DIR"),
+                "/cases/biaxial-2d.json"
+            )),
+            &["heterogeneity.kind=none".to_string()],
+        )
+        .expect("case");
+        let m = c.material_properties();
+        let s = particle_strength(&m, 1.0);
+        for s3 in [0.0, 5e6, 1e7, 2e7] {
+            let point = stress_point_plane_strain_peak(&m, s3);
+            let elastic_s2 = s.failure_major_stress(s3, Some(m.poisson_ratio));
+            println!("σ3 {s3:e}: point {point:.4e}, elastic σ2 {elastic_s2:.4e}");
+            assert!(
+                (point / elastic_s2 - 1.0).abs() < 0.03,
+                "σ3 {s3}: {point} against {elastic_s2}"
+            );
+        }
+        let at0 = stress_point_plane_strain_peak(&m, 0.0);
+        assert!((238.0e6 / at0 - 1.0).abs() < 0.02, "{at0}");
     }
 }
