@@ -180,3 +180,37 @@ fn larger_twin_shear_weight_is_at_least_as_strong() {
         );
     }
 }
+
+/// Plane strain against plane stress (thesis §6.3.1-6.3.2, m = 3, 5 and 10):
+/// the UCS block at dx = 2 mm, 10 /s, seed 1. In plane strain ε_zz = 0 puts a
+/// compressive σ2 = σ_zz on the specimen, which the UTSS surface (b = 0.6 weighs
+/// the intermediate stress) rewards: one undamaged stress point fails at 235.3
+/// MPa in plane strain (`study::envelope::stress_point_plane_strain_peak`)
+/// against 166.35 MPa in uniaxial stress, a ratio of 1.41. Measured here 75.73 /
+/// 37.87 (m = 3, 2.00), 91.05 / 54.20 (m = 5, 1.68), 125.44 / 84.54 (m = 10,
+/// 1.48) MPa; at the thesis' dx = 0.4 mm 2.09 / 1.88 / 1.51 (VALIDATION.md
+/// "Plane strain against plane stress"). Asserted: plane strain at least 1.2
+/// times as strong for every m (below every measured ratio and the single
+/// point's, well above 1), and the gain largest for the most heterogeneous
+/// specimen (m = 3), as at both spacings.
+#[test]
+fn plane_strain_is_stronger_than_plane_stress() {
+    let mut ratios = Vec::new();
+    for m in [3, 5, 10] {
+        let peak = |dimension: &str| {
+            let mut sets = coarse(10.0, 0.03, Some(m));
+            sets.push(format!("dimension={dimension}"));
+            run(UCS, &sets).summary.peak_stress
+        };
+        let (strain, stress) = (peak("2d-plane-strain"), peak("2d-plane-stress"));
+        eprintln!(
+            "UCS 10 /s, dx = 2 mm, m = {m}: plane strain {:.2} MPa, plane stress {:.2} MPa, ratio {:.3}",
+            strain / 1e6,
+            stress / 1e6,
+            strain / stress
+        );
+        assert!(strain > 1.2 * stress, "m = {m}: {strain} against {stress}");
+        ratios.push(strain / stress);
+    }
+    assert!(ratios[0] > ratios[1] && ratios[0] > ratios[2], "{ratios:?}");
+}
