@@ -469,12 +469,105 @@ mod two_targets {
         }
     }
 
+    /// A second-knob probe that takes a trial past its 2 % strain without a
+    /// peak is repeated once in the other direction, in the next iteration,
+    /// instead of ending the calibration with `PairNoPeak` (as the shipped
+    /// pair's σt × 0.7 probe did on the coarse block, see
+    /// `coarse_pair_recovers_known_knobs`). Synthetic trials on the coarse
+    /// cases: strengths whose logs are linear in the logs of the knobs (read
+    /// back from each trial case's first mineral: the scale from σc, the
+    /// tension knob from σt/σc), and a block that does not peak whenever the
+    /// tension factor is below 1. Asserted: iteration 3 (the probe × 0.7) is
+    /// dropped, iteration 4 probes × 1/0.7, the Newton step after it lands on
+    /// the root (the map is linear), and a second run without a peak is still an
+    /// error. (The synthetic root has a tension factor above 1, e^0.143, so
+    /// the Newton step's trials peak.)
+    #[test]
+    fn a_probe_without_a_peak_is_reversed_once() {
+        let (b, d) = cases();
+        let base = b.materials()[0].clone();
+        let knobs_of = |c: &Case| {
+            let m = &c.materials()[0];
+            let scale = m.compressive_strength / base.compressive_strength;
+            let tension = (m.tensile_strength / m.compressive_strength)
+                / (base.tensile_strength / base.compressive_strength);
+            [scale.ln(), tension.ln()]
+        };
+        let (j, f0) = ([[1.0, -1.8], [1.0, -0.75]], [0.25, 0.1]);
+        let targets = [160e6, 9e6];
+        let opts = PairOptions {
+            target_ucs: targets[0],
+            target_bts: targets[1],
+            tolerance: 1e-6,
+            max_iterations: 8,
+            rate: RATE,
+            second: Knob::Tension,
+        };
+        let mut seen = Vec::new();
+        let cal = tt::calibrate_pair(
+            &b,
+            &d,
+            &opts,
+            &mut |test: Test, k, c: &Case| {
+                let x = knobs_of(c);
+                seen.push((k, test, x[1].exp()));
+                let f = |r: usize| f0[r] + j[r][0] * x[0] + j[r][1] * x[1];
+                let mut s = Summary::default();
+                if test == Test::Ucs && x[1] < -1e-9 {
+                    s.stop_reason = "end time reached".into();
+                    return Ok(s);
+                }
+                s.stop_reason = "stress fell below 0.7 of the peak".into();
+                s.peak_stress = targets[0] * f(0).exp();
+                s.tensile_strength = Some(targets[1] * f(1).exp());
+                Ok(s)
+            },
+            &mut |_| {},
+        )
+        .expect("the calibration goes on past the failed probe");
+        let probes: Vec<(u32, f64)> = seen
+            .iter()
+            .filter(|(_, t, _)| *t == Test::Ucs)
+            .map(|(k, _, f)| (*k, *f))
+            .collect();
+        println!("UCS trials (iteration, tension factor): {probes:?}");
+        assert!(
+            (probes[2].1 - 0.7).abs() < 1e-9 && probes[2].0 == 3,
+            "{probes:?}"
+        );
+        assert!(
+            (probes[3].1 - 1.0 / 0.7).abs() < 1e-9 && probes[3].0 == 4,
+            "{probes:?}"
+        );
+        assert!(cal.converged, "{:?}", cal.iterations);
+        assert_eq!(cal.iterations.len(), 4, "three points and one Newton step");
+        assert_eq!(cal.iterations.last().map(|i| i.iteration), Some(5));
+        // A block that never peaks is still refused, after the one reversal.
+        let e = tt::calibrate_pair(
+            &b,
+            &d,
+            &opts,
+            &mut |_t, _k, _c: &Case| {
+                Ok(Summary {
+                    stop_reason: "end time reached".into(),
+                    ..Summary::default()
+                })
+            },
+            &mut |_| {},
+        );
+        assert!(
+            matches!(e, Err(CalibrateError::PairNoPeak { iteration: 1, .. })),
+            "{e:?}"
+        );
+    }
+
     /// The two-target calibration on real runs (CPU, dx = 2.5 mm, 10 /s), on a
     /// target pair made by known knob values, so the answer is known: the
     /// coarse block and disc with the one-target strengths ([`one_target_cases`]:
     /// from the shipped pair's σc/σt = 13.9 the calibration's fixed σt probe,
     /// × 0.7, makes a coarse block that does not peak within a trial's 2 %
-    /// strain) run with the strength scale 0.5 and the minerals'
+    /// strain; the calibration now probes the other way then,
+    /// `a_probe_without_a_peak_is_reversed_once`) run with the strength scale 0.5 and the minerals'
     /// σt × 0.8 give (σc*, σt*); calibrating the cases as given (scale 1,
     /// tension 1: both strengths then more than the tolerance off) to that pair
     /// must converge within 1 % of each target in at most 8 iterations, and

@@ -12,7 +12,9 @@
 //! The iteration works on the logarithms: `x = (ln k1, ln k2)`, the factors on the
 //! constants of the cases as given, and `F(x) = (ln σc/σc*, ln σt/σt*)`. It runs
 //! the cases as given (x0 = 0), then one probe along each knob (the first a ratio
-//! step of the scale towards the UCS target, the second [`Knob::probe`]), so that
+//! step of the scale towards the UCS target, the second [`Knob::probe`]; a second
+//! probe whose trial runs past its strain without a peak is repeated once the
+//! other way, in the next iteration), so that
 //! the first Jacobian is a finite difference, then Newton steps
 //! `x ← x − J⁻¹ F(x)` bounded to a factor of 2 per knob, with Broyden's update of J
 //! after each (Broyden 1965, Math. Comp. 19, 577-593; the "good" update
@@ -487,7 +489,8 @@ pub fn calibrate_pair(
     let mut solver = Solver::new(opts.second.probe());
     let mut done = Vec::new();
     let mut last = (block.clone(), disc.clone());
-    for iteration in 1..=opts.max_iterations {
+    let mut probe_reversed = false;
+    'iterations: for iteration in 1..=opts.max_iterations {
         let x = solver.next_point()?;
         let k = [x[0].exp(), x[1].exp()];
         let b = knobbed(block, opts.second, k)?;
@@ -510,7 +513,30 @@ pub fn calibrate_pair(
                 test: test.name(),
                 source,
             })?;
-            strengths[i] = strength_of(test, &s, iteration)?;
+            match strength_of(test, &s, iteration) {
+                Ok(v) => strengths[i] = v,
+                // The second knob's probe took a trial past the 2 % strain
+                // without a peak (e.g. the minerals' σt × 0.7 on a specimen
+                // whose σc/σt is already high): probe the other way once, in
+                // the next iteration; the failed one is not a point of the
+                // iteration. Any other run without a peak is an error.
+                Err(CalibrateError::PairNoPeak { reason, .. })
+                    if solver.points.len() == 2 && !probe_reversed =>
+                {
+                    eprintln!(
+                        "iteration {iteration}: the {} probe of the {} knob (factor {:.4}) ran without a peak \
+                         ({reason}); probing the other way (factor {:.4})",
+                        test.name(),
+                        opts.second.name(),
+                        solver.probe.exp(),
+                        (-solver.probe).exp()
+                    );
+                    solver.probe = -solver.probe;
+                    probe_reversed = true;
+                    continue 'iterations;
+                }
+                Err(e) => return Err(e),
+            }
             summaries.push(s);
         }
         let f = [
