@@ -15,8 +15,26 @@ pub mod study;
 pub mod sweep;
 
 use crate::case::Case;
-use anyhow::Result;
+use anyhow::{bail, Result};
 use std::path::PathBuf;
+
+/// Check a comma-separated option's list: at least one value (`what`, e.g.
+/// "strain rate (1/s)"), and none given twice.
+pub fn check_list<T: PartialEq + std::fmt::Display>(
+    flag: &str,
+    what: &str,
+    values: &[T],
+) -> Result<()> {
+    if values.is_empty() {
+        bail!("{flag}: give at least one {what}");
+    }
+    for (k, v) in values.iter().enumerate() {
+        if values[..k].contains(v) {
+            bail!("{flag}: {v} is given twice");
+        }
+    }
+    Ok(())
+}
 
 /// The case of a command: the file at `path` or, with none, the embedded
 /// default, with the `--set PATH=VALUE` overrides applied.

@@ -194,8 +194,9 @@ pub fn surface_envelopes(case: &Case, confinements: &[f64]) -> Vec<(String, Vec<
 /// σxx = σyy = −s3 with σzz = −2ν s3 (elastic ε_zz = 0), then compressed along y
 /// by Δε_yy = −2e-6 a step while ε̇_xx is solved each step (bisection) so that
 /// σxx stays at −s3; σzz is whatever plane strain makes it, elastic or
-/// plastic. Runs until the point has fallen to 0.7 of its peak or failed. The
-/// difference from [`surface_envelopes`]' plane-strain line is σ2 once the
+/// plastic. Runs until the point has fallen to 0.7 of its peak or failed. It
+/// differs from the surface point with the elastic σ2 = ν(σ1 + σ3)
+/// (`Strength::failure_major_stress(s3, Some(ν))`) by σ2's relaxation once the
 /// point flows.
 pub fn stress_point_plane_strain_peak(m: &MaterialProperties, s3: f64) -> f64 {
     use crate::physics::elastic::Elastic;
@@ -416,14 +417,7 @@ pub fn run_series(
     out: &Path,
     force: bool,
 ) -> Result<Vec<EnvelopeRow>> {
-    if confinements.is_empty() {
-        bail!("--confinements: give at least one confining stress (Pa)");
-    }
-    for (k, c) in confinements.iter().enumerate() {
-        if confinements[..k].contains(c) {
-            bail!("--confinements: {c} is given twice");
-        }
-    }
+    crate::tools::check_list("--confinements", "confining stress (Pa)", confinements)?;
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
     let mut rows = Vec::new();
     let total = confinements.len();

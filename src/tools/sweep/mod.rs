@@ -52,15 +52,10 @@ impl SweepPlan {
     /// Check the rates (positive, finite, distinct) and pick the reference rate
     /// (given, or the lowest).
     pub fn new(rates: Vec<f64>, reference_rate: Option<f64>, max_strain: f64) -> Result<SweepPlan> {
-        if rates.is_empty() {
-            bail!("--rates: give at least one strain rate (1/s)");
-        }
-        for (k, r) in rates.iter().enumerate() {
+        super::check_list("--rates", "strain rate (1/s)", &rates)?;
+        for r in &rates {
             if !r.is_finite() || *r <= 0.0 {
                 bail!("--rates: value {r} is not a positive strain rate (1/s)");
-            }
-            if rates[..k].contains(r) {
-                bail!("--rates: {r} is given twice");
             }
         }
         if !max_strain.is_finite() || max_strain <= 0.0 || max_strain > 0.5 {
@@ -493,7 +488,7 @@ pub fn execute(args: Args) -> Result<()> {
         sweep(&base, &plan, args.backend, &out, args.force, args.format)?;
         return Ok(());
     }
-    seeds::check_seeds(&args.seeds)?;
+    super::check_list("--seeds", "seed", &args.seeds)?;
     if matches!(base.heterogeneity, crate::case::Heterogeneity::None) {
         bail!(
             "--seeds: case '{}' has heterogeneity.kind \"none\": every seed would run the same specimen",
@@ -501,7 +496,7 @@ pub fn execute(args: Args) -> Result<()> {
         );
     }
     let mut per_seed = Vec::new();
-    let mut kind = StrengthKind::Compressive;
+    let mut kinds = Vec::new();
     for (k, seed) in args.seeds.iter().enumerate() {
         eprintln!("seed {seed} ({} of {})", k + 1, args.seeds.len());
         let mut sets = args.sets.clone();
@@ -515,11 +510,12 @@ pub fn execute(args: Args) -> Result<()> {
             args.force,
             args.format,
         )?;
-        kind = k_seed;
+        kinds.push(k_seed);
         per_seed.push(rows);
     }
     let folded = seeds::fold(&per_seed);
-    seeds::write_tables(&out, kind, plan.reference_rate, &args.seeds, &folded)?;
+    // Every seed runs the same test, so the first seed's kind is all of theirs.
+    seeds::write_tables(&out, kinds[0], plan.reference_rate, &args.seeds, &folded)?;
     print!("{}", std::fs::read_to_string(out.join("seeds.md"))?);
     println!(
         "wrote {}, {}",
@@ -576,7 +572,7 @@ fn sweep(
             write_sweep(out, base, plan, &runs, format)?;
         }
     }
-    let files = write_sweep(out, base, plan, &runs, format)?;
+    let (kind, rows, files) = write_sweep(out, base, plan, &runs, format)?;
     print!("{}", std::fs::read_to_string(out.join("sweep.md"))?);
     println!(
         "wrote {}, {}",
@@ -586,24 +582,23 @@ fn sweep(
     for f in files {
         println!("wrote {}", f.display());
     }
-    Ok((
-        StrengthKind::of(&runs[0].2),
-        rows(&runs, plan.reference_rate)?,
-    ))
+    Ok((kind, rows))
 }
 
-/// Write sweep.csv, sweep.md and the picture of the finished `runs`.
+/// Write sweep.csv, sweep.md and the picture of the finished `runs`; returns
+/// the strength they report, their rows and the picture's files.
 fn write_sweep(
     out: &Path,
     base: &Case,
     plan: &SweepPlan,
     runs: &[(f64, f64, Summary)],
     format: Format,
-) -> Result<Vec<PathBuf>> {
+) -> Result<(StrengthKind, Vec<SweepRow>, Vec<PathBuf>)> {
     let kind = StrengthKind::of(&runs[0].2);
     let rows = rows(runs, plan.reference_rate)?;
     write_tables(out, kind, plan.reference_rate, &rows)?;
-    plot::plot_sweep(out, &base.name, kind, plan.reference_rate, &rows, format)
+    let files = plot::plot_sweep(out, &base.name, kind, plan.reference_rate, &rows, format)?;
+    Ok((kind, rows, files))
 }
 
 #[cfg(test)]

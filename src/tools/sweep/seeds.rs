@@ -8,7 +8,7 @@
 //! scatter (thesis §4.5.2's spatial-variation study; every headline strength).
 
 use super::{StrengthKind, SweepRow};
-use anyhow::{bail, Result};
+use anyhow::Result;
 use std::path::Path;
 
 /// Mean, sample standard deviation (n − 1; 0 for one value), min and max of the
@@ -23,6 +23,17 @@ pub struct Spread {
 }
 
 impl Spread {
+    /// `mean ± sd [min, max]` of the values times `scale`, `decimals` after the point.
+    pub fn md(&self, scale: f64, decimals: usize) -> String {
+        let [m, d, lo, hi] = [self.mean, self.sd, self.min, self.max].map(|v| v * scale);
+        format!("{m:.decimals$} ± {d:.decimals$} [{lo:.decimals$}, {hi:.decimals$}]")
+    }
+
+    /// `mean,sd,min,max`, each written by `f`.
+    pub fn csv(&self, f: impl Fn(f64) -> String) -> String {
+        [self.mean, self.sd, self.min, self.max].map(f).join(",")
+    }
+
     pub fn of(values: &[f64]) -> Spread {
         let v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
         let n = v.len();
@@ -59,19 +70,6 @@ pub struct SeedsRow {
     pub strength: Spread,
     pub dif: Spread,
     pub dif_pressure: Spread,
-}
-
-/// Check `--seeds`: at least one, distinct.
-pub fn check_seeds(seeds: &[u64]) -> Result<()> {
-    if seeds.is_empty() {
-        bail!("--seeds: give at least one seed");
-    }
-    for (k, s) in seeds.iter().enumerate() {
-        if seeds[..k].contains(s) {
-            bail!("--seeds: {s} is given twice");
-        }
-    }
-    Ok(())
 }
 
 /// Fold each seed's sweep rows (`per_seed[k]` for seed k) into one row per
@@ -115,17 +113,11 @@ pub fn write_tables(
     );
     for r in rows {
         csv.push_str(&format!(
-            "{},{},{:.6e},{:.6e},{:.6e},{:.6e},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6}\n",
+            "{},{},{},{},{:.6},{:.6}\n",
             r.rate,
             r.strength.n,
-            r.strength.mean,
-            r.strength.sd,
-            r.strength.min,
-            r.strength.max,
-            r.dif.mean,
-            r.dif.sd,
-            r.dif.min,
-            r.dif.max,
+            r.strength.csv(|v| format!("{v:.6e}")),
+            r.dif.csv(|v| format!("{v:.6}")),
             r.dif_pressure.mean,
             r.dif_pressure.sd
         ));
@@ -140,17 +132,11 @@ pub fn write_tables(
     );
     for r in rows {
         md.push_str(&format!(
-            "| {} | {} | {:.2} ± {:.2} [{:.2}, {:.2}] | {:.3} ± {:.3} [{:.3}, {:.3}] | {:.3} ± {:.3} |\n",
+            "| {} | {} | {} | {} | {:.3} ± {:.3} |\n",
             r.rate,
             r.strength.n,
-            r.strength.mean / 1e6,
-            r.strength.sd / 1e6,
-            r.strength.min / 1e6,
-            r.strength.max / 1e6,
-            r.dif.mean,
-            r.dif.sd,
-            r.dif.min,
-            r.dif.max,
+            r.strength.md(1e-6, 2),
+            r.dif.md(1.0, 3),
             r.dif_pressure.mean,
             r.dif_pressure.sd
         ));
@@ -199,10 +185,7 @@ mod tests {
         assert!((folded[0].strength.sd - 2.0).abs() < 1e-12);
         assert_eq!(folded[1].dif.n, 2);
         assert!((folded[1].dif.mean - 2.5).abs() < 1e-12);
-        assert!(
-            check_seeds(&[1, 2, 1]).is_err()
-                && check_seeds(&[]).is_err()
-                && check_seeds(&[3]).is_ok()
-        );
+        let check = |v: &[u64]| crate::tools::check_list("--seeds", "seed", v);
+        assert!(check(&[1, 2, 1]).is_err() && check(&[]).is_err() && check(&[3]).is_ok());
     }
 }
